@@ -1,0 +1,58 @@
+"""The tip accelerometer (Section 5.2's LIS2DH) and its logger.
+
+``pydrake.systems.sensors.Accelerometer`` on the tip body, wired by hand
+to the plant's body pose, spatial velocity and spatial acceleration
+outputs (the Python bindings have no ``AddToDiagram``).  It reports the
+proper acceleration of the sensor point, ``a − g``, in the sensor frame S:
+at rest it reads +9.81 m/s² along the sensor's up axis.
+
+Sensor frame at the default placement (``PlantParams.sensor_offset`` /
+``sensor_rpy`` zero): origin at the arm tip, S_x along link 4 (forward at
+q₀), S_y to the left, S_z up when link 4 is horizontal (as at q₀).  We
+read the paper's X, Y, Z as these axes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.sensors import Accelerometer
+
+from etg_drake.plant.params import PlantParams
+from etg_drake.plant.sdf import TIP_FRAME
+
+
+@dataclasses.dataclass
+class AccelerometerHandles:
+    sensor: Accelerometer
+    logger: VectorLogSink
+    """Logs the 3-vector ``measurement`` every ``PlantParams.sensor_log_period``."""
+
+
+def add_tip_accelerometer(
+    builder: DiagramBuilder, plant: MultibodyPlant, params: PlantParams, model_instance: object = None
+) -> AccelerometerHandles:
+    """Add the accelerometer at the tip frame (plus the placement offset) and a logger."""
+    tip = (
+        plant.GetFrameByName(TIP_FRAME)
+        if model_instance is None
+        else plant.GetFrameByName(TIP_FRAME, model_instance)
+    )
+    body = tip.body()
+    X_TS = RigidTransform(RollPitchYaw(np.array(params.sensor_rpy)), np.array(params.sensor_offset))
+    X_BS = tip.GetFixedPoseInBodyFrame().multiply(X_TS)
+    sensor = builder.AddSystem(Accelerometer(body, X_BS, plant.gravity_field().gravity_vector()))
+    sensor.set_name("tip_accelerometer")
+    builder.Connect(plant.get_body_poses_output_port(), sensor.get_body_poses_input_port())
+    builder.Connect(plant.get_body_spatial_velocities_output_port(), sensor.get_body_velocities_input_port())
+    builder.Connect(
+        plant.get_body_spatial_accelerations_output_port(), sensor.get_body_accelerations_input_port()
+    )
+    logger = LogVectorOutput(sensor.get_measurement_output_port(), builder, params.sensor_log_period)
+    logger.set_name("tip_accelerometer_log")
+    return AccelerometerHandles(sensor=sensor, logger=logger)

@@ -1,0 +1,108 @@
+"""Parameters of the simulated robot (the plant) that Table 1 does not give.
+
+Everything here is a modelling choice of this project, not of the paper;
+``docs/plant.md`` explains each reading.  :class:`PlantParams` loads with
+:func:`etg_drake.params.load_params` (``yaml_load_typed``), so fields are
+floats, bools, strings, float lists and nested dataclasses only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from etg_drake.errors import ConfigError
+from etg_drake.params import check_finite, check_in_range, check_nonnegative, check_positive, check_vector
+
+
+@dataclasses.dataclass
+class CompliantJointParams:
+    """One passive, spring-damped revolute joint of the loose arm mount.
+
+    The spring stiffness k and the damping c are *derived* (in
+    :func:`etg_drake.plant.sdf.compliance_gains`) so that this joint, with
+    every other joint of the robot locked and the arm at the nominal pose
+    q₀ of Section 5.2, has the undamped natural frequency ``frequency_hz``
+    and the damping ratio ``damping_ratio``:
+
+        k = I ω² − K_g,   c = 2 ζ ω I,   ω = 2π f,
+
+    where I is the inertia of everything outboard of the joint about its
+    axis and K_g the (small) gravity stiffness at q₀.
+    """
+
+    enabled: bool = True
+    frequency_hz: float = 14.0
+    """Undamped natural frequency f, Hz (the paper saw 10–20 Hz in Y and Z)."""
+    damping_ratio: float = 0.03
+    """Damping ratio ζ (light: a few percent)."""
+
+    def validate(self, prefix: str) -> None:
+        check_in_range(f"{prefix}.frequency_hz", self.frequency_hz, 0.1, 200.0)
+        check_in_range(f"{prefix}.damping_ratio", self.damping_ratio, 0.0, 1.0)
+
+
+def _yaw_default() -> CompliantJointParams:
+    return CompliantJointParams(frequency_hz=12.0, damping_ratio=0.03)
+
+
+@dataclasses.dataclass
+class PlantParams:
+    """The simulated youBot: time step, compliance, contact, friction smoothing, sensor.
+
+    Perturbations of the plant against the controller's rigid model
+    (payload, mass scales, friction scales, sensor noise) belong here too;
+    the ``*_scale`` fields are the first of them (all 1.0 = no perturbation).
+    """
+
+    time_step: float = 1.0e-3
+    """Discrete step of the MultibodyPlant (SAP), s."""
+    rigid_arm: bool = False
+    """True welds the compliant mount joints (for model-matching tests)."""
+    mount_pitch: CompliantJointParams = dataclasses.field(default_factory=CompliantJointParams)
+    """Passive pitch of the arm mount, axis ∥ platform y through [x_r, y_r, 0] (tip moves in Z)."""
+    mount_yaw: CompliantJointParams = dataclasses.field(default_factory=_yaw_default)
+    """Passive yaw of the arm mount, axis ∥ platform z through [x_r, y_r, 0] (tip moves in Y)."""
+    mount_mass: float = 0.05
+    """Mass of each of the two small mount bodies between the passive joints, kg.
+    Taken out of the platform mass m_p so that the total mass is Table 1's."""
+
+    wheel_mu: float = 1.0
+    """Coulomb friction coefficient wheel–ground (rubber on floor)."""
+    contact_stiffness: float = 2.0e5
+    """Point-contact stiffness of wheels and casters against the ground, N/m."""
+    contact_dissipation: float = 0.02
+    """SAP linear dissipation time scale (``relaxation_time``-free Kelvin–Voigt τ_d), s."""
+    caster_radius: float = 0.02
+    """Radius of the two frictionless caster spheres (front and back), m."""
+
+    coulomb_smoothing_velocity: float = 0.01
+    """v_s of sgnε(v) = tanh(v / v_s) in Eq. (26), rim speed in m/s."""
+    friction_scale: float = 1.0
+    """Scales μ_c and μ_v in the plant only (perturbation; 1 = same as model)."""
+
+    sensor_offset: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """Accelerometer position in the tip frame (x along link 4, y left, z up at q₀), m."""
+    sensor_rpy: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """Accelerometer orientation in the tip frame (roll, pitch, yaw), rad."""
+    sensor_log_period: float = 1.0e-3
+    """Period of the accelerometer log, s (≤ 1 ms: ≥ 1 kHz)."""
+
+    def validate(self, prefix: str = "plant") -> None:
+        check_in_range(f"{prefix}.time_step", self.time_step, 1e-5, 1e-2)
+        self.mount_pitch.validate(f"{prefix}.mount_pitch")
+        self.mount_yaw.validate(f"{prefix}.mount_yaw")
+        check_positive(f"{prefix}.mount_mass", self.mount_mass)
+        check_nonnegative(f"{prefix}.wheel_mu", self.wheel_mu)
+        check_positive(f"{prefix}.contact_stiffness", self.contact_stiffness)
+        check_nonnegative(f"{prefix}.contact_dissipation", self.contact_dissipation)
+        check_positive(f"{prefix}.caster_radius", self.caster_radius)
+        check_positive(f"{prefix}.coulomb_smoothing_velocity", self.coulomb_smoothing_velocity)
+        check_nonnegative(f"{prefix}.friction_scale", self.friction_scale)
+        check_vector(f"{prefix}.sensor_offset", self.sensor_offset, 3)
+        check_vector(f"{prefix}.sensor_rpy", self.sensor_rpy, 3)
+        check_finite(f"{prefix}.sensor_log_period", self.sensor_log_period)
+        if not 0.0 < self.sensor_log_period <= 1.0e-3:
+            raise ConfigError(
+                f"{prefix}.sensor_log_period",
+                f"must lie in (0, 0.001] s (at least 1 kHz), got {self.sensor_log_period!r}",
+            )

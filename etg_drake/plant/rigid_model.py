@@ -1,0 +1,150 @@
+"""The controller's rigid model: M(q), c(q, q̇), B and Eq. (15), from the same SDFormat model.
+
+A continuous MultibodyPlant parsed from :func:`~etg_drake.plant.sdf.render_sdf`
+with the arm mount welded (``rigid_arm``), the platform attached to the
+world by a PlanarJoint (x_c, y_c, θ) whose frame on the world is at height
+z_c, so that its generalized coordinates are exactly the paper's q
+(Eq. 23) after a reordering found by joint name, and v = q̇.
+
+Drake's equations read M v̇ + C(q, v) v = τ_g(q) + τ_app, so the paper's
+c of Eq. (13) is
+
+    c(q, q̇) = C(q, q̇) q̇ − τ_g(q) + f(q̇),
+
+with f the wheel friction of Eq. (26) read as a rim force
+(:func:`~etg_drake.plant.friction.wheel_friction_torque`) on φ₁, φ₂ only.
+The constraint forces Aᵀλ of Eq. (13) are not here: Eq. (15) removes them
+with N(q) from :mod:`etg_drake.model.constraints`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from numpy.typing import NDArray
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
+
+from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.params import RobotParams
+from etg_drake.plant.friction import wheel_friction_torque
+from etg_drake.plant.params import PlantParams
+from etg_drake.plant.sdf import ARM_JOINTS, PLATFORM_BODY, WHEEL_JOINTS, render_sdf
+
+FloatArray = NDArray[np.float64]
+
+
+class RigidModel:
+    """M(q), c(q, q̇), B of Eq. (13) and τ of Eq. (15) for the paper's q (Eq. 23).
+
+    One plant Context is kept and reused; consecutive calls at the same
+    (q, q̇) share the set-state.  Arrays are in the paper's order.
+    """
+
+    def __init__(self, robot: RobotParams | None = None, plant_params: PlantParams | None = None) -> None:
+        self.robot = robot if robot is not None else RobotParams()
+        base = plant_params if plant_params is not None else PlantParams()
+        params = dataclasses.replace(base, rigid_arm=True, friction_scale=1.0)
+        self.v_s = params.coulomb_smoothing_velocity
+        plant = MultibodyPlant(0.0)
+        Parser(plant).AddModelsFromString(render_sdf(self.robot, params), "sdf")
+        platform = plant.GetBodyByName(PLATFORM_BODY)
+        self.planar = plant.AddJoint(
+            PlanarJoint(
+                "platform_planar",
+                plant.AddFrame(
+                    FixedOffsetFrame(
+                        "platform_plane", plant.world_frame(), RigidTransform([0.0, 0.0, self.robot.z_c])
+                    )
+                ),
+                platform.body_frame(),
+            )
+        )
+        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -9.81])
+        plant.Finalize()
+        if plant.num_positions() != N_Q or plant.num_velocities() != N_Q:
+            raise RuntimeError(f"rigid model has {plant.num_positions()} positions, expected {N_Q}")
+        self.plant = plant
+        self.context = plant.CreateDefaultContext()
+        # perm[i] = index in Drake's q (and v) of the paper's coordinate i.
+        perm = np.empty(N_Q, dtype=int)
+        ps = self.planar.position_start()
+        perm[X_C], perm[Y_C], perm[THETA] = ps, ps + 1, ps + 2
+        joints = (PHI1, PHI2, Q1, Q1 + 1, Q1 + 2, Q1 + 3)
+        for i, name in zip(joints, (*WHEEL_JOINTS, *ARM_JOINTS), strict=True):
+            perm[i] = plant.GetJointByName(name).position_start()
+        vs = self.planar.velocity_start()
+        vperm = perm.copy()
+        vperm[[X_C, Y_C, THETA]] = [vs, vs + 1, vs + 2]
+        if not np.array_equal(perm, vperm):
+            raise RuntimeError("rigid model: position and velocity orders differ")
+        if sorted(perm.tolist()) != list(range(N_Q)):
+            raise RuntimeError(f"rigid model: bad coordinate map {perm}")
+        self.perm = perm
+        self._ix = np.ix_(perm, perm)
+        self._b = actuation_matrix()
+        self._xd = np.zeros(2 * N_Q)
+        self._last_q: FloatArray | None = None
+        self._last_qd: FloatArray | None = None
+
+    # -------------------------------------------------------------- state
+
+    def _set(self, q: FloatArray, qdot: FloatArray | None) -> None:
+        q = np.asarray(q, dtype=float)
+        same_q = self._last_q is not None and np.array_equal(q, self._last_q)
+        if qdot is None:
+            if not same_q:
+                self._xd[self.perm] = q
+                self.plant.SetPositions(self.context, self._xd[:N_Q])
+                self._last_q = q.copy()
+            return
+        qdot = np.asarray(qdot, dtype=float)
+        if same_q and self._last_qd is not None and np.array_equal(qdot, self._last_qd):
+            return
+        self._xd[self.perm] = q
+        self._xd[N_Q + self.perm] = qdot
+        self.plant.SetPositionsAndVelocities(self.context, self._xd)
+        self._last_q = q.copy()
+        self._last_qd = qdot.copy()
+
+    # -------------------------------------------------------------- model
+
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
+        """M(q) of Eq. (13), (9, 9), symmetric positive definite, paper order."""
+        self._set(q, None)
+        return np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
+
+    def friction(self, qdot: FloatArray) -> FloatArray:
+        """The friction part of c: r F_f(r φ̇) (Eq. 26) on φ₁, φ₂, zero elsewhere."""
+        f = np.zeros(N_Q)
+        f[[PHI1, PHI2]] = wheel_friction_torque(np.asarray(qdot)[[PHI1, PHI2]], self.robot, self.v_s)
+        return f
+
+    def bias(self, q: FloatArray, qdot: FloatArray) -> FloatArray:
+        """c(q, q̇) of Eq. (13): Coriolis/centrifugal − gravity + wheel friction, (9,)."""
+        self._set(q, qdot)
+        cv = np.asarray(self.plant.CalcBiasTerm(self.context))
+        tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
+        return (cv - tau_g)[self.perm] + self.friction(qdot)
+
+    def actuation_matrix(self) -> FloatArray:
+        """B of Eq. (13), (9, 6)."""
+        return self._b.copy()
+
+    def total_mass(self) -> float:
+        return float(self.plant.CalcTotalMass(self.context))
+
+    def controls(self, q: FloatArray, qdot: FloatArray, qddot: FloatArray) -> FloatArray:
+        """τ of Eq. (15): (NᵀB)⁻¹ Nᵀ (M(q) q̈ + c(q, q̇)), shape (6,), order [τ_φ₁, τ_φ₂, τ_q₁…τ_q₄]."""
+        self._set(q, qdot)
+        m = np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
+        cv = np.asarray(self.plant.CalcBiasTerm(self.context))
+        tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
+        c = (cv - tau_g)[self.perm] + self.friction(qdot)
+        n = null_space_basis(np.asarray(q, dtype=float), self.robot)
+        rhs = n.T @ (m @ np.asarray(qddot, dtype=float) + c)
+        return np.asarray(np.linalg.solve(n.T @ self._b, rhs))

@@ -1,0 +1,262 @@
+"""The simulated youBot: a discrete (SAP, 1 ms) MultibodyPlant with wheel–ground contact.
+
+:func:`add_youbot_plant` adds the plant, the scene graph, a frictional
+ground half-space, the smoothed Coulomb wheel friction and (optionally)
+the tip accelerometer to a DiagramBuilder, and returns
+:class:`YoubotPlant`: the handles plus the maps between the plant's state
+and the paper's (q, q̇) (Eq. 23) and between τ and the actuation input.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from pydrake.geometry import Box, ProximityProperties, SceneGraph
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
+from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
+from pydrake.systems.framework import DiagramBuilder
+
+from etg_drake.coordinates import N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake.params import RobotParams
+from etg_drake.plant.accelerometer import AccelerometerHandles, add_tip_accelerometer
+from etg_drake.plant.friction import CoulombFrictionSystem
+from etg_drake.plant.params import PlantParams
+from etg_drake.plant.sdf import (
+    ACTUATED_JOINTS,
+    ARM_JOINTS,
+    MOUNT_JOINTS,
+    PLATFORM_BODY,
+    TIP_BODY,
+    TIP_FRAME,
+    WHEEL_JOINTS,
+    render_sdf,
+)
+
+FloatArray = NDArray[np.float64]
+GROUND_SIZE = 200.0
+GROUND_THICKNESS = 1.0
+
+
+def yaw_from_quaternion(wxyz: FloatArray) -> float:
+    """Heading θ (rotation about world z) of a unit quaternion [w, x, y, z]."""
+    w, x, y, z = (float(v) for v in wxyz)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+class StateMap:
+    """Maps between the simulated plant's state x = [q_plant; v_plant] and the paper's (q, q̇).
+
+    The platform is a free body whose body frame is the paper's platform
+    frame O_p, so x_c, y_c are its world x, y and θ its yaw; θ̇ is its world
+    angular velocity about z, ẋ_c, ẏ_c its world translational velocity.
+    Wheel and arm coordinates are looked up by joint name.  The platform's
+    height, roll, pitch and the two mount deflections are not part of q.
+    """
+
+    def __init__(self, plant: MultibodyPlant, z_c: float) -> None:
+        self.num_positions = plant.num_positions()
+        self.num_velocities = plant.num_velocities()
+        self.z_c = z_c
+        platform = plant.GetBodyByName(PLATFORM_BODY)
+        self.quat_start = platform.floating_positions_start()
+        self.pos_start = self.quat_start + 4
+        self.w_start = platform.floating_velocities_start_in_v()
+        self.v_start = self.w_start + 3
+        names = (*WHEEL_JOINTS, *ARM_JOINTS)
+        self.joint_q = np.array([plant.GetJointByName(n).position_start() for n in names], dtype=int)
+        self.joint_v = np.array([plant.GetJointByName(n).velocity_start() for n in names], dtype=int)
+        self.paper_joint_idx = np.array([PHI1, PHI2, Q1, Q1 + 1, Q1 + 2, Q1 + 3], dtype=int)
+        self.mount_q: dict[str, int] = {}
+        self.mount_v: dict[str, int] = {}
+        for n in MOUNT_JOINTS:
+            if plant.HasJointNamed(n) and plant.GetJointByName(n).num_positions() == 1:
+                self.mount_q[n] = plant.GetJointByName(n).position_start()
+                self.mount_v[n] = plant.GetJointByName(n).velocity_start()
+
+    @property
+    def wheel_v_indices(self) -> tuple[int, int]:
+        return int(self.joint_v[0]), int(self.joint_v[1])
+
+    def to_paper(self, x: FloatArray, theta_ref: float | None = None) -> tuple[FloatArray, FloatArray]:
+        """(q, q̇) of Eq. (23) from the plant state.  θ is wrapped to (−π, π], or
+        to the branch nearest ``theta_ref`` if given."""
+        x = np.asarray(x, dtype=float)
+        nq = self.num_positions
+        q = np.empty(N_Q)
+        qd = np.empty(N_Q)
+        q[X_C] = x[self.pos_start]
+        q[Y_C] = x[self.pos_start + 1]
+        th = yaw_from_quaternion(x[self.quat_start : self.quat_start + 4])
+        if theta_ref is not None:
+            th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
+        q[THETA] = th
+        q[self.paper_joint_idx] = x[self.joint_q]
+        v = x[nq:]
+        qd[X_C] = v[self.v_start]
+        qd[Y_C] = v[self.v_start + 1]
+        qd[THETA] = v[self.w_start + 2]
+        qd[self.paper_joint_idx] = v[self.joint_v]
+        return q, qd
+
+    def from_paper(
+        self, q: FloatArray, qdot: FloatArray, z: float | None = None, x_base: FloatArray | None = None
+    ) -> FloatArray:
+        """Plant state with the platform level at height ``z`` (default z_c) and the
+        mount undeflected, unless ``x_base`` supplies those entries."""
+        q = np.asarray(q, dtype=float)
+        qdot = np.asarray(qdot, dtype=float)
+        nq = self.num_positions
+        if x_base is None:
+            x = np.zeros(nq + self.num_velocities)
+            x[self.pos_start + 2] = self.z_c if z is None else z
+        else:
+            x = np.array(x_base, dtype=float)
+            if z is not None:
+                x[self.pos_start + 2] = z
+        half = 0.5 * q[THETA]
+        x[self.quat_start : self.quat_start + 4] = [math.cos(half), 0.0, 0.0, math.sin(half)]
+        x[self.pos_start] = q[X_C]
+        x[self.pos_start + 1] = q[Y_C]
+        x[self.joint_q] = q[self.paper_joint_idx]
+        v = x[nq:]
+        v[self.w_start : self.w_start + 3] = [0.0, 0.0, qdot[THETA]]
+        v[self.v_start] = qdot[X_C]
+        v[self.v_start + 1] = qdot[Y_C]
+        v[self.v_start + 2] = 0.0 if x_base is None else v[self.v_start + 2]
+        v[self.joint_v] = qdot[self.paper_joint_idx]
+        return x
+
+
+def actuation_permutation(plant: MultibodyPlant) -> NDArray[np.int64]:
+    """Index in the plant's actuation vector of each control of τ = [τ_φ₁, τ_φ₂, τ_q₁…τ_q₄]."""
+    out = []
+    for name in ACTUATED_JOINTS:
+        joint = plant.GetJointByName(name)
+        acts = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
+        match = [a for a in acts if a.joint().index() == joint.index()]
+        if len(match) != 1:
+            raise RuntimeError(f"joint {name!r} has {len(match)} actuators, expected 1")
+        out.append(match[0].input_start())
+    if sorted(out) != list(range(plant.num_actuated_dofs())):
+        raise RuntimeError(f"actuators {out} do not cover the plant's {plant.num_actuated_dofs()} inputs")
+    return np.array(out, dtype=np.int64)
+
+
+@dataclasses.dataclass
+class YoubotPlant:
+    """Handles of the simulated robot in a diagram under construction."""
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    model_instance: ModelInstanceIndex
+    tip_body: RigidBody
+    robot: RobotParams
+    params: PlantParams
+    state_map: StateMap
+    actuation_index: NDArray[np.int64]
+    friction: CoulombFrictionSystem
+    accelerometer: AccelerometerHandles | None
+
+    def to_paper(self, x: FloatArray, theta_ref: float | None = None) -> tuple[FloatArray, FloatArray]:
+        """(q, q̇) of Eq. (23) from a plant state vector (see :class:`StateMap`)."""
+        return self.state_map.to_paper(x, theta_ref)
+
+    def from_paper(self, q: FloatArray, qdot: FloatArray, z: float | None = None) -> FloatArray:
+        """Plant state for a paper (q, q̇), platform level at height z (default z_c)."""
+        return self.state_map.from_paper(q, qdot, z)
+
+    def actuation_from_controls(self, tau: FloatArray) -> FloatArray:
+        """The plant's actuation input u for the paper's τ = [τ_φ₁, τ_φ₂, τ_q₁…τ_q₄]."""
+        tau = np.asarray(tau, dtype=float)
+        if tau.shape != (N_CONTROLS,):
+            raise ValueError(f"tau must have shape ({N_CONTROLS},), got {tau.shape}")
+        u = np.empty(N_CONTROLS)
+        u[self.actuation_index] = tau
+        return u
+
+    def controls_from_actuation(self, u: FloatArray) -> FloatArray:
+        return np.asarray(u, dtype=float)[self.actuation_index]
+
+    def tip_position(self, plant_context: object) -> FloatArray:
+        """World position of the frame ``tip`` (the end-effector point of Eq. 24)."""
+        tip = self.plant.GetFrameByName(TIP_FRAME)
+        return np.asarray(tip.CalcPoseInWorld(plant_context).translation())
+
+
+def add_ground(plant: MultibodyPlant, params: PlantParams) -> None:
+    """A frictional ground: a 200 m × 200 m × 1 m box whose top face is z = 0.
+
+    (A box rather than a HalfSpace only to avoid Drake's warning about
+    half spaces and deformable contact; the contact is the same.)"""
+    props = ProximityProperties()
+    props.AddProperty("material", "coulomb_friction", CoulombFriction(params.wheel_mu, params.wheel_mu))
+    props.AddProperty("material", "point_contact_stiffness", params.contact_stiffness)
+    props.AddProperty("material", "hunt_crossley_dissipation", params.contact_dissipation)
+    props.AddProperty("material", "relaxation_time", params.contact_dissipation)
+    X_WG = RigidTransform([0.0, 0.0, -GROUND_THICKNESS / 2])
+    ground = Box(GROUND_SIZE, GROUND_SIZE, GROUND_THICKNESS)
+    plant.RegisterCollisionGeometry(plant.world_body(), X_WG, ground, "ground", props)
+    plant.RegisterVisualGeometry(plant.world_body(), X_WG, ground, "ground", np.array([0.8, 0.8, 0.75, 1.0]))
+
+
+def add_youbot_plant(
+    builder: DiagramBuilder,
+    robot: RobotParams | None = None,
+    params: PlantParams | None = None,
+    *,
+    accelerometer: bool = True,
+) -> YoubotPlant:
+    """Add the finalized simulated robot to ``builder`` and wire its friction (and sensor).
+
+    The plant's ``actuation`` input stays free: feed it
+    :meth:`YoubotPlant.actuation_from_controls` of τ.  Gravity −9.81 m/s² along z.
+    """
+    robot = robot if robot is not None else RobotParams()
+    params = params if params is not None else PlantParams()
+    config = MultibodyPlantConfig(
+        time_step=params.time_step,
+        discrete_contact_approximation="sap",
+        contact_model="point",
+    )
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    instance = Parser(plant).AddModelsFromString(render_sdf(robot, params), "sdf")[0]
+    add_ground(plant, params)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -9.81])
+    plant.Finalize()
+    state_map = StateMap(plant, robot.z_c)
+    friction = builder.AddSystem(
+        CoulombFrictionSystem(
+            plant.num_positions(),
+            plant.num_velocities(),
+            state_map.wheel_v_indices,
+            robot,
+            params.coulomb_smoothing_velocity,
+            params.friction_scale,
+        )
+    )
+    friction.set_name("wheel_coulomb_friction")
+    builder.Connect(plant.get_state_output_port(), friction.get_input_port(0))
+    builder.Connect(friction.get_output_port(0), plant.get_applied_generalized_force_input_port())
+    acc = add_tip_accelerometer(builder, plant, params) if accelerometer else None
+    return YoubotPlant(
+        plant=plant,
+        scene_graph=scene_graph,
+        model_instance=instance,
+        tip_body=plant.GetBodyByName(TIP_BODY),
+        robot=robot,
+        params=params,
+        state_map=state_map,
+        actuation_index=actuation_permutation(plant),
+        friction=friction,
+        accelerometer=acc,
+    )
