@@ -6,8 +6,6 @@ Everything here is a modelling choice of this project, not of the paper;
 floats, bools, strings, float lists and nested dataclasses only.
 """
 
-from __future__ import annotations
-
 import dataclasses
 
 from etg_drake.errors import ConfigError
@@ -42,7 +40,7 @@ class CompliantJointParams:
 
 
 def _yaw_default() -> CompliantJointParams:
-    return CompliantJointParams(frequency_hz=12.0, damping_ratio=0.03)
+    return CompliantJointParams(frequency_hz=10.0, damping_ratio=0.03)
 
 
 @dataclasses.dataclass
@@ -68,7 +66,7 @@ class PlantParams:
 
     wheel_mu: float = 1.0
     """Coulomb friction coefficient wheel–ground (rubber on floor)."""
-    contact_stiffness: float = 2.0e5
+    contact_stiffness: float = 1.0e6
     """Point-contact stiffness of wheels and casters against the ground, N/m."""
     contact_dissipation: float = 0.02
     """SAP linear dissipation time scale (``relaxation_time``-free Kelvin–Voigt τ_d), s."""

@@ -24,7 +24,8 @@ from pydrake.multibody.plant import (
     MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
 
 from etg_drake.coordinates import N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.params import RobotParams
@@ -51,6 +52,20 @@ def yaw_from_quaternion(wxyz: FloatArray) -> float:
     """Heading θ (rotation about world z) of a unit quaternion [w, x, y, z]."""
     w, x, y, z = (float(v) for v in wxyz)
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def _quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Hamilton product a ⊗ b of quaternions [w, x, y, z]."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ]
+    )
 
 
 class StateMap:
@@ -123,16 +138,20 @@ class StateMap:
             x = np.array(x_base, dtype=float)
             if z is not None:
                 x[self.pos_start + 2] = z
-        half = 0.5 * q[THETA]
-        x[self.quat_start : self.quat_start + 4] = [math.cos(half), 0.0, 0.0, math.sin(half)]
+        qs = slice(self.quat_start, self.quat_start + 4)
+        if x_base is None:
+            half = 0.5 * q[THETA]
+            x[qs] = [math.cos(half), 0.0, 0.0, math.sin(half)]
+        else:  # keep the base's roll and pitch, turn its heading to θ
+            half = 0.5 * (q[THETA] - yaw_from_quaternion(x[qs]))
+            x[qs] = _quat_multiply(np.array([math.cos(half), 0.0, 0.0, math.sin(half)]), x[qs])
         x[self.pos_start] = q[X_C]
         x[self.pos_start + 1] = q[Y_C]
         x[self.joint_q] = q[self.paper_joint_idx]
         v = x[nq:]
-        v[self.w_start : self.w_start + 3] = [0.0, 0.0, qdot[THETA]]
+        v[self.w_start + 2] = qdot[THETA]
         v[self.v_start] = qdot[X_C]
         v[self.v_start + 1] = qdot[Y_C]
-        v[self.v_start + 2] = 0.0 if x_base is None else v[self.v_start + 2]
         v[self.joint_v] = qdot[self.paper_joint_idx]
         return x
 
@@ -260,3 +279,38 @@ def add_youbot_plant(
         friction=friction,
         accelerometer=acc,
     )
+
+
+def actuation_gain_matrix(yb: YoubotPlant) -> FloatArray:
+    """The (6, 6) permutation P with u = P τ."""
+    p = np.zeros((N_CONTROLS, N_CONTROLS))
+    p[yb.actuation_index, np.arange(N_CONTROLS)] = 1.0
+    return p
+
+
+def build_plant_diagram(
+    robot: RobotParams | None = None,
+    params: PlantParams | None = None,
+    *,
+    accelerometer: bool = True,
+    meshcat: object = None,
+) -> tuple[Diagram, YoubotPlant]:
+    """A finished Diagram of the simulated robot with input ``tau`` (paper order) and output ``state``.
+
+    ``tau`` = [τ_φ₁, τ_φ₂, τ_q₁…τ_q₄] feeds the plant's actuation through the
+    permutation :func:`actuation_gain_matrix`; ``state`` is the plant state
+    (map it with :meth:`YoubotPlant.to_paper`).  Pass a ``pydrake.geometry.Meshcat``
+    to visualize.
+    """
+    builder = DiagramBuilder()
+    yb = add_youbot_plant(builder, robot, params, accelerometer=accelerometer)
+    gain = builder.AddSystem(MatrixGain(actuation_gain_matrix(yb)))
+    gain.set_name("tau_to_actuation")
+    builder.Connect(gain.get_output_port(), yb.plant.get_actuation_input_port())
+    builder.ExportInput(gain.get_input_port(), "tau")
+    builder.ExportOutput(yb.plant.get_state_output_port(), "state")
+    if meshcat is not None:
+        from etg_drake.plant.meshcat import add_meshcat_visualizer
+
+        add_meshcat_visualizer(builder, yb.scene_graph, meshcat)
+    return builder.Build(), yb
