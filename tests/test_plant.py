@@ -137,7 +137,7 @@ def _drive(tau_wheels: tuple[float, float], duration: float = 2.0):
     lateral, longitudinal = [], []
     theta = 0.0
     r = yb.robot.r
-    for k in range(1, int(round(duration / 1e-3)) + 1):
+    for k in range(1, round(duration / 1e-3) + 1):
         sim.AdvanceTo(k * 1e-3)
         q, qd = yb.to_paper(yb.plant.GetPositionsAndVelocities(pc), theta)
         theta = q[2]
@@ -148,7 +148,7 @@ def _drive(tau_wheels: tuple[float, float], duration: float = 2.0):
 
 
 def test_equal_wheel_torques_drive_straight() -> None:
-    yb, q, qd, lat, lon = _drive((0.15, 0.15))
+    _yb, q, qd, lat, lon = _drive((0.15, 0.15))
     assert q[0] > 0.2 and qd[0] > 0.2  # moved forward
     assert abs(q[1]) < 1e-6 and abs(q[2]) < 1e-6
     assert qd[3] == pytest.approx(qd[4], rel=1e-9)
@@ -171,7 +171,7 @@ def test_opposite_wheel_torques_turn_without_lateral_slip() -> None:
 def test_compliant_mode_frequency_and_damping(joint_name: str) -> None:
     params = PlantParams()
     cfg = params.mount_pitch if joint_name == "mount_pitch" else params.mount_yaw
-    _, yb, ctx, pc, sim = _sim(params)
+    _, yb, _ctx, pc, sim = _sim(params)
     plant = yb.plant
     joint = plant.GetJointByName(joint_name)
     for j in plant.GetJointIndices():
