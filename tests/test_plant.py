@@ -281,3 +281,20 @@ def test_accelerometer_reads_plus_g_up_at_rest() -> None:
     np.testing.assert_allclose(reading, expected, atol=2e-3)
     assert reading[2] == pytest.approx(9.81, rel=1e-3)
     assert abs(reading[1]) < 1e-3
+
+
+def test_perturbations_reach_the_plant_only() -> None:
+    from etg_drake.plant.rigid_model import RigidModel
+
+    nominal = PlantParams()
+    perturbed = PlantParams(tip_payload_mass=0.5, arm_mass_scale=1.2, platform_mass_scale=0.9)
+    _, yb, _, pc, _ = _sim(perturbed)
+    robot = yb.robot
+    expected = 0.9 * robot.m_p + 2 * robot.m_w + 1.2 * sum(robot.m_arm) + 0.5
+    assert yb.plant.CalcTotalMass(pc) == pytest.approx(expected, rel=1e-12)
+    assert RigidModel(robot, perturbed).total_mass() == pytest.approx(RigidModel(robot, nominal).total_mass())
+    # The springs are tuned on the nominal robot: the payload does not retune them.
+    assert render_sdf(plant=perturbed).count("<spring_stiffness>") == 2
+    k_nom = [s.default_stiffness() for s in _springs(_sim(nominal)[1].plant)]
+    k_pert = [s.default_stiffness() for s in _springs(yb.plant)]
+    assert k_pert == k_nom

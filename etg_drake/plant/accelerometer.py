@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from pydrake.systems.sensors import Accelerometer
 
+from etg_drake.plant._typing import arr
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf import TIP_FRAME
 
@@ -35,18 +35,14 @@ class AccelerometerHandles:
 
 
 def add_tip_accelerometer(
-    builder: DiagramBuilder, plant: MultibodyPlant, params: PlantParams, model_instance: object = None
+    builder: DiagramBuilder, plant: MultibodyPlant, params: PlantParams
 ) -> AccelerometerHandles:
-    """Add the accelerometer at the tip frame (plus the placement offset) and a logger."""
-    tip = (
-        plant.GetFrameByName(TIP_FRAME)
-        if model_instance is None
-        else plant.GetFrameByName(TIP_FRAME, model_instance)
-    )
-    body = tip.body()
-    X_TS = RigidTransform(RollPitchYaw(np.array(params.sensor_rpy)), np.array(params.sensor_offset))
+    """Add the accelerometer at the frame ``tip`` (plus the placement offset) and a logger."""
+    tip = plant.GetFrameByName(TIP_FRAME)
+    X_TS = RigidTransform(RollPitchYaw(arr(params.sensor_rpy)), arr(params.sensor_offset))
     X_BS = tip.GetFixedPoseInBodyFrame().multiply(X_TS)
-    sensor = builder.AddSystem(Accelerometer(body, X_BS, plant.gravity_field().gravity_vector()))
+    sensor = Accelerometer(tip.body(), X_BS, plant.gravity_field().gravity_vector())
+    builder.AddSystem(sensor)
     sensor.set_name("tip_accelerometer")
     builder.Connect(plant.get_body_poses_output_port(), sensor.get_body_poses_input_port())
     builder.Connect(plant.get_body_spatial_velocities_output_port(), sensor.get_body_velocities_input_port())

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.params import RobotParams
+from etg_drake.plant._typing import arr
 
 FloatArray = NDArray[np.float64]
 
@@ -39,7 +40,7 @@ def wheel_friction_torque(
     return coulomb_torque(phidot, robot, v_s, scale) + viscous_torque(phidot, robot, scale)
 
 
-class CoulombFrictionSystem(LeafSystem):  # type: ignore[misc]
+class CoulombFrictionSystem(LeafSystem):
     """Reads the plant state, writes −(Coulomb torque) on the wheel velocities.
 
     Input ``state`` (the plant's state vector); output ``generalized_force``
@@ -67,8 +68,8 @@ class CoulombFrictionSystem(LeafSystem):  # type: ignore[misc]
         self.DeclareVectorOutputPort("generalized_force", num_velocities, self._calc)
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        x = self.get_input_port(0).Eval(context)
+        x = np.asarray(self.get_input_port(0).Eval(context))
         phidot = x[self._nq + self._idx]
         tau = np.zeros(self._nv)
         tau[self._idx] = -coulomb_torque(phidot, self._robot, self._v_s, self._scale)
-        output.SetFromVector(tau)
+        output.SetFromVector(arr(tau))

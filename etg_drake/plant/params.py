@@ -78,12 +78,28 @@ class PlantParams:
     friction_scale: float = 1.0
     """Scales μ_c and μ_v in the plant only (perturbation; 1 = same as model)."""
 
+    tip_payload_mass: float = 0.0
+    """Point mass at the tip (on link 4), kg; plant only (perturbation)."""
+    arm_mass_scale: float = 1.0
+    """Scales the masses and inertias of arm links 1–4; plant only (perturbation)."""
+    platform_mass_scale: float = 1.0
+    """Scales the platform body's mass and inertia (not the wheels); plant only (perturbation)."""
+
     sensor_offset: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     """Accelerometer position in the tip frame (x along link 4, y left, z up at q₀), m."""
     sensor_rpy: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     """Accelerometer orientation in the tip frame (roll, pitch, yaw), rad."""
     sensor_log_period: float = 1.0e-3
     """Period of the accelerometer log, s (≤ 1 ms: ≥ 1 kHz)."""
+
+    def nominal(self) -> "PlantParams":
+        """A copy with every perturbation field at its neutral value (what the controller's model uses).
+
+        The compliance (spring stiffness) is always derived from the nominal robot, so a
+        perturbation shifts the plant's mode frequencies as it would on a real robot."""
+        return dataclasses.replace(
+            self, friction_scale=1.0, tip_payload_mass=0.0, arm_mass_scale=1.0, platform_mass_scale=1.0
+        )
 
     def validate(self, prefix: str = "plant") -> None:
         check_in_range(f"{prefix}.time_step", self.time_step, 1e-5, 1e-2)
@@ -96,6 +112,9 @@ class PlantParams:
         check_positive(f"{prefix}.caster_radius", self.caster_radius)
         check_positive(f"{prefix}.coulomb_smoothing_velocity", self.coulomb_smoothing_velocity)
         check_nonnegative(f"{prefix}.friction_scale", self.friction_scale)
+        check_nonnegative(f"{prefix}.tip_payload_mass", self.tip_payload_mass)
+        check_in_range(f"{prefix}.arm_mass_scale", self.arm_mass_scale, 0.1, 10.0)
+        check_in_range(f"{prefix}.platform_mass_scale", self.platform_mass_scale, 0.1, 10.0)
         check_vector(f"{prefix}.sensor_offset", self.sensor_offset, 3)
         check_vector(f"{prefix}.sensor_rpy", self.sensor_rpy, 3)
         check_finite(f"{prefix}.sensor_log_period", self.sensor_log_period)

@@ -31,6 +31,7 @@ from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.params import RobotParams
+from etg_drake.plant._typing import arr
 from etg_drake.plant.friction import wheel_friction_torque
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf import ARM_JOINTS, PLATFORM_BODY, WHEEL_JOINTS, render_sdf
@@ -41,6 +42,9 @@ FloatArray = NDArray[np.float64]
 class RigidModel:
     """M(q), c(q, q̇), B of Eq. (13) and τ of Eq. (15) for the paper's q (Eq. 23).
 
+    Built from ``plant_params.nominal()``: the perturbation fields of PlantParams
+    (payload, mass and friction scales) never reach the controller's model.
+
     One plant Context is kept and reused; consecutive calls at the same
     (q, q̇) share the set-state.  Arrays are in the paper's order.
     """
@@ -48,7 +52,7 @@ class RigidModel:
     def __init__(self, robot: RobotParams | None = None, plant_params: PlantParams | None = None) -> None:
         self.robot = robot if robot is not None else RobotParams()
         base = plant_params if plant_params is not None else PlantParams()
-        params = dataclasses.replace(base, rigid_arm=True, friction_scale=1.0)
+        params = dataclasses.replace(base.nominal(), rigid_arm=True)
         self.v_s = params.coulomb_smoothing_velocity
         plant = MultibodyPlant(0.0)
         Parser(plant).AddModelsFromString(render_sdf(self.robot, params), "sdf")
@@ -58,13 +62,13 @@ class RigidModel:
                 "platform_planar",
                 plant.AddFrame(
                     FixedOffsetFrame(
-                        "platform_plane", plant.world_frame(), RigidTransform([0.0, 0.0, self.robot.z_c])
+                        "platform_plane", plant.world_frame(), RigidTransform(arr([0.0, 0.0, self.robot.z_c]))
                     )
                 ),
                 platform.body_frame(),
             )
         )
-        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -9.81])
+        plant.mutable_gravity_field().set_gravity_vector(arr([0.0, 0.0, -9.81]))
         plant.Finalize()
         if plant.num_positions() != N_Q or plant.num_velocities() != N_Q:
             raise RuntimeError(f"rigid model has {plant.num_positions()} positions, expected {N_Q}")
@@ -99,7 +103,7 @@ class RigidModel:
         if qdot is None:
             if not same_q:
                 self._xd[self.perm] = q
-                self.plant.SetPositions(self.context, self._xd[:N_Q])
+                self.plant.SetPositions(self.context, arr(self._xd[:N_Q]))
                 self._last_q = q.copy()
             return
         qdot = np.asarray(qdot, dtype=float)
@@ -107,7 +111,7 @@ class RigidModel:
             return
         self._xd[self.perm] = q
         self._xd[N_Q + self.perm] = qdot
-        self.plant.SetPositionsAndVelocities(self.context, self._xd)
+        self.plant.SetPositionsAndVelocities(self.context, arr(self._xd))
         self._last_q = q.copy()
         self._last_qd = qdot.copy()
 

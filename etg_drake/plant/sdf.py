@@ -88,8 +88,8 @@ def _sphere(m: float, radius: float) -> Inertial:
 
 
 def platform_inertial(robot: RobotParams, plant: PlantParams) -> Inertial:
-    """The platform box; its mass is m_p less the two mount bodies."""
-    m = robot.m_p - 2.0 * plant.mount_mass
+    """The platform box; its mass is m_p (times ``platform_mass_scale``) less the two mount bodies."""
+    m = robot.m_p * plant.platform_mass_scale - 2.0 * plant.mount_mass
     return _box(m, 2 * robot.d1, _platform_width(robot), PLATFORM_HEIGHT, (0.0, 0.0, -PLATFORM_HEIGHT / 2))
 
 
@@ -100,15 +100,27 @@ def wheel_inertial(robot: RobotParams) -> Inertial:
     return Inertial(m, (0.0, 0.0, 0.0), (side, 0.5 * m * r * r, side))
 
 
-def arm_inertials(robot: RobotParams) -> tuple[Inertial, Inertial, Inertial, Inertial]:
-    """Links 1…4 in their own frames (origin on the joint axis that moves them)."""
-    m1, m2, m3, m4 = robot.m_arm
+def arm_inertials(
+    robot: RobotParams, mass_scale: float = 1.0, tip_payload: float = 0.0
+) -> tuple[Inertial, Inertial, Inertial, Inertial]:
+    """Links 1…4 in their own frames (origin on the joint axis that moves them).
+
+    ``mass_scale`` scales masses (and so inertias); ``tip_payload`` adds a point
+    mass at the tip, l₄ along link 4's x axis (the axes stay principal)."""
+    m1, m2, m3, m4 = (mass_scale * m for m in robot.m_arm)
     w1, w2, w3, w4 = ARM_LINK_WIDTH
+    link4 = _box(m4, robot.l4, w4, w4, (robot.l4 / 2, 0.0, 0.0))
+    if tip_payload > 0.0:
+        m = m4 + tip_payload
+        x = (m4 * robot.l4 / 2 + tip_payload * robot.l4) / m
+        extra = m4 * (x - robot.l4 / 2) ** 2 + tip_payload * (robot.l4 - x) ** 2
+        ixx, iyy, izz = link4.inertia
+        link4 = Inertial(m, (x, 0.0, 0.0), (ixx, iyy + extra, izz + extra))
     return (
         _cylinder_z(m1, w1 / 2, robot.z_r, (robot.l1 / 2, 0.0, robot.z_r / 2)),
         _box(m2, robot.l2, w2, w2, (robot.l2 / 2, 0.0, 0.0)),
         _box(m3, robot.l3, w3, w3, (robot.l3 / 2, 0.0, 0.0)),
-        _box(m4, robot.l4, w4, w4, (robot.l4 / 2, 0.0, 0.0)),
+        link4,
     )
 
 
@@ -294,7 +306,7 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
     r, d = robot.r, robot.d
     zc = robot.z_c
     rc = plant.caster_radius
-    gains = compliance_gains(robot, plant)
+    gains = compliance_gains(robot, plant.nominal())
     grey, dark, orange = "0.6 0.6 0.6 1", "0.15 0.15 0.15 1", "0.95 0.55 0.1 1"
     out = [
         '<?xml version="1.0"?>\n',
@@ -354,7 +366,7 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
     ):
         out.append(_mount_joint(name, parent, child, axis, cfg, gains[name], plant.rigid_arm))
     # Arm links at q = 0.
-    links = arm_inertials(robot)
+    links = arm_inertials(robot, plant.arm_mass_scale, plant.tip_payload_mass)
     poses = arm_link_poses(robot, (0.0, 0.0, 0.0, 0.0))
     lengths = robot.lengths
     for i in range(4):

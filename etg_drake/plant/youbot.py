@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from pydrake.geometry import Box, ProximityProperties, SceneGraph
+from pydrake.geometry import Box, Meshcat, ProximityProperties, SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
@@ -24,11 +24,12 @@ from pydrake.multibody.plant import (
     MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from etg_drake.coordinates import N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.params import RobotParams
+from etg_drake.plant._typing import arr
 from etg_drake.plant.accelerometer import AccelerometerHandles, add_tip_accelerometer
 from etg_drake.plant.friction import CoulombFrictionSystem
 from etg_drake.plant.params import PlantParams
@@ -206,7 +207,7 @@ class YoubotPlant:
     def controls_from_actuation(self, u: FloatArray) -> FloatArray:
         return np.asarray(u, dtype=float)[self.actuation_index]
 
-    def tip_position(self, plant_context: object) -> FloatArray:
+    def tip_position(self, plant_context: Context) -> FloatArray:
         """World position of the frame ``tip`` (the end-effector point of Eq. 24)."""
         tip = self.plant.GetFrameByName(TIP_FRAME)
         return np.asarray(tip.CalcPoseInWorld(plant_context).translation())
@@ -222,10 +223,10 @@ def add_ground(plant: MultibodyPlant, params: PlantParams) -> None:
     props.AddProperty("material", "point_contact_stiffness", params.contact_stiffness)
     props.AddProperty("material", "hunt_crossley_dissipation", params.contact_dissipation)
     props.AddProperty("material", "relaxation_time", params.contact_dissipation)
-    X_WG = RigidTransform([0.0, 0.0, -GROUND_THICKNESS / 2])
+    X_WG = RigidTransform(arr([0.0, 0.0, -GROUND_THICKNESS / 2]))
     ground = Box(GROUND_SIZE, GROUND_SIZE, GROUND_THICKNESS)
     plant.RegisterCollisionGeometry(plant.world_body(), X_WG, ground, "ground", props)
-    plant.RegisterVisualGeometry(plant.world_body(), X_WG, ground, "ground", np.array([0.8, 0.8, 0.75, 1.0]))
+    plant.RegisterVisualGeometry(plant.world_body(), X_WG, ground, "ground", arr([0.8, 0.8, 0.75, 1.0]))
 
 
 def add_youbot_plant(
@@ -253,16 +254,15 @@ def add_youbot_plant(
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -9.81])
     plant.Finalize()
     state_map = StateMap(plant, robot.z_c)
-    friction = builder.AddSystem(
-        CoulombFrictionSystem(
-            plant.num_positions(),
-            plant.num_velocities(),
-            state_map.wheel_v_indices,
-            robot,
-            params.coulomb_smoothing_velocity,
-            params.friction_scale,
-        )
+    friction = CoulombFrictionSystem(
+        plant.num_positions(),
+        plant.num_velocities(),
+        state_map.wheel_v_indices,
+        robot,
+        params.coulomb_smoothing_velocity,
+        params.friction_scale,
     )
+    builder.AddSystem(friction)
     friction.set_name("wheel_coulomb_friction")
     builder.Connect(plant.get_state_output_port(), friction.get_input_port(0))
     builder.Connect(friction.get_output_port(0), plant.get_applied_generalized_force_input_port())
@@ -293,7 +293,7 @@ def build_plant_diagram(
     params: PlantParams | None = None,
     *,
     accelerometer: bool = True,
-    meshcat: object = None,
+    meshcat: Meshcat | None = None,
 ) -> tuple[Diagram, YoubotPlant]:
     """A finished Diagram of the simulated robot with input ``tau`` (paper order) and output ``state``.
 
@@ -304,7 +304,7 @@ def build_plant_diagram(
     """
     builder = DiagramBuilder()
     yb = add_youbot_plant(builder, robot, params, accelerometer=accelerometer)
-    gain = builder.AddSystem(MatrixGain(actuation_gain_matrix(yb)))
+    gain = builder.AddSystem(MatrixGain(arr(actuation_gain_matrix(yb))))
     gain.set_name("tau_to_actuation")
     builder.Connect(gain.get_output_port(), yb.plant.get_actuation_input_port())
     builder.ExportInput(gain.get_input_port(), "tau")

@@ -1,0 +1,83 @@
+"""Benchmark of the simulated youBot and of the rigid model.
+
+Prints (median of several runs):
+* wall time per simulated second of the plant alone — compliant mount, wheel–ground
+  contact (SAP, 1 ms), Coulomb friction system, accelerometer logged at 1 kHz, no Meshcat —
+  driving with constant wheel torques and gravity-compensating arm torques;
+* µs per call of RigidModel.controls() (Eq. 15), mass_matrix() and bias().
+
+Run: /work/venv/bin/python benchmarks/bench_plant.py [--runs N] [--sim-seconds T]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from etg_drake.plant.params import PlantParams
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.plant.youbot import build_plant_diagram
+
+Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])
+
+
+def plant_wall_per_sim_second(sim_seconds: float) -> float:
+    diagram, yb = build_plant_diagram(params=PlantParams(), accelerometer=True)
+    ctx = diagram.CreateDefaultContext()
+    pc = yb.plant.GetMyMutableContextFromRoot(ctx)
+    yb.plant.SetPositionsAndVelocities(pc, yb.from_paper(Q0, np.zeros(9)))
+    tau = RigidModel(yb.robot).controls(Q0, np.zeros(9), np.zeros(9))
+    tau[:2] = [0.15, 0.05]
+    diagram.get_input_port(0).FixValue(ctx, tau)
+    sim = Simulator(diagram, ctx)
+    sim.Initialize()
+    start = time.perf_counter()
+    sim.AdvanceTo(sim_seconds)
+    wall = time.perf_counter() - start
+    assert yb.accelerometer is not None
+    n_log = yb.accelerometer.logger.FindLog(ctx).num_samples()
+    assert n_log >= sim_seconds * 1000, n_log
+    return wall / sim_seconds
+
+
+def per_call_us(fn, n: int) -> float:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(0)
+    qs = Q0 + rng.uniform(-0.3, 0.3, (n, 9))
+    qds = rng.uniform(-1, 1, (n, 9))
+    qdds = rng.uniform(-1, 1, (n, 9))
+    start = time.perf_counter()
+    for i in range(n):
+        fn(qs[i], qds[i], qdds[i])
+    return (time.perf_counter() - start) / n * 1e6
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--sim-seconds", type=float, default=5.0)
+    parser.add_argument("--calls", type=int, default=5000)
+    args = parser.parse_args()
+
+    walls = [plant_wall_per_sim_second(args.sim_seconds) for _ in range(args.runs)]
+    print(
+        f"plant (compliant, SAP contact 1 ms, friction, accelerometer log 1 kHz, no Meshcat): "
+        f"median {statistics.median(walls):.3f} s wall per simulated s "
+        f"(runs: {', '.join(f'{w:.3f}' for w in walls)}; {args.sim_seconds} s each)"
+    )
+    model = RigidModel()
+    for name, fn in (
+        ("controls(q, qdot, qddot)", model.controls),
+        ("mass_matrix(q)", lambda q, qd, qdd: model.mass_matrix(q)),
+        ("bias(q, qdot)", lambda q, qd, qdd: model.bias(q, qd)),
+    ):
+        times = [per_call_us(fn, args.calls) for _ in range(args.runs)]
+        print(f"RigidModel.{name}: median {statistics.median(times):.1f} µs per call ({args.calls} calls x {args.runs})")
+
+
+if __name__ == "__main__":
+    main()
