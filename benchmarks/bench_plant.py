@@ -14,7 +14,11 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -57,7 +61,9 @@ def per_call_us(fn, n: int) -> float:  # type: ignore[no-untyped-def]
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--sim-seconds", type=float, default=5.0)
     parser.add_argument("--calls", type=int, default=5000)
@@ -76,7 +82,8 @@ def main() -> None:
         ("bias(q, qdot)", lambda q, qd, qdd: model.bias(q, qd)),
     ):
         times = [per_call_us(fn, args.calls) for _ in range(args.runs)]
-        print(f"RigidModel.{name}: median {statistics.median(times):.1f} µs per call ({args.calls} calls x {args.runs})")
+        med = statistics.median(times)
+        print(f"RigidModel.{name}: median {med:.1f} µs per call ({args.calls} calls x {args.runs})")
 
 
 if __name__ == "__main__":

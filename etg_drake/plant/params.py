@@ -66,7 +66,7 @@ class PlantParams:
 
     wheel_mu: float = 1.0
     """Coulomb friction coefficient wheel–ground (rubber on floor)."""
-    contact_stiffness: float = 1.0e6
+    contact_stiffness: float = 1.0e7
     """Point-contact stiffness of wheels and casters against the ground, N/m."""
     contact_dissipation: float = 0.02
     """SAP linear dissipation time scale (``relaxation_time``-free Kelvin–Voigt τ_d), s."""
