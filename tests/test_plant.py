@@ -298,3 +298,13 @@ def test_perturbations_reach_the_plant_only() -> None:
     k_nom = [s.default_stiffness() for s in _springs(_sim(nominal)[1].plant)]
     k_pert = [s.default_stiffness() for s in _springs(yb.plant)]
     assert k_pert == k_nom
+
+
+def test_meshcat_visualizer_draws_the_robot() -> None:
+    from pydrake.geometry import Meshcat
+
+    meshcat = Meshcat()
+    diagram, _ = build_plant_diagram(meshcat=meshcat, accelerometer=False)
+    assert not meshcat.HasPath("/drake/visualizer/youbot")
+    diagram.ForcedPublish(diagram.CreateDefaultContext())
+    assert meshcat.HasPath("/drake/visualizer/youbot/link4")
