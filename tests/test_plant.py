@@ -127,10 +127,12 @@ def test_control_map_reaches_the_named_joints() -> None:
 
 
 def _drive(tau_wheels: tuple[float, float], duration: float = 2.0):
-    """Constant wheel torques, arm joints locked at q₀; returns q, q̇ and the slip velocities."""
+    """Constant wheel torques from rest (settled), arm joints locked at q₀; returns q, q̇ and the
+    lateral (−sθ ẋ + cθ ẏ) and longitudinal (cθ ẋ + sθ ẏ − r(φ̇₁+φ̇₂)/2) slip velocities."""
     _, yb, ctx, pc, sim = _sim()
     for name in ARM_JOINTS:
         yb.plant.GetJointByName(name).Lock(pc)
+    sim.AdvanceTo(0.3)  # settle onto the contacts with zero torque
     ctx_tau = np.zeros(6)
     ctx_tau[:2] = tau_wheels
     sim.get_system().get_input_port(0).FixValue(ctx, ctx_tau)
@@ -138,7 +140,7 @@ def _drive(tau_wheels: tuple[float, float], duration: float = 2.0):
     theta = 0.0
     r = yb.robot.r
     for k in range(1, round(duration / 1e-3) + 1):
-        sim.AdvanceTo(k * 1e-3)
+        sim.AdvanceTo(0.3 + k * 1e-3)
         q, qd = yb.to_paper(yb.plant.GetPositionsAndVelocities(pc), theta)
         theta = q[2]
         c, s = math.cos(theta), math.sin(theta)
@@ -152,7 +154,7 @@ def test_equal_wheel_torques_drive_straight() -> None:
     assert q[0] > 0.2 and qd[0] > 0.2  # moved forward
     assert abs(q[1]) < 1e-6 and abs(q[2]) < 1e-6
     assert qd[3] == pytest.approx(qd[4], rel=1e-9)
-    assert lat.max() < 1e-3 and lon.max() < 2e-3
+    assert lat.max() < 1e-3 and lon.max() < 5e-4
 
 
 def test_opposite_wheel_torques_turn_without_lateral_slip() -> None:
@@ -160,7 +162,7 @@ def test_opposite_wheel_torques_turn_without_lateral_slip() -> None:
     assert q[2] > 0.5 and qd[2] > 0.5  # φ₁ (right) forward, φ₂ back: counter-clockwise
     r, d = yb.robot.r, yb.robot.d
     assert qd[2] == pytest.approx(r / (2 * d) * (qd[3] - qd[4]), rel=2e-3)  # Eq. (25), first row
-    assert lat.max() < 1e-3 and lon.max() < 2e-3
+    assert lat.max() < 1e-3 and lon.max() < 5e-4
     print(f"turning: max lateral slip {lat.max():.2e} m/s, max longitudinal slip {lon.max():.2e} m/s")
 
 
@@ -281,6 +283,28 @@ def test_accelerometer_reads_plus_g_up_at_rest() -> None:
     np.testing.assert_allclose(reading, expected, atol=2e-3)
     assert reading[2] == pytest.approx(9.81, rel=1e-3)
     assert abs(reading[1]) < 1e-3
+    # The preloaded mount springs hold the arm at q₀: no sag, the tip rests at k(q₀).
+    x = yb.plant.GetPositions(pc)
+    for name, iq in yb.state_map.mount_q.items():
+        assert abs(x[iq]) < 5e-5, name
+    np.testing.assert_allclose(yb.tip_position(pc), end_effector_position(Q0, yb.robot), atol=1e-4)
+    assert abs(reading[0]) < 5e-3
+
+
+def test_unloaded_springs_sag_under_gravity() -> None:
+    _, yb, _, pc, sim = _sim(PlantParams(preload_springs=False))
+    for name in ARM_JOINTS:
+        yb.plant.GetJointByName(name).Lock(pc)
+    sim.AdvanceTo(2.0)
+    pitch = yb.plant.GetPositions(pc)[yb.state_map.mount_q["mount_pitch"]]
+    # Independent expectation: the plant's gravity torque on the mount pitch over its stiffness.
+    (spring,) = [s for s in _springs(yb.plant) if s.joint().name() == "mount_pitch"]
+    x = yb.plant.GetPositions(pc)
+    x[yb.state_map.mount_q["mount_pitch"]] = 0.0
+    yb.plant.SetPositions(pc, x)
+    tau_g = yb.plant.CalcGravityGeneralizedForces(pc)[yb.plant.GetJointByName("mount_pitch").velocity_start()]
+    assert pitch == pytest.approx(tau_g / spring.default_stiffness(), rel=0.02)
+    assert pitch > 1e-3  # positive = the arm droops
 
 
 def test_perturbations_reach_the_plant_only() -> None:

@@ -60,6 +60,9 @@ class PlantParams:
     """Passive pitch of the arm mount, axis ∥ platform y through [x_r, y_r, 0] (tip moves in Z)."""
     mount_yaw: CompliantJointParams = dataclasses.field(default_factory=_yaw_default)
     """Passive yaw of the arm mount, axis ∥ platform z through [x_r, y_r, 0] (tip moves in Y)."""
+    preload_springs: bool = True
+    """Set each mount spring's reference angle so that, at q₀ under gravity, the mount is
+    undeflected (the arm then rests at k(q₀) instead of sagging ~1.3 mm)."""
     mount_mass: float = 0.05
     """Mass of each of the two small mount bodies between the passive joints, kg.
     Taken out of the platform mass m_p so that the total mass is Table 1's."""

@@ -179,6 +179,9 @@ class SpringGains:
     damping: float
     inertia: float
     gravity_stiffness: float
+    reference: float
+    """Spring reference angle (rad): 0, or with ``preload_springs`` the angle that cancels
+    the gravity torque at q₀, so the equilibrium deflection there is zero."""
 
 
 def compliance_gains(robot: RobotParams, plant: PlantParams) -> dict[str, SpringGains]:
@@ -203,11 +206,15 @@ def compliance_gains(robot: RobotParams, plant: PlantParams) -> dict[str, Spring
         # Potential energy m g z(α); for a horizontal axis d²z/dα² = −h (height of the CoM above it).
         k_g = -mass * GRAVITY * (com[2] - base[2]) if abs(axis[2]) < 0.5 else 0.0
         omega = 2.0 * math.pi * cfg.frequency_hz
+        stiffness = inertia * omega**2 - k_g
+        # Gravity torque about the axis at q₀; the spring −k(α − α_ref) balances it at α = 0.
+        tau_g = float(axis @ np.cross(com - base, np.array([0.0, 0.0, -mass * GRAVITY])))
         gains[name] = SpringGains(
-            stiffness=inertia * omega**2 - k_g,
+            stiffness=stiffness,
             damping=2.0 * cfg.damping_ratio * omega * inertia,
             inertia=inertia,
             gravity_stiffness=k_g,
+            reference=(-tau_g / stiffness if plant.preload_springs else 0.0) + 0.0,  # no "-0.0"
         )
     return gains
 
@@ -273,6 +280,7 @@ def _joint(
     effort: float | None = None,
     damping: float = 0.0,
     stiffness: float | None = None,
+    reference: float = 0.0,
 ) -> str:
     if axis is None:
         return (
@@ -284,7 +292,10 @@ def _joint(
         lim += f"<effort>{_f(effort)}</effort>"
     dyn = f"<damping>{_f(damping)}</damping>"
     if stiffness is not None:
-        dyn += f"<spring_reference>0</spring_reference><spring_stiffness>{_f(stiffness)}</spring_stiffness>"
+        dyn += (
+            f"<spring_reference>{_f(reference)}</spring_reference>"
+            f"<spring_stiffness>{_f(stiffness)}</spring_stiffness>"
+        )
     return (
         f'    <joint name="{name}" type="revolute">\n      <parent>{parent}</parent><child>{child}</child>\n'
         f"      <axis>\n        <xyz>{_v(*axis)}</xyz>\n        <limit>{lim}</limit>\n"
@@ -425,7 +436,16 @@ def _mount_joint(
 ) -> str:
     if rigid or not cfg.enabled:
         return _joint(name, parent, child, None)
-    return _joint(name, parent, child, axis, effort=0.0, damping=gains.damping, stiffness=gains.stiffness)
+    return _joint(
+        name,
+        parent,
+        child,
+        axis,
+        effort=0.0,
+        damping=gains.damping,
+        stiffness=gains.stiffness,
+        reference=gains.reference,
+    )
 
 
 def write_default_sdf(path: Path = DEFAULT_SDF_PATH) -> Path:
