@@ -14,7 +14,7 @@ from etg_drake.errors import ConfigError
 from etg_drake.model.kinematics import end_effector_position
 from etg_drake.params import RobotParams, load_params
 from etg_drake.plant.params import PlantParams
-from etg_drake.plant.sdf import ARM_JOINTS, DEFAULT_SDF_PATH, MOUNT_JOINTS, render_sdf
+from etg_drake.plant.sdf import ARM_JOINTS, DEFAULT_SDF_PATH, MOUNT_JOINTS, WHEEL_LINKS, render_sdf
 from etg_drake.plant.youbot import build_plant_diagram
 
 Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])
@@ -136,7 +136,7 @@ def _drive(tau_wheels: tuple[float, float], duration: float = 2.0):
     ctx_tau = np.zeros(6)
     ctx_tau[:2] = tau_wheels
     sim.get_system().get_input_port(0).FixValue(ctx, ctx_tau)
-    lateral, longitudinal = [], []
+    lateral, longitudinal, wheel_slip = [], [], []
     theta = 0.0
     r = yb.robot.r
     for k in range(1, round(duration / 1e-3) + 1):
@@ -145,12 +145,25 @@ def _drive(tau_wheels: tuple[float, float], duration: float = 2.0):
         theta = q[2]
         c, s = math.cos(theta), math.sin(theta)
         lateral.append(-s * qd[0] + c * qd[1])
+        wheel_slip.append(_wheel_contact_slip(yb, pc))
         longitudinal.append(c * qd[0] + s * qd[1] - 0.5 * r * (qd[3] + qd[4]))
-    return yb, q, qd, np.abs(lateral), np.abs(longitudinal)
+    return yb, q, qd, np.abs(lateral), np.abs(longitudinal), np.array(wheel_slip)
+
+
+def _wheel_contact_slip(yb, pc) -> float:  # type: ignore[no-untyped-def]
+    """Largest tangential slip speed of the wheel contacts, as the contact solver reports it."""
+    results = yb.plant.get_contact_results_output_port().Eval(pc)
+    wheels = {yb.plant.GetBodyByName(n).index() for n in WHEEL_LINKS}
+    slips = [0.0]
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        if info.bodyA_index() in wheels or info.bodyB_index() in wheels:
+            slips.append(info.slip_speed())
+    return max(slips)
 
 
 def test_equal_wheel_torques_drive_straight() -> None:
-    _yb, q, qd, lat, lon = _drive((0.15, 0.15))
+    _yb, q, qd, lat, lon, _ = _drive((0.15, 0.15))
     assert q[0] > 0.2 and qd[0] > 0.2  # moved forward
     assert abs(q[1]) < 1e-6 and abs(q[2]) < 1e-6
     assert qd[3] == pytest.approx(qd[4], rel=1e-9)
@@ -158,12 +171,16 @@ def test_equal_wheel_torques_drive_straight() -> None:
 
 
 def test_opposite_wheel_torques_turn_without_lateral_slip() -> None:
-    yb, q, qd, lat, lon = _drive((0.15, -0.15))
+    yb, q, qd, lat, lon, wheel_slip = _drive((0.15, -0.15))
     assert q[2] > 0.5 and qd[2] > 0.5  # φ₁ (right) forward, φ₂ back: counter-clockwise
     r, d = yb.robot.r, yb.robot.d
     assert qd[2] == pytest.approx(r / (2 * d) * (qd[3] - qd[4]), rel=2e-3)  # Eq. (25), first row
     assert lat.max() < 1e-3 and lon.max() < 5e-4
-    print(f"turning: max lateral slip {lat.max():.2e} m/s, max longitudinal slip {lon.max():.2e} m/s")
+    assert wheel_slip.max() < 1e-4
+    print(
+        f"turning: Eq. 25 residual: max lateral {lat.max():.2e} m/s, max longitudinal {lon.max():.2e} m/s;"
+        f" wheel contact slip speed max {wheel_slip.max():.2e} m/s"
+    )
 
 
 # ------------------------------------------------------------------ compliance
