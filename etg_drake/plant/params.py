@@ -71,8 +71,10 @@ class PlantParams:
     """Coulomb friction coefficient wheel–ground (rubber on floor)."""
     contact_stiffness: float = 1.0e7
     """Point-contact stiffness of wheels and casters against the ground, N/m."""
-    contact_dissipation: float = 0.02
-    """SAP linear dissipation time scale (``relaxation_time``-free Kelvin–Voigt τ_d), s."""
+    contact_relaxation_time: float = 1.0e-3
+    """SAP's linear (Kelvin–Voigt) dissipation time scale τ_d of the point contacts, s:
+    damping = τ_d × stiffness.  (SAP ignores Hunt–Crossley dissipation.)  1 ms settles the
+    platform's bounce on its contacts in ~30 ms, with no creep."""
     caster_radius: float = 0.02
     """Radius of the two frictionless caster spheres (front and back), m."""
 
@@ -111,7 +113,7 @@ class PlantParams:
         check_positive(f"{prefix}.mount_mass", self.mount_mass)
         check_nonnegative(f"{prefix}.wheel_mu", self.wheel_mu)
         check_positive(f"{prefix}.contact_stiffness", self.contact_stiffness)
-        check_nonnegative(f"{prefix}.contact_dissipation", self.contact_dissipation)
+        check_in_range(f"{prefix}.contact_relaxation_time", self.contact_relaxation_time, 0.0, 1.0)
         check_positive(f"{prefix}.caster_radius", self.caster_radius)
         check_positive(f"{prefix}.coulomb_smoothing_velocity", self.coulomb_smoothing_velocity)
         check_nonnegative(f"{prefix}.friction_scale", self.friction_scale)
