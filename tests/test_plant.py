@@ -349,3 +349,33 @@ def test_meshcat_visualizer_draws_the_robot() -> None:
     assert not meshcat.HasPath("/drake/visualizer/youbot")
     diagram.ForcedPublish(diagram.CreateDefaultContext())
     assert meshcat.HasPath("/drake/visualizer/youbot/link4")
+
+
+def test_accelerometer_noise_has_the_set_std() -> None:
+    _, yb, ctx, pc, sim = _sim(PlantParams(rigid_arm=True, sensor_noise_std=0.05), accelerometer=True)
+    for name in ARM_JOINTS:
+        yb.plant.GetJointByName(name).Lock(pc)
+    sim.AdvanceTo(1.5)
+    assert yb.accelerometer is not None
+    log = yb.accelerometer.logger.FindLog(ctx)
+    data = log.data()[:, log.sample_times() > 0.5]  # settled: the clean reading is constant to < 1e-4
+    np.testing.assert_allclose(data.std(axis=1), 0.05, rtol=0.1)
+    np.testing.assert_allclose(data.mean(axis=1), [0.0, 0.0, 9.81], atol=0.01)
+
+
+@pytest.mark.parametrize("tau", [(0.02, 0.02), (0.02, -0.02)])
+def test_small_wheel_reading_r_0005_drives(tau: tuple[float, float]) -> None:
+    """Table 1's printed r = 0.005 (paper-notes item 1) builds and rolls the same way."""
+    robot = RobotParams(r=0.005)
+    _, yb, ctx, pc, sim = _sim(robot=robot)
+    for name in ARM_JOINTS:
+        yb.plant.GetJointByName(name).Lock(pc)
+    sim.AdvanceTo(0.3)
+    sim.get_system().get_input_port(0).FixValue(ctx, np.array([*tau, 0, 0, 0, 0]))
+    sim.AdvanceTo(1.3)
+    q, qd = yb.to_paper(yb.plant.GetPositionsAndVelocities(pc))
+    c, s = math.cos(q[2]), math.sin(q[2])
+    assert abs(-s * qd[0] + c * qd[1]) < 1e-3
+    assert c * qd[0] + s * qd[1] == pytest.approx(0.5 * robot.r * (qd[3] + qd[4]), abs=1e-3)
+    assert qd[2] == pytest.approx(robot.r / (2 * robot.d) * (qd[3] - qd[4]), abs=2e-3)
+    assert (qd[0] > 0.05) if tau[1] > 0 else (qd[2] > 0.3)

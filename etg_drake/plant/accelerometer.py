@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import dataclasses
 
+from pydrake.common import RandomDistribution
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.framework import DiagramBuilder, OutputPort
+from pydrake.systems.primitives import Adder, Gain, LogVectorOutput, RandomSource, VectorLogSink
 from pydrake.systems.sensors import Accelerometer
 
 from etg_drake.plant._typing import arr
@@ -31,7 +32,9 @@ from etg_drake.plant.sdf import TIP_FRAME
 class AccelerometerHandles:
     sensor: Accelerometer
     logger: VectorLogSink
-    """Logs the 3-vector ``measurement`` every ``PlantParams.sensor_log_period``."""
+    """Logs the 3-vector reading (plus noise, if any) every ``PlantParams.sensor_log_period``."""
+    output: OutputPort
+    """The (noisy, if ``sensor_noise_std`` > 0) reading that the logger records."""
 
 
 def add_tip_accelerometer(
@@ -49,6 +52,20 @@ def add_tip_accelerometer(
     builder.Connect(
         plant.get_body_spatial_accelerations_output_port(), sensor.get_body_accelerations_input_port()
     )
-    logger = LogVectorOutput(sensor.get_measurement_output_port(), builder, params.sensor_log_period)
+    output = sensor.get_measurement_output_port()
+    if params.sensor_noise_std > 0.0:
+        noise = RandomSource(RandomDistribution.kGaussian, 3, params.sensor_log_period)
+        builder.AddSystem(noise)
+        noise.set_name("tip_accelerometer_noise")
+        scale = Gain(params.sensor_noise_std, 3)
+        builder.AddSystem(scale)
+        adder = Adder(2, 3)
+        builder.AddSystem(adder)
+        adder.set_name("tip_accelerometer_noisy")
+        builder.Connect(noise.get_output_port(0), scale.get_input_port())
+        builder.Connect(scale.get_output_port(), adder.get_input_port(0))
+        builder.Connect(output, adder.get_input_port(1))
+        output = adder.get_output_port()
+    logger = LogVectorOutput(output, builder, params.sensor_log_period)
     logger.set_name("tip_accelerometer_log")
-    return AccelerometerHandles(sensor=sensor, logger=logger)
+    return AccelerometerHandles(sensor=sensor, logger=logger, output=output)

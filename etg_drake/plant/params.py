@@ -96,6 +96,9 @@ class PlantParams:
     """Accelerometer orientation in the tip frame (roll, pitch, yaw), rad."""
     sensor_log_period: float = 1.0e-3
     """Period of the accelerometer log, s (≤ 1 ms: ≥ 1 kHz)."""
+    sensor_noise_std: float = 0.0
+    """Standard deviation of white Gaussian noise added to each logged axis, m/s² (0 = none).
+    A new sample every ``sensor_log_period``; the seed is the RandomSource's context default."""
 
     def nominal(self) -> "PlantParams":
         """A copy with every perturbation field at its neutral value (what the controller's model uses).
@@ -122,6 +125,7 @@ class PlantParams:
         check_in_range(f"{prefix}.platform_mass_scale", self.platform_mass_scale, 0.1, 10.0)
         check_vector(f"{prefix}.sensor_offset", self.sensor_offset, 3)
         check_vector(f"{prefix}.sensor_rpy", self.sensor_rpy, 3)
+        check_nonnegative(f"{prefix}.sensor_noise_std", self.sensor_noise_std)
         check_finite(f"{prefix}.sensor_log_period", self.sensor_log_period)
         if not 0.0 < self.sensor_log_period <= 1.0e-3:
             raise ConfigError(
