@@ -8,8 +8,8 @@ the allowed range.  The readings of the paper behind the defaults are in
 ``docs/paper-notes.md``.
 """
 
-from __future__ import annotations
-
+# No `from __future__ import annotations` here: yaml_load_typed reads the
+# dataclass field types at run time and needs them as real types.
 import dataclasses
 import math
 from collections.abc import Sequence
@@ -203,7 +203,9 @@ class ControllerParams:
                     f"unknown control {name!r}; allowed: {', '.join(CONTROL_NAMES)}",
                 )
         if len(set(self.limited_controls)) != k:
-            raise ConfigError(f"{prefix}.limited_controls", f"names must be distinct, got {self.limited_controls}")
+            raise ConfigError(
+                f"{prefix}.limited_controls", f"names must be distinct, got {self.limited_controls}"
+            )
         check_vector(f"{prefix}.tau_min", self.tau_min, k)
         check_vector(f"{prefix}.tau_max", self.tau_max, k)
         for i, (lo, hi) in enumerate(zip(self.tau_min, self.tau_max, strict=True)):
@@ -250,4 +252,5 @@ def load_params(schema: type[T], filename: str | Path | None = None, data: str |
     validate = getattr(result, "validate", None)
     if validate is not None:
         validate()
-    return result  # type: ignore[no-any-return]
+    assert isinstance(result, schema)
+    return result

@@ -47,12 +47,12 @@ class GeneratorTerms(NamedTuple):
 def _solve(e_mat: FloatArray, rhs: FloatArray) -> FloatArray:
     """E x = rhs by LU; near-singular E (LinAlgError or non-finite) falls back to least squares."""
     try:
-        x = np.linalg.solve(e_mat, rhs)
+        x = np.asarray(np.linalg.solve(e_mat, rhs), dtype=np.float64)
         if np.all(np.isfinite(x)):
             return x
     except np.linalg.LinAlgError:
         pass
-    return np.linalg.lstsq(e_mat, rhs, rcond=None)[0]
+    return np.asarray(np.linalg.lstsq(e_mat, rhs, rcond=None)[0], dtype=np.float64)
 
 
 def generator_terms(
@@ -83,9 +83,7 @@ def generator_terms(
     e_mat[8, Y_C], e_mat[8, PHI1], e_mat[8, PHI2] = 1.0, -s_r, -s_r
 
     wsum = vl[PHI1] + vl[PHI2]
-    a_qdot = np.array(
-        [vl[THETA] - w_r * (vl[PHI1] - vl[PHI2]), vl[X_C] - c_r * wsum, vl[Y_C] - s_r * wsum]
-    )
+    a_qdot = np.array([vl[THETA] - w_r * (vl[PHI1] - vl[PHI2]), vl[X_C] - c_r * wsum, vl[Y_C] - s_r * wsum])
     err_i = np.empty(6)
     err_i[0:3] = np.asarray(out[0:3]) - np.asarray(target, dtype=float)
     err_i[3:6] = tt.value
@@ -111,10 +109,8 @@ def _dense_directions(
     return x[:, 0], x[:, 1]
 
 
-def _solve4(
-    m: tuple[float, ...], b1: tuple[float, float, float, float], b2: tuple[float, float, float, float]
-) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
-    """Solve the 4×4 system m x = b for b₁ and b₂ (m row-major, 16 entries); None if singular.
+def _solve4(m: tuple[float, ...], *rhs: tuple[float, ...]) -> list[tuple[float, ...]] | None:
+    """Solve the 4×4 system m x = b for each b in ``rhs`` (m row-major, 16 entries); None if singular.
 
     The inverse comes from the 2×2 minors of the top and bottom row pairs
     (Laplace expansion), written out: about 150 flops in straight-line code,
@@ -156,8 +152,8 @@ def _solve4(
     i31 = (a00 * c3 - a01 * c1 + a02 * c0) * d
     i32 = (-a30 * s3 + a31 * s1 - a32 * s0) * d
     i33 = (a20 * s3 - a21 * s1 + a22 * s0) * d
-    out = []
-    for b0_, b1_, b2_, b3_ in (b1, b2):
+    out: list[tuple[float, ...]] = []
+    for b0_, b1_, b2_, b3_ in rhs:
         out.append(
             (
                 i00 * b0_ + i01 * b1_ + i02 * b2_ + i03 * b3_,
@@ -166,23 +162,24 @@ def _solve4(
                 i30 * b0_ + i31 * b1_ + i32 * b2_ + i33 * b3_,
             )
         )
-    return out[0], out[1]
+    return out
 
 
-def tg_directions(
-    q: FloatArray, qdot: FloatArray, target: FloatArray, robot: RobotParams, controller: ControllerParams
-) -> tuple[FloatArray, FloatArray]:
-    """(E⁻¹v₁, E⁻¹v₂), so that q̈(u) = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17; the affine form Eq. 18 builds on).
+def _structured_solve(
+    q: FloatArray,
+    qdot: FloatArray,
+    target: FloatArray,
+    robot: RobotParams,
+    controller: ControllerParams,
+    combos: tuple[tuple[float, float], ...],
+) -> list[FloatArray] | None:
+    """x = E⁻¹(α v₁ + β v₂) for each (α, β) in ``combos``, default split; None if a block is singular.
 
-    For the default split E is block-structured: the A rows (Eq. 25) give the
-    platform accelerations from σ = φ̈₁ + φ̈₂ and δ = φ̈₁ − φ̈₂, the k_z row and
-    the three transversality rows involve q̈₁…q̈₄ only (a 4×4 system), and
-    the k_x, k_y rows then fix (σ, δ) (a 2×2 system).  This is the same
-    solution as a dense solve of Eq. (12), at a fraction of the cost; other
-    splits (and a singular block) use the dense solve.
+    E is block-structured: the A rows (Eq. 25) give the platform accelerations
+    from σ = φ̈₁ + φ̈₂ and δ = φ̈₁ − φ̈₂; the k_z row and the three transversality
+    rows involve q̈₁…q̈₄ only (a 4×4 system); the k_x, k_y rows then fix (σ, δ)
+    (a 2×2 system).  Same solution as a dense solve, at a fraction of the cost.
     """
-    if not is_default_split(controller):
-        return _dense_directions(q, qdot, target, robot, controller)
     ql = q.tolist()
     vl = qdot.tolist()
     out = _call_generated(ql, vl, robot, controller.penalty_weight)
@@ -199,7 +196,7 @@ def tg_directions(
     lp, lv, lii = controller.lambda_p, controller.lambda_v, controller.lambda_ii
     px, py, pz = target.tolist()
     # v₂ = [Λ_V ė_I + Λ_P e_I; Λ_II A q̇]
-    v2 = [
+    v2 = (
         lv * (xd + j0t * thd + j01 * a1d + j02 * a2d + j03 * a3d + j04 * a4d) + lp * (kx - px),
         lv * (yd + j1t * thd + j11 * a1d + j12 * a2d + j13 * a3d + j14 * a4d) + lp * (ky - py),
         lv * (j22 * a2d + j23 * a3d + j24 * a4d) + lp * (kz - pz),
@@ -209,26 +206,55 @@ def tg_directions(
         lii * (thd - w * (p1d - p2d)),
         lii * (xd - c * wsum),
         lii * (yd - s * wsum),
-    ]
-    v1 = [kk0, kk1, kk2, tt0, tt1, tt2, 0.0, s * thd * wsum, -c * thd * wsum]
+    )
+    # v₁ = [D²k[q̇,q̇]; D²T[q̇,q̇]; (d/dt A) q̇]
+    v1 = (kk0, kk1, kk2, tt0, tt1, tt2, 0.0, s * thd * wsum, -c * thd * wsum)
+    rhs = [tuple(al * a + be * b for a, b in zip(v1, v2, strict=True)) for al, be in combos]
     m4 = (0.0, j22, j23, j24, d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24)
-    sol = _solve4(m4, (v1[2], v1[3], v1[4], v1[5]), (v2[2], v2[3], v2[4], v2[5]))
+    sol = _solve4(m4, *[v[2:6] for v in rhs])
     det2 = c * j1t - s * j0t
     if sol is None or abs(det2) < 1e-14:
-        return _dense_directions(q, qdot, target, robot, controller)
+        return None
     result = []
-    for v, (qa1, qa2, qa3, qa4) in zip((v1, v2), sol, strict=True):
+    for v, (qa1, qa2, qa3, qa4) in zip(rhs, sol, strict=True):
         b0 = v[0] - v[7] - j0t * v[6] - (j01 * qa1 + j02 * qa2 + j03 * qa3 + j04 * qa4)
         b1 = v[1] - v[8] - j1t * v[6] - (j11 * qa1 + j12 * qa2 + j13 * qa3 + j14 * qa4)
         sigma = (b0 * j1t - b1 * j0t) / det2
         delta = (c * b1 - s * b0) / (w * det2)
         result.append(
             np.array(
-                [v[7] + c * sigma, v[8] + s * sigma, v[6] + w * delta,
-                 0.5 * (sigma + delta), 0.5 * (sigma - delta), qa1, qa2, qa3, qa4]
-            )  # fmt: skip
+                [
+                    v[7] + c * sigma,
+                    v[8] + s * sigma,
+                    v[6] + w * delta,
+                    0.5 * (sigma + delta),
+                    0.5 * (sigma - delta),
+                    qa1,
+                    qa2,
+                    qa3,
+                    qa4,
+                ]
+            )
         )
-    return result[0], result[1]
+    return result
+
+
+def tg_directions(
+    q: FloatArray, qdot: FloatArray, target: FloatArray, robot: RobotParams, controller: ControllerParams
+) -> tuple[FloatArray, FloatArray]:
+    """(E⁻¹v₁, E⁻¹v₂), so that q̈(u) = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17; the affine form Eq. 18 builds on).
+
+    The default split uses the block-structured solve; other splits (and a
+    singular block) a dense solve of the assembled E.
+    """
+    q = np.asarray(q, dtype=float)
+    qdot = np.asarray(qdot, dtype=float)
+    target = np.asarray(target, dtype=float)
+    if is_default_split(controller):
+        res = _structured_solve(q, qdot, target, robot, controller, ((1.0, 0.0), (0.0, 1.0)))
+        if res is not None:
+            return res[0], res[1]
+    return _dense_directions(q, qdot, target, robot, controller)
 
 
 def tg_acceleration(
@@ -240,7 +266,14 @@ def tg_acceleration(
     u: float = 1.0,
 ) -> FloatArray:
     """q̈ = −E⁻¹(v₁ + u v₂): Eq. (12) for u = 1, the scaled trajectory of Eq. (17) otherwise; shape (9,)."""
-    x1, x2 = tg_directions(q, qdot, target, robot, controller)
+    q = np.asarray(q, dtype=float)
+    qdot = np.asarray(qdot, dtype=float)
+    target = np.asarray(target, dtype=float)
+    if is_default_split(controller):
+        res = _structured_solve(q, qdot, target, robot, controller, ((-1.0, -u),))
+        if res is not None:
+            return res[0]
+    x1, x2 = _dense_directions(q, qdot, target, robot, controller)
     return -(x1 + u * x2)
 
 

@@ -83,7 +83,12 @@ def simulate_ideal(
     resid = np.array([np.max(np.abs(pfaffian(x, robot) @ y)) for x, y in zip(qs, vs, strict=True)])
     mani = np.array([manipulability(x[ARM], robot) for x in qs])
     cond = (
-        np.array([np.linalg.cond(generator_terms(x, y, target, robot, controller).E) for x, y in zip(qs, vs, strict=True)])
+        np.array(
+            [
+                np.linalg.cond(generator_terms(x, y, target, robot, controller).E)
+                for x, y in zip(qs, vs, strict=True)
+            ]
+        )
         if with_condition
         else np.empty(0)
     )

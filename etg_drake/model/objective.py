@@ -46,14 +46,14 @@ def objective_derivatives(
     qa: FloatArray, va: FloatArray, robot: RobotParams, penalty_weight: float
 ) -> ObjectiveDerivatives:
     """H(q_a) (Eq. 8) with its gradient, Hessian and third derivative contracted twice with ``va``."""
+    a1, a2, a3, a4 = np.asarray(qa, dtype=float).tolist()
+    v1, v2, v3, v4 = np.asarray(va, dtype=float).tolist()
+    lo1, lo2, lo3, lo4 = robot.q_arm_lower
+    hi1, hi2, hi3, hi4 = robot.q_arm_upper
     out = objective_terms(
-        *np.asarray(qa, dtype=float).tolist(),
-        *np.asarray(va, dtype=float).tolist(),
-        *robot.lengths,
-        penalty_weight,
-        *robot.q_arm_lower,
-        *robot.q_arm_upper,
-    )
+        a1, a2, a3, a4, v1, v2, v3, v4, robot.l1, robot.l2, robot.l3, robot.l4, penalty_weight,
+        lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4,
+    )  # fmt: skip
     hess = np.zeros((4, 4))
     it = 5
     for i in range(4):

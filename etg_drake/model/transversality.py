@@ -89,7 +89,7 @@ def transversality_direct(q: FloatArray, robot: RobotParams, controller: Control
 def _call_generated(ql: list[float], vl: list[float], robot: RobotParams, weight: float) -> tuple[float, ...]:
     """The generated terms at q = ``ql``, q̇ = ``vl`` (plain lists, for speed)."""
     try:
-        return tg_terms(  # type: ignore[no-any-return]
+        return tg_terms(
             ql[0], ql[1], ql[2], ql[5], ql[6], ql[7], ql[8],
             vl[2], vl[5], vl[6], vl[7], vl[8],
             robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
@@ -116,8 +116,12 @@ def default_null_space(
     """Z (9, 3) of the default split, ∂Z/∂q (9, 3, 9) and D²Z[q̇, q̇] (9, 3)."""
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
-    out = null_space_terms(*q[ARM].tolist(), *qdot[ARM].tolist(), robot.r, robot.d, robot.x_r, robot.y_r,
-                           *robot.lengths)  # fmt: skip
+    a1, a2, a3, a4 = q[ARM].tolist()
+    v1, v2, v3, v4 = qdot[ARM].tolist()
+    out = null_space_terms(
+        a1, a2, a3, a4, v1, v2, v3, v4, robot.r, robot.d, robot.x_r, robot.y_r,
+        robot.l1, robot.l2, robot.l3, robot.l4,
+    )  # fmt: skip
     n = N_Z_ENTRIES
     zval, zgrad, zdd = out[:n], np.array(out[n : 5 * n]).reshape(n, 4), out[5 * n :]
     z = np.zeros((N_Q, 3))
@@ -132,11 +136,18 @@ def default_null_space(
         d2z[X_C, col], d2z[Y_C, col] = -ds * c * thd**2, -ds * s * thd**2
     z[THETA, 0], z[THETA, 1] = dth, -dth
     z[PHI1, 0] = z[PHI2, 1] = z[Q4, 2] = 1.0
+    # The generated arm entries come in the (forward, turning, q₄) basis of the
+    # wheel columns: Z_φ₁ = (Z₊ + Z₋)/2, Z_φ₂ = (Z₊ − Z₋)/2.
     cells = [(Q1, 0), (Q2, 0), (Q3, 0), (Q1, 1), (Q2, 1), (Q3, 1), (Q2, 2), (Q3, 2)]
+    zb, dzb, d2zb = np.zeros((N_Q, 3)), np.zeros((N_Q, 3, N_Q)), np.zeros((N_Q, 3))
     for i, (row, col) in enumerate(cells):
-        z[row, col] = zval[i]
-        dz[row, col, Q1 : Q4 + 1] = zgrad[i]
-        d2z[row, col] = zdd[i]
+        zb[row, col] = zval[i]
+        dzb[row, col, Q1 : Q4 + 1] = zgrad[i]
+        d2zb[row, col] = zdd[i]
+    for full, basis in ((z, zb), (dz, dzb), (d2z, d2zb)):
+        full[Q1 : Q3 + 1, 0] = 0.5 * (basis[Q1 : Q3 + 1, 0] + basis[Q1 : Q3 + 1, 1])
+        full[Q1 : Q3 + 1, 1] = 0.5 * (basis[Q1 : Q3 + 1, 0] - basis[Q1 : Q3 + 1, 1])
+        full[Q1 : Q3 + 1, 2] = basis[Q1 : Q3 + 1, 2]
     return z, dz, d2z
 
 

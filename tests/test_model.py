@@ -1,0 +1,196 @@
+"""The model math of Sections 2–3 and 5.1 against finite differences and literal evaluations."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from etg_drake.coordinates import ARM, N_Q, Q3, Q4
+from etg_drake.errors import SingularConfigurationError
+from etg_drake.model import (
+    actuation_matrix,
+    arm_jacobian,
+    end_effector_jacobian,
+    end_effector_position,
+    generator_terms,
+    null_space_basis,
+    pfaffian,
+    tg_acceleration,
+    tg_directions,
+)
+from etg_drake.model.constraints import pfaffian_rate_times_qdot
+from etg_drake.model.generator import _solve
+from etg_drake.model.objective import joint_limit_distances, objective_derivatives
+from etg_drake.model.transversality import (
+    check_split,
+    transversality_direct,
+    transversality_terms,
+)
+from etg_drake.params import ControllerParams, RobotParams
+
+ROBOT = RobotParams()
+CTRL = ControllerParams()
+OTHER_SPLIT = ControllerParams(r_columns=["x_c", "y_c", "phi1", "q1", "q2", "q4"])
+Q0 = np.array([0, 0, 0, 0, 0, 0, -math.pi / 8, math.pi / 8, 0.0])
+TARGET = np.array([2.0, 1.0, 0.3])
+H = 1e-6  # central-difference step
+RTOL = 1e-6
+
+
+def random_states(n: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Random (q, q̇) with the arm well inside its limits and away from the stretched elbow."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        q = rng.uniform(-1.0, 1.0, N_Q)
+        q[ARM] = [rng.uniform(-1, 1), rng.uniform(-1.2, 0.3), rng.uniform(0.3, 1.2), rng.uniform(-0.8, 0.8)]
+        out.append((q, rng.normal(size=N_Q)))
+    return out
+
+
+def central_jacobian(f, x: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+    cols = [(f(x + H * e) - f(x - H * e)) / (2 * H) for e in np.eye(x.size)]
+    return np.array(cols).T
+
+
+def assert_rel(actual: np.ndarray, expected: np.ndarray, rtol: float = RTOL) -> None:
+    scale = max(float(np.max(np.abs(expected))), 1e-12)
+    err = float(np.max(np.abs(np.asarray(actual) - expected)))
+    assert err <= rtol * scale, f"relative error {err / scale:.2e} > {rtol:.0e}"
+
+
+# ---------------------------------------------------------------- kinematics, constraints
+
+
+def test_initial_tip_point_is_eq24_value() -> None:
+    # paper-notes 2: Eq. (24) gives ≈ [0.649, 0, 0.304], not the printed [0.69, 0, 0.3]
+    np.testing.assert_allclose(end_effector_position(Q0, ROBOT), [0.649001, 0.0, 0.304316], atol=1e-6)
+
+
+@pytest.mark.parametrize(("q", "qd"), random_states(5))
+def test_end_effector_jacobian_matches_finite_differences(q: np.ndarray, qd: np.ndarray) -> None:
+    assert_rel(
+        end_effector_jacobian(q, ROBOT), central_jacobian(lambda x: end_effector_position(x, ROBOT), q)
+    )
+
+
+@pytest.mark.parametrize(("q", "qd"), random_states(3, seed=1))
+def test_arm_jacobian_and_manipulability_closed_form(q: np.ndarray, qd: np.ndarray) -> None:
+    ja = arm_jacobian(q[ARM], ROBOT)
+    h_mu = -math.sqrt(np.linalg.det(ja @ ja.T))  # Eq. (7), literally
+    assert objective_derivatives(q[ARM], qd[ARM], ROBOT, 0.0).value == pytest.approx(h_mu, rel=1e-12)
+
+
+@pytest.mark.parametrize(("q", "qd"), random_states(3, seed=2))
+def test_pfaffian_null_space_and_actuation(q: np.ndarray, qd: np.ndarray) -> None:
+    a, n, b = pfaffian(q, ROBOT), null_space_basis(q, ROBOT), actuation_matrix()
+    assert np.max(np.abs(a @ n)) < 1e-15
+    assert np.linalg.matrix_rank(a) == 3 and np.linalg.matrix_rank(n) == 6
+    np.testing.assert_allclose(n.T @ b, np.eye(6))
+    # (d/dt A) q̇ against a central difference of A along q̇
+    adot = (pfaffian(q + H * qd, ROBOT) - pfaffian(q - H * qd, ROBOT)) / (2 * H)
+    assert_rel(pfaffian_rate_times_qdot(q, qd, ROBOT), adot @ qd)
+
+
+def test_wheel_sign_convention_of_eq25() -> None:
+    # θ̇ = (r / 2d)(φ̇₁ − φ̇₂): spinning φ₁ alone turns the platform counter-clockwise
+    n = null_space_basis(Q0, ROBOT)
+    assert n[2, 0] > 0 and n[2, 1] < 0 and n[0, 0] > 0 and n[0, 1] > 0
+
+
+# ---------------------------------------------------------------- objective and transversality
+
+
+@pytest.mark.parametrize(("q", "qd"), random_states(4, seed=3))
+def test_objective_derivatives_match_finite_differences(q: np.ndarray, qd: np.ndarray) -> None:
+    qa, va = q[ARM], qd[ARM]
+    w = 1e-3
+
+    def val(x: np.ndarray) -> np.ndarray:
+        return np.array([objective_derivatives(x, va, ROBOT, w).value])
+
+    def grad(x: np.ndarray) -> np.ndarray:
+        return objective_derivatives(x, va, ROBOT, w).gradient
+
+    def hess_v(x: np.ndarray) -> np.ndarray:
+        return objective_derivatives(x, va, ROBOT, w).hessian @ va
+
+    d = objective_derivatives(qa, va, ROBOT, w)
+    assert_rel(d.gradient, central_jacobian(val, qa)[0])
+    assert_rel(d.hessian, central_jacobian(grad, qa))
+    assert_rel(d.third, central_jacobian(hess_v, qa) @ va)
+
+
+@pytest.mark.parametrize("ctrl", [CTRL, OTHER_SPLIT], ids=["default-split", "other-split"])
+@pytest.mark.parametrize(("q", "qd"), random_states(4, seed=4))
+def test_transversality_and_derivatives(ctrl: ControllerParams, q: np.ndarray, qd: np.ndarray) -> None:
+    tt = transversality_terms(q, qd, ROBOT, ctrl)
+    assert_rel(tt.value, transversality_direct(q, ROBOT, ctrl), 1e-10)  # Eq. (9) literally
+    assert_rel(tt.jacobian, central_jacobian(lambda x: transversality_direct(x, ROBOT, ctrl), q))
+
+    def dt_qdot(x: np.ndarray) -> np.ndarray:
+        return transversality_terms(x, qd, ROBOT, ctrl).jacobian @ qd
+
+    assert_rel(tt.second, (dt_qdot(q + H * qd) - dt_qdot(q - H * qd)) / (2 * H))
+
+
+@pytest.mark.parametrize(("q", "qd"), random_states(4, seed=5))
+def test_error_jacobian_and_v1_match_finite_differences(q: np.ndarray, qd: np.ndarray) -> None:
+    terms = generator_terms(q, qd, TARGET, ROBOT, CTRL)
+
+    def e_one(x: np.ndarray) -> np.ndarray:
+        return np.concatenate(
+            [end_effector_position(x, ROBOT) - TARGET, transversality_direct(x, ROBOT, CTRL)]
+        )
+
+    assert_rel(terms.E[:6], central_jacobian(e_one, q))
+    np.testing.assert_allclose(terms.E[6:], pfaffian(q, ROBOT))
+
+    def e_times_qdot(x: np.ndarray) -> np.ndarray:
+        return generator_terms(x, qd, TARGET, ROBOT, CTRL).E @ qd
+
+    assert_rel(terms.v1, (e_times_qdot(q + H * qd) - e_times_qdot(q - H * qd)) / (2 * H))
+    # v₂ of Eq. (12)
+    e_dot = terms.E @ qd
+    np.testing.assert_allclose(terms.v2[:6], CTRL.lambda_v * e_dot[:6] + CTRL.lambda_p * e_one(q), rtol=1e-12)
+    np.testing.assert_allclose(terms.v2[6:], CTRL.lambda_ii * pfaffian(q, ROBOT) @ qd, rtol=1e-12)
+
+
+@pytest.mark.parametrize(("q", "qd"), random_states(4, seed=6))
+def test_structured_solve_equals_dense_solve_of_eq12(q: np.ndarray, qd: np.ndarray) -> None:
+    terms = generator_terms(q, qd, TARGET, ROBOT, CTRL)
+    x1, x2 = tg_directions(q, qd, TARGET, ROBOT, CTRL)
+    np.testing.assert_allclose(x1, np.linalg.solve(terms.E, terms.v1), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(x2, np.linalg.solve(terms.E, terms.v2), rtol=1e-9, atol=1e-12)
+    for u in (1.0, 0.3):
+        qdd = tg_acceleration(q, qd, TARGET, ROBOT, CTRL, u=u)
+        np.testing.assert_allclose(terms.E @ qdd, -(terms.v1 + u * terms.v2), rtol=1e-9, atol=1e-12)
+    # another split goes through the dense path and still solves its own E
+    t2 = generator_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT)
+    qdd2 = tg_acceleration(q, qd, TARGET, ROBOT, OTHER_SPLIT)
+    np.testing.assert_allclose(t2.E @ qdd2, -(t2.v1 + t2.v2), rtol=1e-9, atol=1e-12)
+
+
+def test_singular_split_and_configuration_raise_clear_errors() -> None:
+    bad = ControllerParams(r_columns=["x_c", "y_c", "theta", "phi1", "phi2", "q1"])
+    with pytest.raises(SingularConfigurationError, match="singular"):
+        check_split(Q0, ROBOT, bad)
+    stretched = Q0.copy()
+    stretched[Q3] = stretched[Q4] = 0.0  # elbow straight: the q₂/q₃ block of 𝒥_R is singular
+    with pytest.raises(SingularConfigurationError, match="singular"):
+        check_split(stretched, ROBOT, CTRL)
+    with pytest.raises(SingularConfigurationError, match="singular"):
+        tg_acceleration(stretched, np.zeros(N_Q), TARGET, ROBOT, CTRL)
+    assert check_split(Q0, ROBOT, CTRL) < 1e3
+
+
+def test_lstsq_fallback_for_exactly_singular_e() -> None:
+    e = np.eye(3)
+    e[2, 2] = 0.0
+    np.testing.assert_allclose(_solve(e, np.array([1.0, 2.0, 0.0])), [1.0, 2.0, 0.0])
+
+
+def test_q0_inside_default_joint_limits() -> None:
+    assert np.all(joint_limit_distances(Q0, ROBOT) > 1.0)
