@@ -33,7 +33,9 @@ def median_us(fn: Callable[[], object], calls: int, repeats: int = 7) -> float:
     return statistics.median(times) / calls * 1e6
 
 
-def symbolic_objective(robot: RobotParams, weight: float) -> Callable[[np.ndarray, np.ndarray], object]:
+def symbolic_objective(
+    robot: RobotParams, weights: list[float]
+) -> Callable[[np.ndarray, np.ndarray], object]:
     """H's gradient, Hessian and contracted third derivative with pydrake.symbolic, evaluated per call."""
     from pydrake.symbolic import Evaluate, Jacobian, Variable, cos, sin, sqrt
 
@@ -45,7 +47,7 @@ def symbolic_objective(robot: RobotParams, weight: float) -> Callable[[np.ndarra
     m24 = l2 * l4 * sin(a[2] + a[3]) + l3 * l4 * sin(a[3])
     m34 = l3 * l4 * sin(a[3])
     h = -rho * sqrt(m23 * m23 + m24 * m24 + m34 * m34)
-    for q, lo, hi in zip(a, robot.q_arm_lower, robot.q_arm_upper, strict=True):
+    for q, weight, lo, hi in zip(a, weights, robot.q_arm_lower, robot.q_arm_upper, strict=True):
         h = h + weight / (q - lo) + weight / (hi - q)
     g = Jacobian([h], a)[0]
     hess = Jacobian(g, a)
@@ -77,7 +79,10 @@ def main() -> None:
             "tg_acceleration, default split (budget 50)",
             median_us(lambda: tg_acceleration(q, qd, target, robot, ctrl), n),
         ),
-        ("  generated terms alone", median_us(lambda: _call_generated(ql, vl, robot, 1e-3), n)),
+        (
+            "  generated terms alone",
+            median_us(lambda: _call_generated(ql, vl, robot, ctrl.penalty_weights), n),
+        ),
         ("  numpy dense 9x9 solve (avoided)", median_us(lambda: np.linalg.solve(terms.E, terms.v1), n)),
         (
             "tg_acceleration, other split (dense path)",
@@ -85,10 +90,10 @@ def main() -> None:
         ),
         (
             "objective derivatives, generated",
-            median_us(lambda: objective_derivatives(q[5:], qd[5:], robot, 1e-3), n),
+            median_us(lambda: objective_derivatives(q[5:], qd[5:], robot, ctrl.penalty_weights), n),
         ),
     ]
-    sym = symbolic_objective(robot, 1e-3)
+    sym = symbolic_objective(robot, ctrl.penalty_weights)
     rows.append(
         ("objective derivatives, pydrake.symbolic", median_us(lambda: sym(q[5:], qd[5:]), max(n // 100, 10)))
     )

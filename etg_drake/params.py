@@ -155,8 +155,11 @@ class ControllerParams:
     """Λ_V of Eq. (11); ≥ 2√Λ_P for a monotonic approach."""
     lambda_ii: float = 1.0
     """Λ_II of Eq. (11) (written Λ_H and Λ_U in the paper)."""
-    penalty_weight: float = 1.0e-3
-    """Weight w of the joint-limit penalty κ(C) = w / C of Eq. (8); 0 switches it off."""
+    penalty_weights: list[float] = dataclasses.field(default_factory=lambda: [0.05, 1.0e-3, 1.0e-3, 1.0e-3])
+    """Weights w_j of the joint-limit penalties κ(C) = w_j / C of Eq. (8) on q₁…q₄; zeros switch them off.
+
+    q₁'s is larger: H_μ does not depend on q₁, so its penalty alone gives E(q) curvature in the
+    platform-turning direction near the goal (docs/paper-notes.md, items 9 and 14)."""
     r_columns: list[str] = dataclasses.field(default_factory=lambda: list(DEFAULT_R_COLUMNS))
     """The m + h = 6 columns of 𝒥 = [J; A] that form 𝒥_R in Eq. (9)."""
     period: float = 1.0e-3
@@ -180,7 +183,9 @@ class ControllerParams:
         check_positive(f"{prefix}.lambda_p", self.lambda_p)
         check_positive(f"{prefix}.lambda_v", self.lambda_v)
         check_positive(f"{prefix}.lambda_ii", self.lambda_ii)
-        check_nonnegative(f"{prefix}.penalty_weight", self.penalty_weight)
+        check_vector(f"{prefix}.penalty_weights", self.penalty_weights, 4)
+        for i, w in enumerate(self.penalty_weights):
+            check_nonnegative(f"{prefix}.penalty_weights[{i}]", w)
         check_positive(f"{prefix}.period", self.period)
         n_r = N_TASK + N_CONSTRAINTS
         if len(self.r_columns) != n_r:

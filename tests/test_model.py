@@ -80,7 +80,7 @@ def test_end_effector_jacobian_matches_finite_differences(q: np.ndarray, qd: np.
 def test_arm_jacobian_and_manipulability_closed_form(q: np.ndarray, qd: np.ndarray) -> None:
     ja = arm_jacobian(q[ARM], ROBOT)
     h_mu = -math.sqrt(np.linalg.det(ja @ ja.T))  # Eq. (7), literally
-    assert objective_derivatives(q[ARM], qd[ARM], ROBOT, 0.0).value == pytest.approx(h_mu, rel=1e-12)
+    assert objective_derivatives(q[ARM], qd[ARM], ROBOT, [0.0] * 4).value == pytest.approx(h_mu, rel=1e-12)
 
 
 @pytest.mark.parametrize(("q", "qd"), random_states(3, seed=2))
@@ -106,7 +106,7 @@ def test_wheel_sign_convention_of_eq25() -> None:
 @pytest.mark.parametrize(("q", "qd"), random_states(4, seed=3))
 def test_objective_derivatives_match_finite_differences(q: np.ndarray, qd: np.ndarray) -> None:
     qa, va = q[ARM], qd[ARM]
-    w = 1e-3
+    w = [0.05, 1e-3, 2e-3, 3e-3]
 
     def val(x: np.ndarray) -> np.ndarray:
         return np.array([objective_derivatives(x, va, ROBOT, w).value])
@@ -194,3 +194,14 @@ def test_lstsq_fallback_for_exactly_singular_e() -> None:
 
 def test_q0_inside_default_joint_limits() -> None:
     assert np.all(joint_limit_distances(Q0, ROBOT) > 1.0)
+
+
+@pytest.mark.parametrize("ctrl", [CTRL, OTHER_SPLIT], ids=["default-split", "other-split"])
+def test_error_of_eq10_is_the_same_on_both_paths(ctrl: ControllerParams) -> None:
+    from etg_drake.model import error
+
+    q, qd = random_states(1, seed=7)[0]
+    dense = generator_terms(q, qd, TARGET, ROBOT, ctrl).error
+    np.testing.assert_allclose(error(q, qd, TARGET, ROBOT, ctrl), dense, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(dense[6:], pfaffian(q, ROBOT) @ qd, rtol=1e-12)
+    np.testing.assert_allclose(dense[:3], end_effector_position(q, ROBOT) - TARGET, rtol=1e-12)

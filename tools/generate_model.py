@@ -70,7 +70,8 @@ def build() -> str:
     a = sp.symbols("a1:5", real=True)  # q1..q4
     v = sp.symbols("v1:5", real=True)  # q1dot..q4dot
     th, thd = sp.symbols("th thd", real=True)
-    r, d, x_r, y_r, l1, l2, l3, l4, w = sp.symbols("r d x_r y_r l1 l2 l3 l4 w", real=True)
+    r, d, x_r, y_r, l1, l2, l3, l4 = sp.symbols("r d x_r y_r l1 l2 l3 l4", real=True)
+    wts = sp.symbols("w1:5", real=True)  # penalty weight of each arm joint
     lo = sp.symbols("lo1:5", real=True)
     hi = sp.symbols("hi1:5", real=True)
     a1, a2, a3, a4 = a
@@ -92,7 +93,9 @@ def build() -> str:
     m24 = l2 * l4 * sp.sin(a3 + a4) + l3 * l4 * sp.sin(a4)
     m34 = l3 * l4 * sp.sin(a4)
     h_mu = -rho * sp.sqrt(m23**2 + m24**2 + m34**2)
-    kappa = w * sum(1 / (q - lo_j) + 1 / (hi_j - q) for q, lo_j, hi_j in zip(a, lo, hi, strict=True))
+    kappa = sum(
+        w_j * (1 / (q - lo_j) + 1 / (hi_j - q)) for q, w_j, lo_j, hi_j in zip(a, wts, lo, hi, strict=True)
+    )
     h = h_mu + kappa
     g = [sp.diff(h, q) for q in a]
     hess = [[sp.diff(g[i], q) for q in a] for i in range(4)]
@@ -228,14 +231,15 @@ def build() -> str:
         + [f"DT{f}_{k + 1}" for f in range(3) for k in range(4)]
         + [f"TT{f}" for f in range(3)]
     )
-    args = "x_c, y_c, th, a1, a2, a3, a4, thd, v1, v2, v3, v4, r, d, x_r, y_r, z_base, l1, l2, l3, l4, w, "
-    args += "lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4"
+    args = "x_c, y_c, th, a1, a2, a3, a4, thd, v1, v2, v3, v4, r, d, x_r, y_r, z_base, l1, l2, l3, l4, "
+    args += "w1, w2, w3, w4, lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4"
 
     zsig = "a1, a2, a3, a4, v1, v2, v3, v4, r, d, x_r, y_r, l1, l2, l3, l4"
     zbody = [*zlines, "    return (" + ", ".join(zout) + ")"]
     lines_h, out_h = _block([h, *g, *hess_upper, *c3], "xh")
     hbody = [*lines_h, "    return (" + ", ".join(out_h) + ")"]
-    hsig = "a1, a2, a3, a4, v1, v2, v3, v4, l1, l2, l3, l4, w, lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4"
+    hsig = "a1, a2, a3, a4, v1, v2, v3, v4, l1, l2, l3, l4, w1, w2, w3, w4, "
+    hsig += "lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4"
 
     src = Path(__file__).read_text()
     digest = hashlib.sha256(src.encode()).hexdigest()[:16]

@@ -61,7 +61,7 @@ def generator_terms(
     """e, E, v₁ and v₂ of Eqs. (10)–(12) at (q, q̇) for the goal p_f = ``target``."""
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
-    out = _call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weight)
+    out = _call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weights)
     if is_default_split(controller):
         tt = _default_terms(out)
     else:
@@ -165,24 +165,36 @@ def _solve4(m: tuple[float, ...], *rhs: tuple[float, ...]) -> list[tuple[float, 
     return out
 
 
-def _structured_solve(
-    q: FloatArray,
-    qdot: FloatArray,
-    target: FloatArray,
-    robot: RobotParams,
-    controller: ControllerParams,
-    combos: tuple[tuple[float, float], ...],
-) -> list[FloatArray] | None:
-    """x = E⁻¹(α v₁ + β v₂) for each (α, β) in ``combos``, default split; None if a block is singular.
+class ErrorTerms(NamedTuple):
+    """What the error block (Eq. 10, Fig. 1) hands to TG: e and the pieces of E, v₁, v₂.
 
-    E is block-structured: the A rows (Eq. 25) give the platform accelerations
-    from σ = φ̈₁ + φ̈₂ and δ = φ̈₁ − φ̈₂; the k_z row and the three transversality
-    rows involve q̈₁…q̈₄ only (a 4×4 system); the k_x, k_y rows then fix (σ, δ)
-    (a 2×2 system).  Same solution as a dense solve, at a fraction of the cost.
+    For the default split ``raw`` holds the generated scalars and ``v1``,
+    ``v2`` the right-hand sides as tuples; for other splits ``dense`` holds
+    the assembled :class:`GeneratorTerms`.
     """
+
+    error: FloatArray
+    q: FloatArray
+    qdot: FloatArray
+    raw: tuple[float, ...] | None
+    v1: tuple[float, ...]
+    v2: tuple[float, ...]
+    dense: GeneratorTerms | None
+
+
+def error_terms(
+    q: FloatArray, qdot: FloatArray, target: FloatArray, robot: RobotParams, controller: ControllerParams
+) -> ErrorTerms:
+    """e(q, q̇) of Eq. (10) with everything TG needs to solve Eq. (12) at (q, q̇)."""
+    q = np.asarray(q, dtype=float)
+    qdot = np.asarray(qdot, dtype=float)
+    target = np.asarray(target, dtype=float)
+    if not is_default_split(controller):
+        dense = generator_terms(q, qdot, target, robot, controller)
+        return ErrorTerms(dense.error, q, qdot, None, (), (), dense)
     ql = q.tolist()
     vl = qdot.tolist()
-    out = _call_generated(ql, vl, robot, controller.penalty_weight)
+    out = _call_generated(ql, vl, robot, controller.penalty_weights)
     (kx, ky, kz, j0t, j01, j02, j03, j04, j1t, j11, j12, j13, j14, _, _, j22, j23, j24,
      kk0, kk1, kk2, t0, t1, t2,
      d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24,
@@ -195,20 +207,45 @@ def _structured_solve(
     wsum = p1d + p2d
     lp, lv, lii = controller.lambda_p, controller.lambda_v, controller.lambda_ii
     px, py, pz = target.tolist()
+    e = (kx - px, ky - py, kz - pz, t0, t1, t2, thd - w * (p1d - p2d), xd - c * wsum, yd - s * wsum)
     # v₂ = [Λ_V ė_I + Λ_P e_I; Λ_II A q̇]
     v2 = (
-        lv * (xd + j0t * thd + j01 * a1d + j02 * a2d + j03 * a3d + j04 * a4d) + lp * (kx - px),
-        lv * (yd + j1t * thd + j11 * a1d + j12 * a2d + j13 * a3d + j14 * a4d) + lp * (ky - py),
-        lv * (j22 * a2d + j23 * a3d + j24 * a4d) + lp * (kz - pz),
+        lv * (xd + j0t * thd + j01 * a1d + j02 * a2d + j03 * a3d + j04 * a4d) + lp * e[0],
+        lv * (yd + j1t * thd + j11 * a1d + j12 * a2d + j13 * a3d + j14 * a4d) + lp * e[1],
+        lv * (j22 * a2d + j23 * a3d + j24 * a4d) + lp * e[2],
         lv * (d01 * a1d + d02 * a2d + d03 * a3d + d04 * a4d) + lp * t0,
         lv * (d11 * a1d + d12 * a2d + d13 * a3d + d14 * a4d) + lp * t1,
         lv * (d21 * a1d + d22 * a2d + d23 * a3d + d24 * a4d) + lp * t2,
-        lii * (thd - w * (p1d - p2d)),
-        lii * (xd - c * wsum),
-        lii * (yd - s * wsum),
+        lii * e[6],
+        lii * e[7],
+        lii * e[8],
     )
     # v₁ = [D²k[q̇,q̇]; D²T[q̇,q̇]; (d/dt A) q̇]
     v1 = (kk0, kk1, kk2, tt0, tt1, tt2, 0.0, s * thd * wsum, -c * thd * wsum)
+    return ErrorTerms(np.array(e), q, qdot, out, v1, v2, None)
+
+
+def _structured_solve(
+    terms: ErrorTerms, robot: RobotParams, combos: tuple[tuple[float, float], ...]
+) -> list[FloatArray] | None:
+    """x = E⁻¹(α v₁ + β v₂) for each (α, β) in ``combos``, default split; None if a block is singular.
+
+    E is block-structured: the A rows (Eq. 25) give the platform accelerations
+    from σ = φ̈₁ + φ̈₂ and δ = φ̈₁ − φ̈₂; the k_z row and the three transversality
+    rows involve q̈₁…q̈₄ only (a 4×4 system); the k_x, k_y rows then fix (σ, δ)
+    (a 2×2 system).  Same solution as a dense solve, at a fraction of the cost.
+    """
+    out = terms.raw
+    assert out is not None
+    (_, _, _, j0t, j01, j02, j03, j04, j1t, j11, j12, j13, j14, _, _, j22, j23, j24,
+     _, _, _, _, _, _,
+     d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24,
+     _, _, _) = out  # fmt: skip
+    th = float(terms.q[THETA])
+    half_r = 0.5 * robot.r
+    c, s = half_r * math.cos(th), half_r * math.sin(th)
+    w = half_r / robot.d
+    v1, v2 = terms.v1, terms.v2
     rhs = [tuple(al * a + be * b for a, b in zip(v1, v2, strict=True)) for al, be in combos]
     m4 = (0.0, j22, j23, j24, d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24)
     sol = _solve4(m4, *[v[2:6] for v in rhs])
@@ -239,6 +276,22 @@ def _structured_solve(
     return result
 
 
+def directions_from_terms(
+    terms: ErrorTerms, target: FloatArray, robot: RobotParams, controller: ControllerParams
+) -> tuple[FloatArray, FloatArray]:
+    """(E⁻¹v₁, E⁻¹v₂) from the error block's terms (the TG block of Fig. 1)."""
+    if terms.raw is not None:
+        res = _structured_solve(terms, robot, ((1.0, 0.0), (0.0, 1.0)))
+        if res is not None:
+            return res[0], res[1]
+    return _dense_directions(terms.q, terms.qdot, target, robot, controller)
+
+
+def scaled_acceleration(e_inv_v1: FloatArray, e_inv_v2: FloatArray, u: float) -> FloatArray:
+    """q̈ = −E⁻¹v₁ − u E⁻¹v₂: the scaled trajectory of Eq. (17) (TS block of Fig. 2)."""
+    return -(np.asarray(e_inv_v1) + u * np.asarray(e_inv_v2))
+
+
 def tg_directions(
     q: FloatArray, qdot: FloatArray, target: FloatArray, robot: RobotParams, controller: ControllerParams
 ) -> tuple[FloatArray, FloatArray]:
@@ -247,14 +300,7 @@ def tg_directions(
     The default split uses the block-structured solve; other splits (and a
     singular block) a dense solve of the assembled E.
     """
-    q = np.asarray(q, dtype=float)
-    qdot = np.asarray(qdot, dtype=float)
-    target = np.asarray(target, dtype=float)
-    if is_default_split(controller):
-        res = _structured_solve(q, qdot, target, robot, controller, ((1.0, 0.0), (0.0, 1.0)))
-        if res is not None:
-            return res[0], res[1]
-    return _dense_directions(q, qdot, target, robot, controller)
+    return directions_from_terms(error_terms(q, qdot, target, robot, controller), target, robot, controller)
 
 
 def tg_acceleration(
@@ -266,14 +312,12 @@ def tg_acceleration(
     u: float = 1.0,
 ) -> FloatArray:
     """q̈ = −E⁻¹(v₁ + u v₂): Eq. (12) for u = 1, the scaled trajectory of Eq. (17) otherwise; shape (9,)."""
-    q = np.asarray(q, dtype=float)
-    qdot = np.asarray(qdot, dtype=float)
-    target = np.asarray(target, dtype=float)
-    if is_default_split(controller):
-        res = _structured_solve(q, qdot, target, robot, controller, ((-1.0, -u),))
+    terms = error_terms(q, qdot, target, robot, controller)
+    if terms.raw is not None:
+        res = _structured_solve(terms, robot, ((-1.0, -u),))
         if res is not None:
             return res[0]
-    x1, x2 = _dense_directions(q, qdot, target, robot, controller)
+    x1, x2 = _dense_directions(terms.q, terms.qdot, np.asarray(target, dtype=float), robot, controller)
     return -(x1 + u * x2)
 
 
@@ -281,4 +325,4 @@ def error(
     q: FloatArray, qdot: FloatArray, target: FloatArray, robot: RobotParams, controller: ControllerParams
 ) -> FloatArray:
     """e(q, q̇) of Eq. (10), shape (9,)."""
-    return generator_terms(q, qdot, target, robot, controller).error
+    return error_terms(q, qdot, target, robot, controller).error

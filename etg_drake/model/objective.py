@@ -5,7 +5,7 @@
   H_μ = −ρ √det(P Pᵀ); it does not depend on q₁ (paper-notes 14).
 * κ (Eq. 8, not specified in the paper): the inverse barrier κ(C) = w / C on
   each side of each arm joint's range, C = q − q_lo and C = q_hi − q; w is
-  ``ControllerParams.penalty_weight`` (0 switches the penalties off).
+  ``ControllerParams.penalty_weights`` (zeros switch the penalties off).
 
 The exact derivatives come from the generated module (tools/generate_model.py).
 """
@@ -43,15 +43,16 @@ def joint_limit_distances(q: FloatArray, robot: RobotParams) -> FloatArray:
 
 
 def objective_derivatives(
-    qa: FloatArray, va: FloatArray, robot: RobotParams, penalty_weight: float
+    qa: FloatArray, va: FloatArray, robot: RobotParams, penalty_weights: list[float]
 ) -> ObjectiveDerivatives:
     """H(q_a) (Eq. 8) with its gradient, Hessian and third derivative contracted twice with ``va``."""
     a1, a2, a3, a4 = np.asarray(qa, dtype=float).tolist()
     v1, v2, v3, v4 = np.asarray(va, dtype=float).tolist()
+    w1, w2, w3, w4 = penalty_weights
     lo1, lo2, lo3, lo4 = robot.q_arm_lower
     hi1, hi2, hi3, hi4 = robot.q_arm_upper
     out = objective_terms(
-        a1, a2, a3, a4, v1, v2, v3, v4, robot.l1, robot.l2, robot.l3, robot.l4, penalty_weight,
+        a1, a2, a3, a4, v1, v2, v3, v4, robot.l1, robot.l2, robot.l3, robot.l4, w1, w2, w3, w4,
         lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4,
     )  # fmt: skip
     hess = np.zeros((4, 4))
@@ -63,6 +64,6 @@ def objective_derivatives(
     return ObjectiveDerivatives(float(out[0]), np.array(out[1:5]), hess, np.array(out[15:19]))
 
 
-def objective(qa: FloatArray, robot: RobotParams, penalty_weight: float) -> float:
+def objective(qa: FloatArray, robot: RobotParams, penalty_weights: list[float]) -> float:
     """H(q_a) of Eq. (8)."""
-    return objective_derivatives(qa, np.zeros(4), robot, penalty_weight).value
+    return objective_derivatives(qa, np.zeros(4), robot, penalty_weights).value

@@ -81,19 +81,21 @@ def transversality_direct(q: FloatArray, robot: RobotParams, controller: Control
     r, f = split_indices(controller)
     jac = extended_constraint_jacobian(q, robot)
     hq = np.zeros(N_Q)
-    hq[ARM] = objective_derivatives(q[ARM], np.zeros(4), robot, controller.penalty_weight).gradient
+    hq[ARM] = objective_derivatives(q[ARM], np.zeros(4), robot, controller.penalty_weights).gradient
     w = np.linalg.solve(jac[:, r], jac[:, f])
     return np.asarray(hq[f] - w.T @ hq[r])
 
 
-def _call_generated(ql: list[float], vl: list[float], robot: RobotParams, weight: float) -> tuple[float, ...]:
+def _call_generated(
+    ql: list[float], vl: list[float], robot: RobotParams, weights: list[float]
+) -> tuple[float, ...]:
     """The generated terms at q = ``ql``, q̇ = ``vl`` (plain lists, for speed)."""
     try:
         return tg_terms(
             ql[0], ql[1], ql[2], ql[5], ql[6], ql[7], ql[8],
             vl[2], vl[5], vl[6], vl[7], vl[8],
             robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
-            robot.l1, robot.l2, robot.l3, robot.l4, weight,
+            robot.l1, robot.l2, robot.l3, robot.l4, *weights,
             *robot.q_arm_lower, *robot.q_arm_upper,
         )  # fmt: skip
     except ZeroDivisionError:
@@ -181,7 +183,7 @@ def transversality_terms(
     """T(q) (Eq. 9), ∂T/∂q and D²T[q̇, q̇] for the split chosen in ``controller.r_columns``."""
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
-    base = _default_terms(_call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weight))
+    base = _default_terms(_call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weights))
     if is_default_split(controller):
         return base
     _, free = split_indices(controller)

@@ -63,9 +63,12 @@ class PlantParams:
     preload_springs: bool = True
     """Set each mount spring's reference angle so that, at q₀ under gravity, the mount is
     undeflected (the arm then rests at k(q₀) instead of sagging ~1.3 mm)."""
-    mount_mass: float = 0.05
-    """Mass of each of the two small mount bodies between the passive joints, kg.
-    Taken out of the platform mass m_p so that the total mass is Table 1's."""
+    mount_mass: float = 1.0
+    """Mass of each of the two mount bodies between the passive joints, kg (the mounting plate and
+    the joint-1 housing, about 1 kg each on a youBot).  Taken out of the platform mass m_p so that
+    the total mass is Table 1's.  The q₁ motor's stator sits on these bodies: with 0.05 kg they
+    formed a ≈160 Hz mode that the 1 kHz controller (computed torque from the rigid model, one
+    step of delay) destabilised within 10 ms under the TG's initial torques."""
 
     wheel_mu: float = 1.0
     """Coulomb friction coefficient wheel–ground (rubber on floor)."""
@@ -77,6 +80,12 @@ class PlantParams:
     platform's bounce on its contacts in ~30 ms, with no creep."""
     caster_radius: float = 0.02
     """Radius of the two frictionless caster spheres (front and back), m."""
+    back_caster_clearance: float = 0.005
+    """Gap between the back caster and the ground at rest, m.  With both casters touching, they
+    carried 72% of the weight and the two driven wheels only 38 N each, too little traction for
+    the TG's initial torques (the real youBot drives all four wheels).  With the back caster
+    lifted, the pitch balance alone sets the front caster's load and the wheels carry the rest;
+    the back caster still catches the platform if it pitches backwards."""
 
     coulomb_smoothing_velocity: float = 0.01
     """v_s of sgnε(v) = tanh(v / v_s) in Eq. (26), rim speed in m/s."""
@@ -118,6 +127,7 @@ class PlantParams:
         check_positive(f"{prefix}.contact_stiffness", self.contact_stiffness)
         check_in_range(f"{prefix}.contact_relaxation_time", self.contact_relaxation_time, 0.0, 1.0)
         check_positive(f"{prefix}.caster_radius", self.caster_radius)
+        check_in_range(f"{prefix}.back_caster_clearance", self.back_caster_clearance, 0.0, 0.05)
         check_positive(f"{prefix}.coulomb_smoothing_velocity", self.coulomb_smoothing_velocity)
         check_nonnegative(f"{prefix}.friction_scale", self.friction_scale)
         check_nonnegative(f"{prefix}.tip_payload_mass", self.tip_payload_mass)

@@ -332,8 +332,8 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
         (0, 0, -PLATFORM_HEIGHT / 2, 0, 0, 0),
         grey,
     )
-    for tag, x in (("front", caster_x), ("back", -caster_x)):
-        pose = (x, 0.0, rc - zc, 0, 0, 0)
+    for tag, x, gap in (("front", caster_x, 0.0), ("back", -caster_x, plant.back_caster_clearance)):
+        pose = (x, 0.0, rc - zc + gap, 0, 0, 0)
         body += _visual(f"caster_{tag}", f"<sphere><radius>{_f(rc)}</radius></sphere>", pose, dark)
         body += _collision_sphere(f"caster_{tag}", rc, 0.0, plant).replace(
             "<pose>0 0 0 0 0 0</pose>", f"<pose>{_v(*pose)}</pose>", 1

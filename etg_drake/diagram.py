@@ -1,0 +1,133 @@
+"""The one place that builds the controller-and-plant diagram of Figs. 1–2 from a scenario.
+
+    plant state ─► StateProjection ─► q, q̇ ─► ErrorBlock (Eq. 10) ─► TG (Eq. 12)
+                                        └──► RigidDynamics (M, c, N, B)
+    tg:   TG.q̈' ───────────────────────────────────────────► DM (Eq. 15) ─► ZOH ─► τ ─► plant
+    etg:  TG ─► DP (Eq. 18) ─► VCC (Eqs. 19–22) ─► TS (Eq. 17) ─► DM ─► ZOH ─► τ ─► plant
+
+The controller blocks are direct-feedthrough functions of the sampled plant
+state; the zero-order holds sample the chain every ``controller.period`` and
+hold τ (and u) in between, like the youBot's EtherCAT loop.  The plant
+therefore applies at step k the τ computed from the state of step k − 1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from pydrake.geometry import Meshcat
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    MatrixGain,
+    VectorLogSink,
+    ZeroOrderHold,
+)
+
+from etg_drake.coordinates import N_CONTROLS
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.plant.youbot import YoubotPlant, actuation_gain_matrix, add_youbot_plant
+from etg_drake.scenario import Scenario
+from etg_drake.systems import (
+    DynamicModel,
+    DynamicParameters,
+    ErrorBlock,
+    RigidDynamics,
+    StateProjection,
+    TrajectoryGenerator,
+    TrajectoryScaling,
+    VirtualControlCalculator,
+)
+from etg_drake.systems._ports import as_drake
+
+LOGGED = ("q", "qdot", "tau", "u", "error", "accel")
+"""Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``)."""
+
+
+@dataclasses.dataclass
+class BuiltDiagram:
+    """The diagram and the handles a caller needs to run and read it."""
+
+    diagram: Diagram
+    scenario: Scenario
+    youbot: YoubotPlant
+    blocks: dict[str, LeafSystem]
+    """The controller's blocks by their Fig. 1–2 names: projection, error, tg, dynamics, dp, vcc, ts, dm."""
+    loggers: dict[str, VectorLogSink]
+    """One logger per entry of :data:`LOGGED`."""
+    rigid_model: RigidModel
+
+
+def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
+    """The closed loop of the scenario's generator on the simulated youBot, with loggers (and Meshcat)."""
+    period = scenario.controller.period
+    target = scenario.target_array
+    robot, ctrl = scenario.robot, scenario.controller
+    builder = DiagramBuilder()
+    yb = add_youbot_plant(builder, robot, scenario.plant, accelerometer=True)
+    rigid = RigidModel(robot, scenario.plant)
+
+    def add(name: str, system: LeafSystem) -> LeafSystem:
+        builder.AddSystem(system)
+        system.set_name(name)
+        return system
+
+    proj = add("state_projection", StateProjection(yb.state_map, period))
+    err = add("error_e", ErrorBlock(target, robot, ctrl))
+    tg = add("TG", TrajectoryGenerator(target, robot, ctrl))
+    dyn = add("rigid_dynamics", RigidDynamics(rigid))
+    dm = add("DM", DynamicModel())
+    blocks: dict[str, LeafSystem] = {"projection": proj, "error": err, "tg": tg, "dynamics": dyn, "dm": dm}
+    builder.Connect(yb.plant.get_state_output_port(), proj.GetInputPort("plant_state"))
+    for name in ("q", "qdot"):
+        builder.Connect(proj.GetOutputPort(name), err.GetInputPort(name))
+        builder.Connect(proj.GetOutputPort(name), dyn.GetInputPort(name))
+    builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
+    builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
+
+    if scenario.generator == "etg":
+        dp = add("DP", DynamicParameters())
+        vcc = add("VCC", VirtualControlCalculator(ctrl))
+        ts = add("TS", TrajectoryScaling())
+        blocks.update(dp=dp, vcc=vcc, ts=ts)
+        builder.Connect(tg.GetOutputPort("directions"), dp.GetInputPort("directions"))
+        builder.Connect(dyn.GetOutputPort("dynamics"), dp.GetInputPort("dynamics"))
+        builder.Connect(dp.GetOutputPort("a"), vcc.GetInputPort("a"))
+        builder.Connect(dp.GetOutputPort("b"), vcc.GetInputPort("b"))
+        builder.Connect(err.GetOutputPort("e"), vcc.GetInputPort("e"))
+        builder.Connect(tg.GetOutputPort("directions"), ts.GetInputPort("directions"))
+        builder.Connect(vcc.GetOutputPort("u"), ts.GetInputPort("u"))
+        builder.Connect(ts.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
+        u_port = vcc.GetOutputPort("u")
+    else:
+        builder.Connect(tg.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
+        u_port = add("u_identically_one", ConstantVectorSource(as_drake([1.0]))).get_output_port()
+
+    tau_hold = add("tau_hold", ZeroOrderHold(period, N_CONTROLS))
+    u_hold = add("u_hold", ZeroOrderHold(period, 1))
+    builder.Connect(dm.GetOutputPort("tau"), tau_hold.get_input_port())
+    builder.Connect(u_port, u_hold.get_input_port())
+    to_actuation = add("tau_to_actuation", MatrixGain(as_drake(actuation_gain_matrix(yb))))
+    builder.Connect(tau_hold.get_output_port(), to_actuation.get_input_port())
+    builder.Connect(to_actuation.get_output_port(), yb.plant.get_actuation_input_port())
+
+    loggers = {
+        "q": LogVectorOutput(proj.GetOutputPort("q"), builder, period),
+        "qdot": LogVectorOutput(proj.GetOutputPort("qdot"), builder, period),
+        "tau": LogVectorOutput(tau_hold.get_output_port(), builder, period),
+        "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
+        "error": LogVectorOutput(err.GetOutputPort("e"), builder, period),
+    }
+    for name, log in loggers.items():
+        log.set_name(f"log_{name}")
+    assert yb.accelerometer is not None
+    loggers["accel"] = yb.accelerometer.logger
+
+    if meshcat is not None:
+        from etg_drake.plant.meshcat import add_meshcat_visualizer
+
+        add_meshcat_visualizer(builder, yb.scene_graph, meshcat)
+    diagram = builder.Build()
+    diagram.set_name(f"etg_drake_{scenario.generator}")
+    return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid)

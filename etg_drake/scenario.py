@@ -1,0 +1,117 @@
+"""A scenario: what to simulate — initial configuration, target, generator, duration and parameters.
+
+Loads from YAML with ``yaml_load_typed`` (via :func:`load_scenario`); every
+key is optional and defaults to the paper's experiment (Section 5.2).
+
+    q0: [0, 0, 0, 0, 0, 0, -0.3927, 0.3927, 0]
+    target: [2.0, 1.0, 0.3]
+    generator: etg          # or tg
+    duration: 12.0
+    robot: {r: 0.05}
+    controller: {eps_tau: 0.1}
+    plant: {rigid_arm: false}
+"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads the field types at run time.
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from etg_drake.analysis import DEFAULT_TOLERANCE_M
+from etg_drake.coordinates import N_Q, N_TASK, Q_NAMES
+from etg_drake.errors import ConfigError, SingularConfigurationError
+from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
+from etg_drake.params import (
+    ControllerParams,
+    RobotParams,
+    check_positive,
+    check_vector,
+    load_params,
+)
+from etg_drake.plant.params import PlantParams
+
+GENERATORS = ("tg", "etg")
+
+
+@dataclasses.dataclass
+class Scenario:
+    """One simulation of the controller of Figs. 1–2 on the simulated youBot."""
+
+    q0: list[float] = dataclasses.field(default_factory=lambda: list(PAPER_Q0))
+    """Initial configuration q₀ (Eq. 23 order); q̇₀ = 0 (Eq. 3)."""
+    target: list[float] = dataclasses.field(default_factory=lambda: list(PAPER_TARGET))
+    """The end-effector goal p_f, m."""
+    generator: str = "etg"
+    """"tg" (Eq. 12, u ≡ 1, Fig. 1) or "etg" (Eq. 17 with the virtual control, Fig. 2)."""
+    duration: float = 12.0
+    """Simulated time, s."""
+    tolerance_m: float = DEFAULT_TOLERANCE_M
+    """Task-completion tolerance on ‖k(q) − p_f‖ for the task time, m."""
+    robot: RobotParams = dataclasses.field(default_factory=RobotParams)
+    controller: ControllerParams = dataclasses.field(default_factory=ControllerParams)
+    plant: PlantParams = dataclasses.field(default_factory=PlantParams)
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first bad field and its allowed range."""
+        self.robot.validate("robot")
+        self.controller.validate("controller")
+        self.plant.validate("plant")
+        check_vector("q0", self.q0, N_Q)
+        check_vector("target", self.target, N_TASK)
+        if self.generator not in GENERATORS:
+            raise ConfigError("generator", f"must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
+        check_positive("duration", self.duration)
+        check_positive("tolerance_m", self.tolerance_m)
+        ratio = self.controller.period / self.plant.time_step
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise ConfigError(
+                "controller.period",
+                f"must be a whole multiple (>= 1) of plant.time_step = {self.plant.time_step}, "
+                f"got {self.controller.period}",
+            )
+        for i, (lo, hi) in enumerate(zip(self.robot.q_arm_lower, self.robot.q_arm_upper, strict=True)):
+            qi = self.q0[5 + i]
+            if not lo < qi < hi:
+                raise ConfigError(
+                    f"q0[{5 + i}]",
+                    f"{Q_NAMES[5 + i]} = {qi} lies outside the joint limits "
+                    f"({lo:.4f}, {hi:.4f}) of robot.q_arm_lower/upper",
+                )
+        from etg_drake.model.transversality import check_split
+
+        try:
+            check_split(np.asarray(self.q0, dtype=float), self.robot, self.controller)
+        except SingularConfigurationError as err:
+            raise ConfigError("q0", f"singular start configuration: {err}") from None
+        reach = self.robot.l2 + self.robot.l3 + self.robot.l4
+        z_arm = self.robot.z_c + self.robot.z_r
+        z = self.target[2]
+        if not z_arm - reach < z < z_arm + reach:
+            raise ConfigError(
+                "target[2]",
+                f"z = {z} m is out of the arm's reach at the platform's height: allowed "
+                f"({z_arm - reach:.4f}, {z_arm + reach:.4f}) m",
+            )
+        if self.target[2] <= 0.0:
+            raise ConfigError("target[2]", f"must be above the ground (> 0), got {self.target[2]}")
+
+    @property
+    def q0_array(self) -> np.ndarray:
+        return np.asarray(self.q0, dtype=float)
+
+    @property
+    def target_array(self) -> np.ndarray:
+        return np.asarray(self.target, dtype=float)
+
+
+def load_scenario(filename: str | Path | None = None, data: str | None = None) -> Scenario:
+    """Load and validate a scenario from a YAML file or string (keys left out keep the paper's values)."""
+    return load_params(Scenario, filename=filename, data=data)
+
+
+def paper_scenario(generator: str = "etg", **changes: object) -> Scenario:
+    """The experiment of Section 5.2 with the given generator (and optional field changes)."""
+    scenario = dataclasses.replace(Scenario(), generator=generator, **changes)  # type: ignore[arg-type]
+    scenario.validate()
+    return scenario

@@ -1,0 +1,38 @@
+"""The blocks of the paper's Figs. 1–2 as Drake ``LeafSystem``s, one file per block.
+
+Each block is a thin wrapper: it declares named ports (and state, where the
+block has memory) and calls one pure function of :mod:`etg_drake.model`.
+
+=========================  ==========================  ==============================
+block (paper)              file                        function
+=========================  ==========================  ==============================
+state → (q, q̇)             ``state_projection.py``     plant ``StateMap.to_paper``
+error e, k/HC/AC (Eq. 10)  ``error_block.py``          ``model.generator.error_terms``
+TG (Eq. 12)                ``trajectory_generator.py`` ``model.generator.directions_from_terms``
+M(q), c(q, q̇) (Eq. 13)     ``rigid_dynamics.py``       ``plant.rigid_model.RigidModel``
+DP (Eq. 18)                ``dynamic_parameters.py``   ``model.dynamics.dynamic_parameters``
+VCC (Eqs. 19–22)           ``virtual_control.py``      ``model.virtual_control``
+TS (Eq. 17)                ``trajectory_scaling.py``   q̈ = −E⁻¹v₁ − u E⁻¹v₂
+DM (Eq. 15)                ``dynamic_model.py``        ``model.dynamics.controls``
+=========================  ==========================  ==============================
+"""
+
+from etg_drake.systems.dynamic_model import DynamicModel
+from etg_drake.systems.dynamic_parameters import DynamicParameters
+from etg_drake.systems.error_block import ErrorBlock
+from etg_drake.systems.rigid_dynamics import RigidDynamics
+from etg_drake.systems.state_projection import StateProjection
+from etg_drake.systems.trajectory_generator import TrajectoryGenerator
+from etg_drake.systems.trajectory_scaling import TrajectoryScaling
+from etg_drake.systems.virtual_control import VirtualControlCalculator
+
+__all__ = [
+    "DynamicModel",
+    "DynamicParameters",
+    "ErrorBlock",
+    "RigidDynamics",
+    "StateProjection",
+    "TrajectoryGenerator",
+    "TrajectoryScaling",
+    "VirtualControlCalculator",
+]

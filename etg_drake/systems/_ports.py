@@ -1,0 +1,38 @@
+"""Typed access to port values: pydrake's stubs type ``Eval`` as ``object`` and arrays loosely."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def vector(port: Any, context: Any) -> NDArray[np.float64]:
+    """The value of a vector input or output port as a float array."""
+    return np.asarray(port.Eval(context), dtype=np.float64)
+
+
+def value(port: Any, context: Any) -> Any:
+    """The value of an abstract port."""
+    return port.Eval(context)
+
+
+def set_vector(output: Any, x: ArrayLike) -> None:
+    """Write ``x`` into a ``BasicVector`` output."""
+    output.SetFromVector(np.asarray(x, dtype=np.float64))
+
+
+def discrete(context: Any, index: Any) -> NDArray[np.float64]:
+    """A copy of discrete-state group ``index``."""
+    return np.asarray(context.get_discrete_state(int(index)).CopyToVector(), dtype=np.float64)
+
+
+def set_discrete(state: Any, index: Any, x: ArrayLike) -> None:
+    """Write discrete-state group ``index`` in an update's output ``state``."""
+    state.get_mutable_vector(int(index)).SetFromVector(np.asarray(x, dtype=np.float64))
+
+
+def as_drake(x: ArrayLike) -> Any:
+    """A float array for pydrake constructors (typed Any for their stubs)."""
+    return np.asarray(x, dtype=np.float64)

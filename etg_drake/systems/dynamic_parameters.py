@@ -1,0 +1,38 @@
+"""DP of Fig. 2: a(q, q̇), b(q, q̇) with τ = a u + b (Eq. 18)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, LeafSystem
+
+from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.model.dynamics import dynamic_parameters
+from etg_drake.systems._ports import set_vector, value, vector
+from etg_drake.systems.rigid_dynamics import DynamicsTerms
+
+
+class DynamicParameters(LeafSystem):
+    """Inputs ``directions`` (18, from TG) and ``dynamics``; outputs ``a`` and ``b`` (6 each)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
+        self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
+        self._ab = self.DeclareAbstractOutputPort(
+            "ab", lambda: AbstractValue.Make((None, None)), self._calc_ab
+        )
+        self.DeclareVectorOutputPort("a", N_CONTROLS, self._calc_a)
+        self.DeclareVectorOutputPort("b", N_CONTROLS, self._calc_b)
+
+    def _calc_ab(self, context: Any, output: Any) -> None:
+        d = vector(self._dirs, context)
+        dyn: DynamicsTerms = value(self._dyn, context)
+        output.set_value(dynamic_parameters(dyn.m, dyn.c, dyn.n, dyn.b, d[:N_Q], d[N_Q:]))
+
+    def _calc_a(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, vector(self._ab, context)[0])
+
+    def _calc_b(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, vector(self._ab, context)[1])

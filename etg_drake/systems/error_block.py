@@ -1,0 +1,50 @@
+"""The error block of Fig. 1: e(q, q̇) of Eq. (10) from k (Eq. 24), HC (Eq. 25) and AC (Eq. 9)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, LeafSystem
+
+from etg_drake.coordinates import N_Q
+from etg_drake.model.generator import ErrorTerms, error_terms
+from etg_drake.params import ControllerParams, RobotParams
+from etg_drake.systems._ports import set_vector, value, vector
+
+
+class ErrorBlock(LeafSystem):
+    """Inputs ``q``, ``qdot``; outputs ``e`` (9) and ``terms`` (:class:`ErrorTerms`, for TG).
+
+    ``terms`` carries, besides e, the derivative pieces from which TG builds
+    E, v₁ and v₂, so they are computed once per step.
+    """
+
+    def __init__(self, target: np.ndarray, robot: RobotParams, controller: ControllerParams) -> None:
+        super().__init__()
+        self._target = np.asarray(target, dtype=float)
+        self._robot = robot
+        self._controller = controller
+        self._q = self.DeclareVectorInputPort("q", N_Q)
+        self._qdot = self.DeclareVectorInputPort("qdot", N_Q)
+        model = error_terms(np.zeros(N_Q) + 0.1, np.zeros(N_Q), self._target, robot, controller)
+        self._terms = self.DeclareAbstractOutputPort(
+            "terms", lambda: AbstractValue.Make(model), self._calc_terms
+        )
+        self.DeclareVectorOutputPort("e", N_Q, self._calc_e)
+
+    def _calc_terms(self, context: Any, output: Any) -> None:
+        output.set_value(
+            error_terms(
+                vector(self._q, context),
+                vector(self._qdot, context),
+                self._target,
+                self._robot,
+                self._controller,
+            )
+        )
+
+    def _calc_e(self, context: Context, output: BasicVector) -> None:
+        terms: ErrorTerms = value(self._terms, context)
+        set_vector(output, terms.error)

@@ -1,0 +1,50 @@
+"""M(q), c(q, q̇), N(q), B of Eq. (13) from the controller's rigid model, shared by DP and DM."""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from etg_drake.coordinates import N_Q
+from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.systems._ports import vector
+
+
+class DynamicsTerms(NamedTuple):
+    m: np.ndarray
+    """M(q), (9, 9)"""
+    c: np.ndarray
+    """c(q, q̇), (9,)"""
+    n: np.ndarray
+    """N(q), (9, 6)"""
+    b: np.ndarray
+    """B, (9, 6)"""
+
+
+class RigidDynamics(LeafSystem):
+    """Inputs ``q``, ``qdot``; output ``dynamics`` (:class:`DynamicsTerms`), evaluated once per step."""
+
+    def __init__(self, model: RigidModel) -> None:
+        super().__init__()
+        self._model = model
+        self._b = actuation_matrix()
+        self._q = self.DeclareVectorInputPort("q", N_Q)
+        self._qdot = self.DeclareVectorInputPort("qdot", N_Q)
+        zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b)
+        self.DeclareAbstractOutputPort("dynamics", lambda: AbstractValue.Make(zero), self._calc)
+
+    def _calc(self, context: Any, output: Any) -> None:
+        q = vector(self._q, context)
+        qdot = vector(self._qdot, context)
+        output.set_value(
+            DynamicsTerms(
+                self._model.mass_matrix(q),
+                self._model.bias(q, qdot),
+                null_space_basis(q, self._model.robot),
+                self._b,
+            )
+        )

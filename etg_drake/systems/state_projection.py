@@ -1,0 +1,43 @@
+"""Plant state → the paper's (q, q̇) (Eq. 23): the measurement side of Fig. 1."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
+
+from etg_drake.coordinates import N_Q, THETA
+from etg_drake.plant.youbot import StateMap
+from etg_drake.systems._ports import discrete, set_discrete, set_vector, vector
+
+
+class StateProjection(LeafSystem):
+    """Input ``plant_state``; outputs ``q`` and ``qdot`` (9 each).
+
+    The heading θ is unwrapped against the last sampled θ (discrete state,
+    updated every ``period``), so it stays continuous over full turns.
+    """
+
+    def __init__(self, state_map: StateMap, period: float) -> None:
+        super().__init__()
+        self._map = state_map
+        n_x = state_map.num_positions + state_map.num_velocities
+        self._x = self.DeclareVectorInputPort("plant_state", n_x)
+        self._theta = self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareVectorOutputPort("q", N_Q, self._calc_q)
+        self.DeclareVectorOutputPort("qdot", N_Q, self._calc_qdot)
+
+    def _project(self, context: Context) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        theta_ref = float(discrete(context, self._theta)[0])
+        return self._map.to_paper(vector(self._x, context), theta_ref)
+
+    def _calc_q(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, self._project(context)[0])
+
+    def _calc_qdot(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, self._project(context)[1])
+
+    def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
+        set_discrete(state, self._theta, [self._project(context)[0][THETA]])
+        return EventStatus.Succeeded()

@@ -1,0 +1,38 @@
+"""TG of Fig. 1 / Fig. 2: the trajectory generator q̈ = −E⁻¹(v₁ + v₂) (Eq. 12)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, LeafSystem
+
+from etg_drake.coordinates import N_Q
+from etg_drake.model.generator import ErrorTerms, directions_from_terms
+from etg_drake.params import ControllerParams, RobotParams
+from etg_drake.systems._ports import set_vector, value, vector
+
+
+class TrajectoryGenerator(LeafSystem):
+    """Input ``terms`` (from :class:`~etg_drake.systems.ErrorBlock`); outputs
+
+    * ``directions`` (18): [E⁻¹v₁, E⁻¹v₂], the unscaled trajectory's affine parts for DP and TS;
+    * ``qddot`` (9): q̈' = −E⁻¹(v₁ + v₂) of Eq. (12).
+    """
+
+    def __init__(self, target: np.ndarray, robot: RobotParams, controller: ControllerParams) -> None:
+        super().__init__()
+        self._target = np.asarray(target, dtype=float)
+        self._robot = robot
+        self._controller = controller
+        self._terms = self.DeclareAbstractInputPort("terms", AbstractValue.Make(None))
+        self._dirs = self.DeclareVectorOutputPort("directions", 2 * N_Q, self._calc_directions)
+        self.DeclareVectorOutputPort("qddot", N_Q, self._calc_qddot)
+
+    def _calc_directions(self, context: Context, output: BasicVector) -> None:
+        terms: ErrorTerms = value(self._terms, context)
+        x1, x2 = directions_from_terms(terms, self._target, self._robot, self._controller)
+        set_vector(output, np.concatenate([x1, x2]))
+
+    def _calc_qddot(self, context: Context, output: BasicVector) -> None:
+        d = vector(self._dirs, context)
+        set_vector(output, -(d[:N_Q] + d[N_Q:]))

@@ -1,0 +1,23 @@
+"""TS of Fig. 2: the scaled trajectory q̈ = −E⁻¹(v₁ + u v₂) (Eq. 17)."""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import BasicVector, Context, LeafSystem
+
+from etg_drake.coordinates import N_Q
+from etg_drake.model.generator import scaled_acceleration
+from etg_drake.systems._ports import set_vector, vector
+
+
+class TrajectoryScaling(LeafSystem):
+    """Inputs ``directions`` (18, [E⁻¹v₁, E⁻¹v₂]) and ``u`` (1); output ``qddot`` (9)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
+        self._u = self.DeclareVectorInputPort("u", 1)
+        self.DeclareVectorOutputPort("qddot", N_Q, self._calc)
+
+    def _calc(self, context: Context, output: BasicVector) -> None:
+        d = vector(self._dirs, context)
+        set_vector(output, scaled_acceleration(d[:N_Q], d[N_Q:], float(vector(self._u, context)[0])))

@@ -1,0 +1,63 @@
+"""VCC of Fig. 2: the virtual control u(t) (Eqs. 19–22)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
+
+from etg_drake.coordinates import CONTROL_NAMES, N_CONTROLS, N_Q
+from etg_drake.model.virtual_control import (
+    VirtualControl,
+    growth_coefficient,
+    recover,
+    safety_margins,
+    select_virtual_control,
+)
+from etg_drake.params import ControllerParams
+from etg_drake.systems._ports import as_drake, discrete, set_discrete, vector
+
+
+class VirtualControlCalculator(LeafSystem):
+    """Inputs ``a``, ``b`` (6 each, Eq. 18) and ``e`` (9, Eq. 10); outputs ``u`` (1) and
+    ``infeasible_steps`` (1, the count of steps whose Eq. (20) intersection was empty).
+
+    State: [u of the last step, infeasible-step count], updated every ``period``.
+    The output ``u`` is this step's value, from the last u, this step's a, b and
+    ‖k − p_f‖ = ‖e[0:3]‖: u_rec by Eqs. (21)–(22), then Eq. (20).  The initial
+    state is u = 1 for ``u_initial = "largest_feasible"`` (so u(0) is the largest
+    value satisfying Eq. 20 at t = 0) or u = u0 for ``"fixed"``.
+    """
+
+    def __init__(self, controller: ControllerParams) -> None:
+        super().__init__()
+        self._c = controller
+        self._idx = np.array([CONTROL_NAMES.index(n) for n in controller.limited_controls], dtype=int)
+        self._lo, self._hi = safety_margins(
+            np.array(controller.tau_min), np.array(controller.tau_max), controller.eps_tau
+        )
+        self._a = self.DeclareVectorInputPort("a", N_CONTROLS)
+        self._b = self.DeclareVectorInputPort("b", N_CONTROLS)
+        self._e = self.DeclareVectorInputPort("e", N_Q)
+        u_init = 1.0 if controller.u_initial == "largest_feasible" else controller.u0
+        self._state = self.DeclareDiscreteState(as_drake([u_init, 0.0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
+        self.DeclareVectorOutputPort("u", 1, self._calc_u)
+        self.DeclareStateOutputPort("state", self._state)
+
+    def _select(self, context: Context) -> VirtualControl:
+        u_prev = float(discrete(context, self._state)[0])
+        dist = float(np.linalg.norm(vector(self._e, context)[:3]))
+        rho = growth_coefficient(dist, self._c.rho_min, self._c.rho_max)
+        u_rec = recover(u_prev, rho, self._c.period)
+        a = vector(self._a, context)[self._idx]
+        b = vector(self._b, context)[self._idx]
+        return select_virtual_control(a, b, self._lo, self._hi, u_rec)
+
+    def _calc_u(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, self._select(context).u)
+
+    def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
+        vc = self._select(context)
+        count = float(discrete(context, self._state)[1])
+        set_discrete(state, self._state, [vc.u, count + (0.0 if vc.feasible else 1.0)])
+        return EventStatus.Succeeded()
