@@ -41,6 +41,7 @@ class VirtualControlCalculator(LeafSystem):
         u_init = 1.0 if controller.u_initial == "largest_feasible" else controller.u0
         self._state = self.DeclareDiscreteState(as_drake([u_init, 0.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
+        self.DeclareForcedDiscreteUpdateEvent(self._update)  # lets a caller (or a test) step it
         self.DeclareVectorOutputPort("u", 1, self._calc_u)
         self.DeclareStateOutputPort("state", self._state)
 

@@ -1,0 +1,187 @@
+"""Each block of Figs. 1–2 alone, with a fixed context: its output is the pure function's."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import DiagramBuilder
+
+from etg_drake.coordinates import N_Q, THETA
+from etg_drake.model import error, tg_acceleration, tg_directions
+from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.model.dynamics import controls, dynamic_parameters
+from etg_drake.model.generator import error_terms, scaled_acceleration
+from etg_drake.model.virtual_control import (
+    growth_coefficient,
+    recover,
+    safety_margins,
+    select_virtual_control,
+)
+from etg_drake.params import ControllerParams, RobotParams
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.plant.youbot import add_youbot_plant
+from etg_drake.systems import (
+    DynamicModel,
+    DynamicParameters,
+    ErrorBlock,
+    RigidDynamics,
+    StateProjection,
+    TrajectoryGenerator,
+    TrajectoryScaling,
+    VirtualControlCalculator,
+)
+from etg_drake.systems.rigid_dynamics import DynamicsTerms
+
+ROBOT, CTRL = RobotParams(), ControllerParams()
+TARGET = np.array([2.0, 1.0, 0.3])
+RNG = np.random.default_rng(42)
+Q = np.array([0.3, -0.2, 0.4, 1.0, 2.0, 0.1, -0.5, 0.6, 0.3])
+QD = RNG.normal(size=N_Q)
+
+
+@pytest.fixture(scope="module")
+def rigid() -> RigidModel:
+    return RigidModel(ROBOT)
+
+
+def dyn_terms(rigid: RigidModel) -> DynamicsTerms:
+    return DynamicsTerms(
+        rigid.mass_matrix(Q), rigid.bias(Q, QD), null_space_basis(Q, ROBOT), actuation_matrix()
+    )
+
+
+def test_state_projection_maps_and_unwraps_heading() -> None:
+    builder = DiagramBuilder()
+    yb = add_youbot_plant(builder, ROBOT, accelerometer=False)
+    proj = StateProjection(yb.state_map, 1e-3)
+    ctx = proj.CreateDefaultContext()
+    q = Q.copy()
+    q[THETA] = 2 * math.pi + 0.4  # one full turn plus 0.4
+    x = yb.from_paper(q, QD)
+    proj.GetInputPort("plant_state").FixValue(ctx, x)
+    ctx.SetDiscreteState(np.array([2 * math.pi]))  # last sampled heading: a turn already made
+    np.testing.assert_allclose(proj.GetOutputPort("q").Eval(ctx), q, atol=1e-12)
+    np.testing.assert_allclose(proj.GetOutputPort("qdot").Eval(ctx), QD, atol=1e-12)
+    ctx.SetDiscreteState(np.array([0.0]))
+    assert proj.GetOutputPort("q").Eval(ctx)[THETA] == pytest.approx(0.4)
+
+
+def test_error_block_equals_eq10() -> None:
+    blk = ErrorBlock(TARGET, ROBOT, CTRL)
+    ctx = blk.CreateDefaultContext()
+    blk.GetInputPort("q").FixValue(ctx, Q)
+    blk.GetInputPort("qdot").FixValue(ctx, QD)
+    np.testing.assert_allclose(
+        blk.GetOutputPort("e").Eval(ctx), error(Q, QD, TARGET, ROBOT, CTRL), rtol=1e-14
+    )
+
+
+def test_trajectory_generator_equals_eq12() -> None:
+    blk = TrajectoryGenerator(TARGET, ROBOT, CTRL)
+    ctx = blk.CreateDefaultContext()
+    blk.GetInputPort("terms").FixValue(ctx, AbstractValue.Make(error_terms(Q, QD, TARGET, ROBOT, CTRL)))
+    x1, x2 = tg_directions(Q, QD, TARGET, ROBOT, CTRL)
+    np.testing.assert_allclose(
+        blk.GetOutputPort("directions").Eval(ctx), np.concatenate([x1, x2]), rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        blk.GetOutputPort("qddot").Eval(ctx),
+        tg_acceleration(Q, QD, TARGET, ROBOT, CTRL),
+        rtol=1e-10,
+        atol=1e-12,
+    )
+
+
+def test_rigid_dynamics_block_equals_rigid_model(rigid: RigidModel) -> None:
+    blk = RigidDynamics(rigid)
+    ctx = blk.CreateDefaultContext()
+    blk.GetInputPort("q").FixValue(ctx, Q)
+    blk.GetInputPort("qdot").FixValue(ctx, QD)
+    out = blk.GetOutputPort("dynamics").Eval(ctx)
+    np.testing.assert_allclose(out.m, rigid.mass_matrix(Q))
+    np.testing.assert_allclose(out.c, rigid.bias(Q, QD))
+    np.testing.assert_allclose(out.n, null_space_basis(Q, ROBOT))
+
+
+def test_dynamic_parameters_equal_eq18_and_agree_with_eq15(rigid: RigidModel) -> None:
+    blk = DynamicParameters()
+    ctx = blk.CreateDefaultContext()
+    x1, x2 = tg_directions(Q, QD, TARGET, ROBOT, CTRL)
+    dyn = dyn_terms(rigid)
+    blk.GetInputPort("directions").FixValue(ctx, np.concatenate([x1, x2]))
+    blk.GetInputPort("dynamics").FixValue(ctx, AbstractValue.Make(dyn))
+    a, b = blk.GetOutputPort("a").Eval(ctx), blk.GetOutputPort("b").Eval(ctx)
+    ea, eb = dynamic_parameters(dyn.m, dyn.c, dyn.n, dyn.b, x1, x2)
+    np.testing.assert_allclose(a, ea)
+    np.testing.assert_allclose(b, eb)
+    for u in (0.0, 0.3, 1.0):  # τ(u) = a u + b is Eq. (15) applied to Eq. (17)
+        tau = controls(dyn.m, dyn.c, dyn.n, dyn.b, scaled_acceleration(x1, x2, u))
+        np.testing.assert_allclose(a * u + b, tau, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(tau, rigid.controls(Q, QD, scaled_acceleration(x1, x2, u)), rtol=1e-9)
+
+
+def test_trajectory_scaling_equals_eq17() -> None:
+    blk = TrajectoryScaling()
+    ctx = blk.CreateDefaultContext()
+    d = RNG.normal(size=2 * N_Q)
+    blk.GetInputPort("directions").FixValue(ctx, d)
+    blk.GetInputPort("u").FixValue(ctx, [0.25])
+    np.testing.assert_allclose(blk.GetOutputPort("qddot").Eval(ctx), -(d[:N_Q] + 0.25 * d[N_Q:]))
+
+
+def test_dynamic_model_equals_eq15(rigid: RigidModel) -> None:
+    blk = DynamicModel()
+    ctx = blk.CreateDefaultContext()
+    qdd = RNG.normal(size=N_Q)
+    dyn = dyn_terms(rigid)
+    blk.GetInputPort("qddot").FixValue(ctx, qdd)
+    blk.GetInputPort("dynamics").FixValue(ctx, AbstractValue.Make(dyn))
+    np.testing.assert_allclose(blk.GetOutputPort("tau").Eval(ctx), rigid.controls(Q, QD, qdd), rtol=1e-9)
+
+
+def vcc_context(blk: VirtualControlCalculator, a: np.ndarray, b: np.ndarray, dist: float, u_prev: float):  # type: ignore[no-untyped-def]
+    ctx = blk.CreateDefaultContext()
+    blk.GetInputPort("a").FixValue(ctx, np.concatenate([a, np.zeros(4)]))
+    blk.GetInputPort("b").FixValue(ctx, np.concatenate([b, np.zeros(4)]))
+    e = np.zeros(N_Q)
+    e[0] = dist
+    blk.GetInputPort("e").FixValue(ctx, e)
+    ctx.SetDiscreteState(np.array([u_prev, 0.0]))
+    return ctx
+
+
+def test_vcc_block_equals_eqs19_to_22_and_updates_its_state() -> None:
+    blk = VirtualControlCalculator(CTRL)
+    lo, hi = safety_margins(np.array(CTRL.tau_min), np.array(CTRL.tau_max), CTRL.eps_tau)
+    a, b, dist, u_prev = np.array([2.3, 1.2]), np.array([0.0, 0.01]), 1.6, 0.05
+    ctx = vcc_context(blk, a, b, dist, u_prev)
+    u_rec = recover(u_prev, growth_coefficient(dist, CTRL.rho_min, CTRL.rho_max), CTRL.period)
+    expected = select_virtual_control(a, b, lo, hi, u_rec).u
+    assert blk.GetOutputPort("u").Eval(ctx)[0] == pytest.approx(expected)
+    state = blk.AllocateDiscreteVariables()
+    blk.CalcForcedDiscreteVariableUpdate(ctx, state)
+    np.testing.assert_allclose(state.get_vector(0).CopyToVector(), [expected, 0.0])
+
+
+def test_vcc_recovers_toward_one_at_the_rate_of_eq21() -> None:
+    blk = VirtualControlCalculator(CTRL)
+    a, b, dist = np.array([0.01, 0.01]), np.array([0.0, 0.0]), 0.3  # far inside the margins
+    u = 0.2
+    rho = growth_coefficient(dist, CTRL.rho_min, CTRL.rho_max)
+    for _ in range(50):
+        ctx = vcc_context(blk, a, b, dist, u)
+        u_next = blk.GetOutputPort("u").Eval(ctx)[0]
+        assert u_next == pytest.approx(1 - (1 - u) * math.exp(-CTRL.period / rho))
+        u = u_next
+    assert u == pytest.approx(1 - 0.8 * math.exp(-50 * CTRL.period / rho))
+
+
+def test_vcc_counts_empty_intersections() -> None:
+    blk = VirtualControlCalculator(CTRL)
+    ctx = vcc_context(blk, np.array([0.0, 0.1]), np.array([0.5, 0.0]), 1.0, 1.0)
+    state = blk.AllocateDiscreteVariables()
+    blk.CalcForcedDiscreteVariableUpdate(ctx, state)
+    assert state.get_vector(0).GetAtIndex(1) == 1.0

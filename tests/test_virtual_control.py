@@ -1,0 +1,109 @@
+"""The virtual control of Eqs. (19)–(22) as pure functions."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from etg_drake.model.virtual_control import (
+    feasible_interval,
+    growth_coefficient,
+    least_violating,
+    recover,
+    safety_margins,
+    select_virtual_control,
+    worst_violation,
+)
+
+LO, HI = safety_margins(np.array([-0.2, -0.2]), np.array([0.2, 0.2]), 0.1)
+
+
+def test_safety_margins_eq19() -> None:
+    np.testing.assert_allclose(LO, [-0.18, -0.18])
+    np.testing.assert_allclose(HI, [0.18, 0.18])
+    lo, hi = safety_margins(np.array([-1.0]), np.array([3.0]), 0.5)
+    np.testing.assert_allclose([lo[0], hi[0]], [0.0, 2.0])
+
+
+def test_growth_coefficient_eq22_limits() -> None:
+    assert growth_coefficient(0.0, 0.01, 10.0) == pytest.approx(0.01)
+    assert growth_coefficient(50.0, 0.01, 10.0) == pytest.approx(10.0)
+    assert growth_coefficient(1.0, 0.01, 10.0) == pytest.approx(10 - 9.99 * math.exp(-1))
+
+
+def test_recovery_follows_eq21() -> None:
+    # u = 1 − ρ u̇  ⇔  u̇ = (1 − u)/ρ: exact solution over dt
+    u, rho, dt = 0.2, 2.0, 0.01
+    assert recover(u, rho, dt) == pytest.approx(1 - 0.8 * math.exp(-dt / rho))
+    # the discrete rate matches (1 − u)/ρ to first order
+    assert (recover(u, rho, 1e-6) - u) / 1e-6 == pytest.approx((1 - u) / rho, rel=1e-5)
+    assert recover(1.0, rho, dt) == 1.0
+
+
+def test_no_violation_keeps_recovering_value() -> None:
+    a, b = np.array([0.05, -0.05]), np.array([0.01, 0.0])
+    vc = select_virtual_control(a, b, LO, HI, 0.7)
+    assert vc == (0.7, True)
+    assert select_virtual_control(a, b, LO, HI, 1.0).u == 1.0
+
+
+def test_one_violation_puts_that_control_on_its_margin() -> None:
+    a, b = np.array([2.0, 0.5]), np.array([0.0, 0.0])
+    vc = select_virtual_control(a, b, LO, HI, 1.0)
+    assert vc.feasible
+    assert a[0] * vc.u + b[0] == pytest.approx(HI[0])
+    assert abs(a[1] * vc.u + b[1]) < HI[1]
+
+
+def test_several_violations_take_the_largest_u_of_the_intersection() -> None:
+    a, b = np.array([2.0, -3.0]), np.array([0.05, 0.0])
+    vc = select_virtual_control(a, b, LO, HI, 1.0)
+    tau = a * vc.u + b
+    assert np.all(tau <= HI + 1e-12) and np.all(tau >= LO - 1e-12)
+    # the binding one is on its margin, and no larger u is feasible
+    assert np.any(np.isclose(tau, HI) | np.isclose(tau, LO))
+    assert worst_violation(vc.u + 1e-6, a, b, LO, HI) > 0
+
+
+def test_recovering_value_below_the_feasible_set_takes_its_lowest_point() -> None:
+    # b alone violates; only u ≥ 0.5 brings τ back inside
+    a, b = np.array([-0.4, 0.0]), np.array([0.3, 0.0])
+    u_lo, u_hi = feasible_interval(a, b, LO, HI)
+    assert u_lo == pytest.approx(0.3) and u_hi == 1.0
+    assert select_virtual_control(a, b, LO, HI, 0.1).u == pytest.approx(0.3)
+
+
+def test_empty_intersection_falls_back_to_least_violation() -> None:
+    a, b = np.array([0.0, 1.0]), np.array([0.5, 0.0])  # control 0 violates whatever u is
+    vc = select_virtual_control(a, b, LO, HI, 1.0)
+    assert not vc.feasible
+    grid = np.linspace(0, 1, 10001)
+    best = min(worst_violation(u, a, b, LO, HI) for u in grid)
+    assert worst_violation(vc.u, a, b, LO, HI) <= best + 1e-12
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_random_a_b_keep_limited_controls_inside_margins_or_minimise_violation(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    for _ in range(200):
+        a = rng.normal(scale=1.0, size=2)
+        b = rng.normal(scale=0.15, size=2)
+        u_rec = rng.uniform(0, 1)
+        vc = select_virtual_control(a, b, LO, HI, u_rec)
+        assert 0.0 <= vc.u <= 1.0
+        if vc.feasible:
+            assert worst_violation(vc.u, a, b, LO, HI) <= 1e-12
+            assert vc.u <= u_rec + 1e-12 or worst_violation(u_rec, a, b, LO, HI) > 0
+        else:
+            grid = np.linspace(0, 1, 2001)
+            assert (
+                worst_violation(vc.u, a, b, LO, HI)
+                <= min(worst_violation(u, a, b, LO, HI) for u in grid) + 1e-9
+            )
+
+
+def test_least_violating_prefers_larger_u_on_ties() -> None:
+    a, b = np.array([0.0]), np.array([0.5])
+    assert least_violating(a, b, LO[:1], HI[:1]) == 1.0
