@@ -44,6 +44,54 @@ class _BadInput(Exception):
     pass
 
 
+def _prepare_out_dir(path: Path, overwrite: bool) -> Path:
+    """An output directory that does not hold an earlier run (unless ``overwrite``)."""
+    if path.exists() and any(path.iterdir()) and not overwrite:
+        raise _BadInput(f"--out: {path} already holds files; choose another directory or pass --overwrite")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _start_meshcat():  # type: ignore[no-untyped-def]
+    from pydrake.geometry import StartMeshcat
+
+    meshcat = StartMeshcat()
+    print(f"Meshcat is serving the live view at {meshcat.web_url()}", flush=True)
+    return meshcat
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from etg_drake.scenario import load_scenario
+    from etg_drake.simulate import StopRequest, run, stop_on_signals, terminal_progress, write_outputs
+
+    scenario = load_scenario(filename=args.scenario)
+    if args.generator:
+        scenario.generator = args.generator
+        scenario.validate()
+    out = _prepare_out_dir(
+        Path(args.out or f"out/{Path(args.scenario).stem}-{scenario.generator}"), args.overwrite
+    )
+    meshcat = _start_meshcat() if args.meshcat else None
+    with stop_on_signals(StopRequest()) as stop:
+        outcome = run(scenario, meshcat=meshcat, stop=stop, progress=terminal_progress(scenario.generator))
+        metrics = write_outputs(outcome, out)
+    print(_summary_line(metrics))
+    print(f"wrote {out / 'metrics.json'} and {out / 'log.npz'}")
+    return 0 if metrics["status"] == "ok" else 1
+
+
+def _summary_line(m: dict) -> str:  # type: ignore[type-arg]
+    tt = m.get("task_time_s")
+    task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
+    peak = m.get("tau_peak") or [float("nan")] * 2
+    detail = f" ({m['status_detail']})" if m.get("status_detail") else ""
+    return (
+        f"{m['generator']}: status {m['status']}{detail}; task time {task}; "
+        f"final error {m['final_position_error_m']:.2e} m; wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
+        f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="etg-drake",
@@ -63,6 +111,24 @@ def build_parser() -> argparse.ArgumentParser:
     ideal.add_argument("--duration", type=float, default=12.0, help="simulated time in s (default 12)")
     ideal.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     ideal.set_defaults(func=_cmd_ideal)
+
+    simulate = sub.add_parser(
+        "simulate",
+        help="run a scenario's diagram (controller + simulated youBot) and write metrics.json and log.npz",
+        description=(
+            "Run the closed loop of Figs. 1-2 on the compliant youBot for a YAML scenario "
+            "(keys q0, target, generator, duration, tolerance_m, robot, controller, plant; all optional). "
+            "Exit status 0 when the task is done, 1 when the run ended otherwise, 2 for bad input."
+        ),
+    )
+    simulate.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
+    simulate.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
+    simulate.add_argument(
+        "--out", metavar="DIR", help="output directory (default out/<scenario>-<generator>)"
+    )
+    simulate.add_argument("--meshcat", action="store_true", help="serve the live Meshcat view while it runs")
+    simulate.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    simulate.set_defaults(func=_cmd_simulate)
     return parser
 
 

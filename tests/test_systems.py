@@ -12,7 +12,7 @@ from pydrake.systems.framework import DiagramBuilder
 from etg_drake.coordinates import N_Q, THETA
 from etg_drake.model import error, tg_acceleration, tg_directions
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import controls, dynamic_parameters
+from etg_drake.model.dynamics import control_projection, controls, dynamic_parameters
 from etg_drake.model.generator import error_terms, scaled_acceleration
 from etg_drake.model.virtual_control import (
     growth_coefficient,
@@ -48,9 +48,8 @@ def rigid() -> RigidModel:
 
 
 def dyn_terms(rigid: RigidModel) -> DynamicsTerms:
-    return DynamicsTerms(
-        rigid.mass_matrix(Q), rigid.bias(Q, QD), null_space_basis(Q, ROBOT), actuation_matrix()
-    )
+    n, b = null_space_basis(Q, ROBOT), actuation_matrix()
+    return DynamicsTerms(rigid.mass_matrix(Q), rigid.bias(Q, QD), n, b, control_projection(n, b))
 
 
 def test_state_projection_maps_and_unwraps_heading() -> None:
@@ -104,6 +103,7 @@ def test_rigid_dynamics_block_equals_rigid_model(rigid: RigidModel) -> None:
     np.testing.assert_allclose(out.m, rigid.mass_matrix(Q))
     np.testing.assert_allclose(out.c, rigid.bias(Q, QD))
     np.testing.assert_allclose(out.n, null_space_basis(Q, ROBOT))
+    np.testing.assert_allclose(out.p @ out.b, np.eye(6), atol=1e-14)
 
 
 def test_dynamic_parameters_equal_eq18_and_agree_with_eq15(rigid: RigidModel) -> None:
@@ -114,11 +114,11 @@ def test_dynamic_parameters_equal_eq18_and_agree_with_eq15(rigid: RigidModel) ->
     blk.GetInputPort("directions").FixValue(ctx, np.concatenate([x1, x2]))
     blk.GetInputPort("dynamics").FixValue(ctx, AbstractValue.Make(dyn))
     a, b = blk.GetOutputPort("a").Eval(ctx), blk.GetOutputPort("b").Eval(ctx)
-    ea, eb = dynamic_parameters(dyn.m, dyn.c, dyn.n, dyn.b, x1, x2)
+    ea, eb = dynamic_parameters(dyn.m, dyn.c, dyn.p, x1, x2)
     np.testing.assert_allclose(a, ea)
     np.testing.assert_allclose(b, eb)
     for u in (0.0, 0.3, 1.0):  # τ(u) = a u + b is Eq. (15) applied to Eq. (17)
-        tau = controls(dyn.m, dyn.c, dyn.n, dyn.b, scaled_acceleration(x1, x2, u))
+        tau = controls(dyn.m, dyn.c, dyn.p, scaled_acceleration(x1, x2, u))
         np.testing.assert_allclose(a * u + b, tau, rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(tau, rigid.controls(Q, QD, scaled_acceleration(x1, x2, u)), rtol=1e-9)
 

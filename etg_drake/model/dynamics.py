@@ -18,16 +18,26 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
-def controls(m: FloatArray, c: FloatArray, n: FloatArray, b: FloatArray, qddot: FloatArray) -> FloatArray:
-    """τ of Eq. (15) for the accelerations q̈, shape (6,)."""
-    return np.asarray(np.linalg.solve(n.T @ b, n.T @ (m @ qddot + c)), dtype=np.float64)
+def control_projection(n: FloatArray, b: FloatArray) -> FloatArray:
+    """P = (NᵀB)⁻¹ Nᵀ, the (6, 9) map with τ = P (M q̈ + c) (Eq. 15).
+
+    When NᵀB = I (as for the basis of :func:`~etg_drake.model.constraints.null_space_basis`,
+    whose driven rows are the identity) P is Nᵀ exactly and no solve is needed.
+    """
+    ntb = n.T @ b
+    if np.array_equal(ntb, np.eye(ntb.shape[0])):
+        return np.ascontiguousarray(n.T)
+    return np.asarray(np.linalg.solve(ntb, n.T), dtype=np.float64)
+
+
+def controls(m: FloatArray, c: FloatArray, p: FloatArray, qddot: FloatArray) -> FloatArray:
+    """τ of Eq. (15) for the accelerations q̈, with P = (NᵀB)⁻¹Nᵀ from :func:`control_projection`; (6,)."""
+    return np.asarray(p @ (m @ qddot + c), dtype=np.float64)
 
 
 def dynamic_parameters(
-    m: FloatArray, c: FloatArray, n: FloatArray, b: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray
+    m: FloatArray, c: FloatArray, p: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """(a, b) of Eq. (18) from M, c, N, B and the generator directions E⁻¹v₁, E⁻¹v₂."""
-    nt_m = n.T @ m
-    rhs = np.column_stack([nt_m @ e_inv_v2, nt_m @ e_inv_v1 - n.T @ c])
-    ab = -np.linalg.solve(n.T @ b, rhs)
-    return np.asarray(ab[:, 0], dtype=np.float64), np.asarray(ab[:, 1], dtype=np.float64)
+    """(a, b) of Eq. (18) from M, c, P = (NᵀB)⁻¹Nᵀ and the generator directions E⁻¹v₁, E⁻¹v₂."""
+    pm = p @ m
+    return np.asarray(-(pm @ e_inv_v2), dtype=np.float64), np.asarray(p @ c - pm @ e_inv_v1, dtype=np.float64)

@@ -135,6 +135,14 @@ class RigidModel:
         tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
         return (cv - tau_g)[self.perm] + self.friction(qdot)
 
+    def mass_matrix_and_bias(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(M(q), c(q, q̇)) with one state update: what a controller step needs."""
+        self._set(q, qdot)
+        m = np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
+        cv = np.asarray(self.plant.CalcBiasTerm(self.context))
+        tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
+        return m, (cv - tau_g)[self.perm] + self.friction(qdot)
+
     def actuation_matrix(self) -> FloatArray:
         """B of Eq. (13), (9, 6)."""
         return self._b.copy()

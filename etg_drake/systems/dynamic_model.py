@@ -22,4 +22,4 @@ class DynamicModel(LeafSystem):
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
-        set_vector(output, controls(dyn.m, dyn.c, dyn.n, dyn.b, vector(self._qdd, context)))
+        set_vector(output, controls(dyn.m, dyn.c, dyn.p, vector(self._qdd, context)))

@@ -29,7 +29,7 @@ class DynamicParameters(LeafSystem):
     def _calc_ab(self, context: Any, output: Any) -> None:
         d = vector(self._dirs, context)
         dyn: DynamicsTerms = value(self._dyn, context)
-        output.set_value(dynamic_parameters(dyn.m, dyn.c, dyn.n, dyn.b, d[:N_Q], d[N_Q:]))
+        output.set_value(dynamic_parameters(dyn.m, dyn.c, dyn.p, d[:N_Q], d[N_Q:]))
 
     def _calc_a(self, context: Context, output: BasicVector) -> None:
         set_vector(output, vector(self._ab, context)[0])

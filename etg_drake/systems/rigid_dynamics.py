@@ -10,6 +10,7 @@ from pydrake.systems.framework import LeafSystem
 
 from etg_drake.coordinates import N_Q
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.model.dynamics import control_projection
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import vector
 
@@ -23,6 +24,8 @@ class DynamicsTerms(NamedTuple):
     """N(q), (9, 6)"""
     b: np.ndarray
     """B, (9, 6)"""
+    p: np.ndarray
+    """(NᵀB)⁻¹Nᵀ, (6, 9): τ = P (M q̈ + c) (Eq. 15)"""
 
 
 class RigidDynamics(LeafSystem):
@@ -34,17 +37,12 @@ class RigidDynamics(LeafSystem):
         self._b = actuation_matrix()
         self._q = self.DeclareVectorInputPort("q", N_Q)
         self._qdot = self.DeclareVectorInputPort("qdot", N_Q)
-        zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b)
+        zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b, np.zeros((6, N_Q)))
         self.DeclareAbstractOutputPort("dynamics", lambda: AbstractValue.Make(zero), self._calc)
 
     def _calc(self, context: Any, output: Any) -> None:
         q = vector(self._q, context)
         qdot = vector(self._qdot, context)
-        output.set_value(
-            DynamicsTerms(
-                self._model.mass_matrix(q),
-                self._model.bias(q, qdot),
-                null_space_basis(q, self._model.robot),
-                self._b,
-            )
-        )
+        m, c = self._model.mass_matrix_and_bias(q, qdot)
+        n = null_space_basis(q, self._model.robot)
+        output.set_value(DynamicsTerms(m, c, n, self._b, control_projection(n, self._b)))

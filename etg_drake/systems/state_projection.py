@@ -25,6 +25,8 @@ class StateProjection(LeafSystem):
         self._x = self.DeclareVectorInputPort("plant_state", n_x)
         self._theta = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        # both outputs read one cached projection, computed once per step
+        self._both = self.DeclareVectorOutputPort("q_qdot", 2 * N_Q, self._calc_both)
         self.DeclareVectorOutputPort("q", N_Q, self._calc_q)
         self.DeclareVectorOutputPort("qdot", N_Q, self._calc_qdot)
 
@@ -32,11 +34,15 @@ class StateProjection(LeafSystem):
         theta_ref = float(discrete(context, self._theta)[0])
         return self._map.to_paper(vector(self._x, context), theta_ref)
 
+    def _calc_both(self, context: Context, output: BasicVector) -> None:
+        q, qdot = self._project(context)
+        set_vector(output, np.concatenate([q, qdot]))
+
     def _calc_q(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, self._project(context)[0])
+        set_vector(output, vector(self._both, context)[:N_Q])
 
     def _calc_qdot(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, self._project(context)[1])
+        set_vector(output, vector(self._both, context)[N_Q:])
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         set_discrete(state, self._theta, [self._project(context)[0][THETA]])

@@ -1,0 +1,60 @@
+"""Cost of one full controller update through the diagram (projection, e, TG, M/c, DP, VCC, TS, DM).
+
+    python benchmarks/bench_controller.py [--updates 2000]
+
+Each update moves the plant state a little (so that every cached port value
+is invalid) and evaluates the DM's τ output, which pulls the whole chain of
+Fig. 2.  Prints the median over batches, the cost of the state change alone,
+and the difference (budget 150 µs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from etg_drake.diagram import build_diagram
+from etg_drake.scenario import paper_scenario
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--updates", type=int, default=2000, help="updates per timed batch")
+    parser.add_argument("--batches", type=int, default=7)
+    args = parser.parse_args()
+    for generator in ("etg", "tg"):
+        built = build_diagram(paper_scenario(generator))
+        ctx = built.diagram.CreateDefaultContext()
+        plant = built.youbot.plant
+        pctx = plant.GetMyMutableContextFromRoot(ctx)
+        q = built.scenario.q0_array
+        qd = np.zeros(9)
+        qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
+        x0 = built.youbot.from_paper(q, qd)
+        dm = built.blocks["dm"]
+        dm_ctx = dm.GetMyContextFromRoot(ctx)
+        tau_port = dm.GetOutputPort("tau")
+        states = [x0 + 1e-6 * np.random.default_rng(i).normal(size=x0.size) for i in range(64)]
+
+        def batch(evaluate: bool) -> float:
+            t0 = time.perf_counter()
+            for k in range(args.updates):
+                plant.SetPositionsAndVelocities(pctx, states[k % 64])
+                if evaluate:
+                    tau_port.Eval(dm_ctx)
+            return (time.perf_counter() - t0) / args.updates * 1e6
+
+        batch(True)
+        full = statistics.median(batch(True) for _ in range(args.batches))
+        setting = statistics.median(batch(False) for _ in range(args.batches))
+        print(
+            f"{generator}: full controller update {full - setting:7.1f} us "
+            f"(with state change {full:7.1f} us; state change alone {setting:5.1f} us; budget 150 us)"
+        )
+
+
+if __name__ == "__main__":
+    main()
