@@ -20,36 +20,41 @@ from etg_drake.diagram import build_diagram
 from etg_drake.scenario import paper_scenario
 
 
+def measure(generator: str, updates: int, batches: int) -> tuple[float, float]:
+    """(median µs of state change + full update, median µs of the state change alone)."""
+    built = build_diagram(paper_scenario(generator))
+    ctx = built.diagram.CreateDefaultContext()
+    plant = built.youbot.plant
+    pctx = plant.GetMyMutableContextFromRoot(ctx)
+    qd = np.zeros(9)
+    qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
+    x0 = built.youbot.from_paper(built.scenario.q0_array, qd)
+    dm = built.blocks["dm"]
+    dm_ctx = dm.GetMyContextFromRoot(ctx)
+    tau_port = dm.GetOutputPort("tau")
+    states = [x0 + 1e-6 * np.random.default_rng(i).normal(size=x0.size) for i in range(64)]
+
+    def batch(evaluate: bool) -> float:
+        t0 = time.perf_counter()
+        for k in range(updates):
+            plant.SetPositionsAndVelocities(pctx, states[k % 64])
+            if evaluate:
+                tau_port.Eval(dm_ctx)
+        return (time.perf_counter() - t0) / updates * 1e6
+
+    batch(True)
+    full = statistics.median(batch(True) for _ in range(batches))
+    setting = statistics.median(batch(False) for _ in range(batches))
+    return full, setting
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--updates", type=int, default=2000, help="updates per timed batch")
     parser.add_argument("--batches", type=int, default=7)
     args = parser.parse_args()
     for generator in ("etg", "tg"):
-        built = build_diagram(paper_scenario(generator))
-        ctx = built.diagram.CreateDefaultContext()
-        plant = built.youbot.plant
-        pctx = plant.GetMyMutableContextFromRoot(ctx)
-        q = built.scenario.q0_array
-        qd = np.zeros(9)
-        qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
-        x0 = built.youbot.from_paper(q, qd)
-        dm = built.blocks["dm"]
-        dm_ctx = dm.GetMyContextFromRoot(ctx)
-        tau_port = dm.GetOutputPort("tau")
-        states = [x0 + 1e-6 * np.random.default_rng(i).normal(size=x0.size) for i in range(64)]
-
-        def batch(evaluate: bool) -> float:
-            t0 = time.perf_counter()
-            for k in range(args.updates):
-                plant.SetPositionsAndVelocities(pctx, states[k % 64])
-                if evaluate:
-                    tau_port.Eval(dm_ctx)
-            return (time.perf_counter() - t0) / args.updates * 1e6
-
-        batch(True)
-        full = statistics.median(batch(True) for _ in range(args.batches))
-        setting = statistics.median(batch(False) for _ in range(args.batches))
+        full, setting = measure(generator, args.updates, args.batches)
         print(
             f"{generator}: full controller update {full - setting:7.1f} us "
             f"(with state change {full:7.1f} us; state change alone {setting:5.1f} us; budget 150 us)"

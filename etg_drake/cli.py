@@ -87,7 +87,8 @@ def _summary_line(m: dict) -> str:  # type: ignore[type-arg]
     detail = f" ({m['status_detail']})" if m.get("status_detail") else ""
     return (
         f"{m['generator']}: status {m['status']}{detail}; task time {task}; "
-        f"final error {m['final_position_error_m']:.2e} m; wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
+        f"final error {m['final_position_error_m']:.2e} m; "
+        f"wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
         f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
     )
 
