@@ -1,12 +1,34 @@
-"""Analysis of logged runs: the task-time rule and other scalar figures.
+"""Analysis of logged runs: the task-time rule, spectra, band RMS, gravity removal, safety margins.
 
-Pure numpy; used by the examples, the CLI and the tests alike.
+Pure numpy; used by :mod:`etg_drake.metrics`, :mod:`etg_drake.plots`, the
+examples, the CLI and the tests alike.  The definitions, and the reasons
+for them, are in ``docs/analysis.md``.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+
+from etg_drake.model.virtual_control import safety_margins
+
+__all__ = [
+    "DEFAULT_TOLERANCE_M",
+    "TipAccelFigures",
+    "amplitude_spectrum",
+    "band_rms",
+    "first_reach_time",
+    "gravity_in_sensor",
+    "gravity_removed",
+    "limit_excess",
+    "rms",
+    "safety_margins",
+    "task_time",
+    "tip_accel_figures",
+    "uniform_samples",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -20,6 +42,18 @@ only on the tolerance, and 3.7 mm is the value that reproduces 7.13 s for
 the paper's q₀ and p_f (see docs/paper-notes.md).  We adopt it so that our
 times are comparable with the paper's.
 """
+
+GRAVITY = 9.81
+"""Gravity used by the plant and by :func:`gravity_in_sensor`, m/s²."""
+
+VIBRATION_BAND_HZ = (10.0, 20.0)
+"""The band in which the paper sees the arm's vibration (Section 5.3, Fig. 9)."""
+
+INITIAL_WINDOW_S = 0.2
+"""Length of the at-rest window at the start of a run used by :func:`gravity_removed`, s."""
+
+
+# ---------------------------------------------------------------- task time
 
 
 def task_time(t: FloatArray, distance: FloatArray, tolerance: float = DEFAULT_TOLERANCE_M) -> float:
@@ -37,3 +71,223 @@ def task_time(t: FloatArray, distance: FloatArray, tolerance: float = DEFAULT_TO
     if last == distance.size - 1:
         return float("nan")
     return float(t[last + 1])
+
+
+def first_reach_time(t: FloatArray, distance: FloatArray, tolerance: float = DEFAULT_TOLERANCE_M) -> float:
+    """First sample time at which ``distance`` is below ``tolerance``; NaN if never.
+
+    The other reading of the paper's task time (paper-notes 15), reported
+    alongside :func:`task_time` so the two can be compared.
+    """
+    t = np.asarray(t, dtype=float)
+    below = np.nonzero(np.asarray(distance, dtype=float) < tolerance)[0]
+    return float(t[below[0]]) if below.size else float("nan")
+
+
+# ---------------------------------------------------------------- sampling
+
+
+def uniform_samples(t: ArrayLike, x: ArrayLike, rtol: float = 1e-3) -> tuple[FloatArray, FloatArray, float]:
+    """``(t_u, x_u, dt)``: the signal on a uniform time grid.
+
+    Samples are sorted by time and repeated time stamps dropped (the last
+    value is kept).  If the spacing then varies by more than ``rtol`` of the
+    median step, ``x`` is linearly interpolated onto a grid of that median
+    step; otherwise it is returned as is.  ``x`` has shape (N,) or (N, k).
+    """
+    tt = np.asarray(t, dtype=float).reshape(-1)
+    xx = np.asarray(x, dtype=float)
+    if xx.shape[0] != tt.size:
+        raise ValueError(f"t has {tt.size} samples but x has {xx.shape[0]}")
+    if tt.size < 2:
+        raise ValueError("need at least two samples")
+    order = np.argsort(tt, kind="stable")
+    tt, xx = tt[order], xx[order]
+    keep = np.append(np.diff(tt) > 0.0, True)  # last of each run of equal times
+    tt, xx = tt[keep], xx[keep]
+    if tt.size < 2:
+        raise ValueError("need at least two distinct sample times")
+    steps = np.diff(tt)
+    dt = float(np.median(steps))
+    if np.max(np.abs(steps - dt)) <= rtol * dt:
+        return tt, xx, dt
+    n = int(np.floor((tt[-1] - tt[0]) / dt + 1e-9)) + 1
+    grid = tt[0] + dt * np.arange(n)
+    if xx.ndim == 1:
+        return grid, np.interp(grid, tt, xx), dt
+    cols = [np.interp(grid, tt, xx[:, j]) for j in range(xx.shape[1])]
+    return grid, np.stack(cols, axis=1), dt
+
+
+# ---------------------------------------------------------------- spectra
+
+
+def amplitude_spectrum(t: ArrayLike, x: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Single-sided amplitude spectrum ``(freqs, amplitude)`` of ``x(t)``; ``x`` of shape (N,) or (N, k).
+
+    Steps: resample to uniform spacing if needed (:func:`uniform_samples`),
+    remove the mean, multiply by a Hann window w, take the real FFT X, and
+    scale by the window's coherent gain: A_k = 2 |X_k| / Σw (not doubled at
+    0 Hz and at Nyquist).  A sine of amplitude A whose frequency falls on a
+    bin then shows a peak of exactly A; between bins the Hann window's
+    scalloping loss lowers it by at most 15 % (1.42 dB), spread over two
+    bins.  Frequencies in Hz, amplitude in the units of ``x``.
+    """
+    _, xu, dt = uniform_samples(t, x)
+    n = xu.shape[0]
+    xu = xu - xu.mean(axis=0)
+    window = np.hanning(n)
+    if xu.ndim == 2:
+        window = window[:, None]
+    spectrum = np.abs(np.fft.rfft(xu * window, axis=0))
+    amplitude = 2.0 * spectrum / float(np.sum(np.hanning(n)))
+    amplitude[0] /= 2.0
+    if n % 2 == 0:
+        amplitude[-1] /= 2.0
+    return np.asarray(np.fft.rfftfreq(n, dt), dtype=float), amplitude
+
+
+def band_rms(t: ArrayLike, x: ArrayLike, f_lo: float, f_hi: float) -> FloatArray | float:
+    """RMS of the part of ``x(t)`` with frequencies in [f_lo, f_hi] Hz (both ends included).
+
+    Computed with an FFT band mask and Parseval's theorem on the mean-removed,
+    *unwindowed* (rectangular) signal: with X the real FFT of N samples,
+    rms² = Σ_{f_k in band} c_k |X_k|² / N², c_k = 2 except at 0 Hz and
+    Nyquist where it is 1.  This is exactly the RMS of the band-limited
+    signal ``irfft(X · mask)`` (a window would bias it), and over the whole
+    band it equals the signal's standard deviation.  A sine of amplitude A
+    inside the band gives A/√2.  Returns a float for (N,) input and an
+    array of k values for (N, k).
+    """
+    if not f_hi >= f_lo:
+        raise ValueError(f"band_rms: f_hi ({f_hi}) must be >= f_lo ({f_lo})")
+    _, xu, dt = uniform_samples(t, x)
+    n = xu.shape[0]
+    xu = xu - xu.mean(axis=0)
+    spec = np.fft.rfft(xu, axis=0)
+    freqs = np.fft.rfftfreq(n, dt)
+    weight = np.full(freqs.size, 2.0)
+    weight[0] = 1.0
+    if n % 2 == 0:
+        weight[-1] = 1.0
+    slack = 1e-6 * float(freqs[1]) if freqs.size > 1 else 0.0  # band edges on a bin count despite rounding
+    mask = (freqs >= f_lo - slack) & (freqs <= f_hi + slack)
+    w = weight * mask
+    if xu.ndim == 2:
+        w = w[:, None]
+    value = np.sqrt(np.sum(w * np.abs(spec) ** 2, axis=0)) / n
+    return float(value) if xu.ndim == 1 else np.asarray(value, dtype=float)
+
+
+def rms(x: ArrayLike, axis: int = 0) -> FloatArray | float:
+    """Root mean square √(mean x²) along ``axis`` (the mean is *not* removed); float for 1-D input."""
+    xx = np.asarray(x, dtype=float)
+    value = np.sqrt(np.mean(xx**2, axis=axis))
+    return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
+
+
+# ---------------------------------------------------------------- accelerometer
+
+
+def gravity_in_sensor(pitch: ArrayLike, g: float = GRAVITY) -> FloatArray:
+    """The at-rest accelerometer reading (N, 3) for link-4 pitch β = q₂ + q₃ + q₄: (−g sin β, 0, g cos β).
+
+    The sensor rotates with link 4 (X along the link, Y left, Z up at q₀).
+    Platform yaw θ and arm yaw q₁ turn it about the vertical and so leave
+    gravity's components unchanged; only the pitch of link 4 matters.
+    Checked against the plant's Accelerometer (tests/test_analysis.py).
+    """
+    beta = np.asarray(pitch, dtype=float).reshape(-1)
+    return np.stack([-g * np.sin(beta), np.zeros_like(beta), g * np.cos(beta)], axis=1)
+
+
+def gravity_removed(
+    accel: ArrayLike,
+    t: ArrayLike | None = None,
+    *,
+    pitch: ArrayLike | None = None,
+    initial_window_s: float = INITIAL_WINDOW_S,
+) -> FloatArray:
+    """The accelerometer reading (N, 3) with gravity taken out.
+
+    Two steps:
+
+    1. If ``pitch`` (link-4 pitch β per sample, rad) is given, subtract the
+       static reading :func:`gravity_in_sensor` (β): the sensor rotates
+       with the arm, and the generator reconfigures the arm by tenths of a
+       radian on the way (paper-notes 13), which moves up to g·sin β of
+       gravity from Z into X.  A constant offset cannot remove that.
+    2. Subtract the mean of what is left over the first
+       ``initial_window_s`` seconds (from ``t[0]``; the whole signal if
+       ``t`` is None).  Both runs start at rest, so this removes the
+       sensor's static reading (without step 1: all of gravity; with it:
+       any bias or mounting misalignment, ≈0 in simulation).
+
+    What is left is the dynamic acceleration: platform and arm motion plus
+    vibration.
+    """
+    a = np.asarray(accel, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise ValueError(f"accel must have shape (N, 3), got {a.shape}")
+    if pitch is not None:
+        a = a - gravity_in_sensor(pitch)
+    if a.shape[0] == 0:
+        return a
+    if t is None:
+        sel = np.ones(a.shape[0], dtype=bool)
+    else:
+        tt = np.asarray(t, dtype=float).reshape(-1)
+        sel = tt <= tt[0] + initial_window_s
+    return np.asarray(a - a[sel].mean(axis=0), dtype=float)
+
+
+class TipAccelFigures(NamedTuple):
+    """Per-axis figures of the tip acceleration, m/s², [X, Y, Z]."""
+
+    rms: FloatArray
+    """RMS of the gravity-removed acceleration."""
+    band_rms: FloatArray
+    """RMS of its 10–20 Hz band (:func:`band_rms`)."""
+    peak: FloatArray
+    """Largest absolute gravity-removed acceleration."""
+
+
+def tip_accel_figures(
+    accel_t: ArrayLike,
+    accel: ArrayLike,
+    *,
+    pitch: ArrayLike | None = None,
+    band: tuple[float, float] = VIBRATION_BAND_HZ,
+) -> TipAccelFigures:
+    """RMS, 10–20 Hz band RMS and peak of the tip acceleration per axis, after :func:`gravity_removed`."""
+    t = np.asarray(accel_t, dtype=float).reshape(-1)
+    a = gravity_removed(accel, t, pitch=pitch)
+    if a.shape[0] < 2:
+        nan = np.full(3, np.nan)
+        return TipAccelFigures(nan, nan.copy(), nan.copy())
+    return TipAccelFigures(
+        np.asarray(rms(a, axis=0), dtype=float),
+        np.asarray(band_rms(t, a, band[0], band[1]), dtype=float),
+        np.max(np.abs(a), axis=0),
+    )
+
+
+# ---------------------------------------------------------------- control limits
+# safety_margins (Eq. 19) is the controller's own, from etg_drake.model.virtual_control,
+# re-exported here so that the analysis measures against exactly the margins the VCC enforces.
+
+
+def limit_excess(values: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> float:
+    """Largest amount by which any column of ``values`` (N, k) left its [lower, upper]; 0 if never.
+
+    ``max over samples and columns of max(lower − v, v − upper, 0)``.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim == 1:
+        v = v[:, None]
+    if v.size == 0:
+        return 0.0
+    lo = np.asarray(lower, dtype=float).reshape(1, -1)
+    hi = np.asarray(upper, dtype=float).reshape(1, -1)
+    excess = np.maximum(np.maximum(lo - v, v - hi), 0.0)
+    return float(np.max(excess))

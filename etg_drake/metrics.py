@@ -1,0 +1,244 @@
+"""The numbers of one logged run (``log.npz``): task time, control limits, vibration, constraints.
+
+:func:`compute_metrics` turns a log — the dict the simulator writes, see
+``docs/analysis.md`` for the format — into the plain, JSON-serialisable
+dict stored as ``metrics.json``.  Every figure is defined in
+``docs/analysis.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from etg_drake.analysis import (
+    DEFAULT_TOLERANCE_M,
+    VIBRATION_BAND_HZ,
+    first_reach_time,
+    limit_excess,
+    safety_margins,
+    task_time,
+    tip_accel_figures,
+)
+from etg_drake.coordinates import ARM, N_CONTROLS, Q2, Q4
+from etg_drake.io import to_jsonable
+from etg_drake.model.constraints import pfaffian
+from etg_drake.model.kinematics import end_effector_position, manipulability
+from etg_drake.model.objective import joint_limit_distances
+from etg_drake.params import RobotParams
+
+FloatArray = NDArray[np.float64]
+
+METRIC_KEYS: tuple[str, ...] = (
+    "status",
+    "generator",
+    "reached",
+    "tolerance_m",
+    "task_time_s",
+    "final_position_error_m",
+    "tau_peak",
+    "tau_limit_excess",
+    "tau_margin_excess",
+    "u_initial",
+    "u_min",
+    "vcc_infeasible_steps",
+    "nonholonomic_residual_max",
+    "joint_limit_margin_min_rad",
+    "manipulability_initial",
+    "manipulability_final",
+    "tip_accel_rms",
+    "tip_accel_band_10_20hz",
+    "sim_time_s",
+    "wall_time_s",
+)
+"""The keys every metrics dict has (more may follow them)."""
+
+NAN = float("nan")
+
+
+def signal(log: Mapping[str, Any], name: str, dim: int | None = None) -> tuple[FloatArray, FloatArray]:
+    """``(t, values)`` of logged signal ``name``: shapes (N,) and (N, dim); empty if absent.
+
+    A 1-D ``values`` is read as N samples of a scalar signal.
+    """
+    if name not in log or f"{name}_t" not in log:
+        width = dim if dim is not None else 0
+        return np.zeros(0), np.zeros((0, width))
+    t = np.asarray(log[f"{name}_t"], dtype=float).reshape(-1)
+    x = np.asarray(log[name], dtype=float)
+    if x.ndim == 1:
+        x = x.reshape(-1, 1)
+    if x.shape[0] != t.size:
+        raise ValueError(f"log: {name} has {x.shape[0]} samples but {name}_t has {t.size}")
+    if dim is not None and x.shape[1] != dim:
+        raise ValueError(f"log: {name} must have {dim} columns, got {x.shape[1]}")
+    return t, x
+
+
+def generator_name(log: Mapping[str, Any]) -> str:
+    """The log's ``generator`` ("tg"/"etg"), or "" if absent."""
+    if "generator" not in log:
+        return ""
+    return str(np.asarray(log["generator"]).reshape(-1)[0]) if np.size(log["generator"]) else ""
+
+
+def limited_controls(log: Mapping[str, Any]) -> tuple[NDArray[np.int64], FloatArray, FloatArray, float]:
+    """``(index, tau_min, tau_max, eps_tau)`` of the limited controls; defaults [0, 1], ±0.2 N·m, 0.1."""
+    index = np.asarray(log.get("limited_index", [0, 1]), dtype=np.int64).reshape(-1)
+    tau_min = np.asarray(log.get("tau_min", [-0.2] * index.size), dtype=float).reshape(-1)
+    tau_max = np.asarray(log.get("tau_max", [0.2] * index.size), dtype=float).reshape(-1)
+    eps = float(np.asarray(log.get("eps_tau", 0.1), dtype=float).reshape(-1)[0])
+    if not (index.size == tau_min.size == tau_max.size):
+        raise ValueError(
+            f"log: limited_index ({index.size}), tau_min ({tau_min.size}) and tau_max ({tau_max.size}) differ"
+        )
+    if np.any(index < 0) or np.any(index >= N_CONTROLS):
+        raise ValueError(f"log: limited_index must lie in [0, {N_CONTROLS}), got {index.tolist()}")
+    return index, tau_min, tau_max, eps
+
+
+def tip_positions(q: FloatArray, robot: RobotParams) -> FloatArray:
+    """k(q) (Eq. 24) for every row of ``q`` (N, 9) → (N, 3)."""
+    if q.shape[0] == 0:
+        return np.zeros((0, 3))
+    return np.stack([end_effector_position(row, robot) for row in q])
+
+
+def link4_pitch(log: Mapping[str, Any], at_t: FloatArray) -> FloatArray | None:
+    """Link-4 pitch β = q₂ + q₃ + q₄ of the logged q, linearly interpolated to ``at_t``; None if no q."""
+    q_t, q = signal(log, "q")
+    if q.shape[0] == 0 or q.shape[1] <= Q4:
+        return None
+    beta = q[:, Q2 : Q4 + 1].sum(axis=1)
+    if q.shape[0] == 1:
+        return np.full(at_t.size, beta[0])
+    return np.asarray(np.interp(at_t, q_t, beta), dtype=float)
+
+
+def compute_metrics(
+    log: Mapping[str, Any],
+    robot: RobotParams,
+    tolerance_m: float = DEFAULT_TOLERANCE_M,
+    status: str = "ok",
+    sim_time_s: float | None = None,
+    wall_time_s: float | None = None,
+    vcc_infeasible_steps: int = 0,
+) -> dict[str, Any]:
+    """The metrics of a run, as a JSON-serialisable dict (NaN → None); keys :data:`METRIC_KEYS` first.
+
+    ``sim_time_s`` defaults to the last logged time of q.  Missing signals
+    give None for the figures that need them (a run that failed early
+    still gets a metrics file).  Extra keys: ``task_time_first_reach_s``,
+    ``tip_accel_peak``, ``nonholonomic_residual_max_rows``,
+    ``tau_limited_index``, ``eps_tau``, ``gravity_removal``,
+    ``n_samples``, ``accel_rate_hz``.
+    """
+    q_t, q = signal(log, "q", 9)
+    _, qdot = signal(log, "qdot", 9)
+    _, tau = signal(log, "tau", N_CONTROLS)
+    _, u = signal(log, "u", 1)
+    a_t, accel = signal(log, "accel", 3)
+    target = np.asarray(log.get("target", [NAN] * 3), dtype=float).reshape(3)
+    index, tau_min, tau_max, eps = limited_controls(log)
+
+    # Task: k(q) against p_f.
+    if q.shape[0]:
+        distance = np.linalg.norm(tip_positions(q, robot) - target[None, :], axis=1)
+        t_task = task_time(q_t, distance, tolerance_m)
+        t_first = first_reach_time(q_t, distance, tolerance_m)
+        final_err = float(distance[-1])
+        margin_min = float(np.min([np.min(joint_limit_distances(row, robot)) for row in q]))
+        manip0 = manipulability(q[0, ARM], robot)
+        manip1 = manipulability(q[-1, ARM], robot)
+    else:
+        t_task = t_first = final_err = margin_min = manip0 = manip1 = NAN
+    reached = bool(math.isfinite(final_err) and final_err < tolerance_m and math.isfinite(t_task))
+
+    # Controls: peaks, and excess over the limits and over the ε margins (Eq. 19).
+    if tau.shape[0]:
+        tau_peak = np.max(np.abs(tau), axis=0).tolist()
+        limited = tau[:, index]
+        excess = limit_excess(limited, tau_min, tau_max)
+        m_lo, m_hi = safety_margins(tau_min, tau_max, eps)
+        margin_excess = limit_excess(limited, m_lo, m_hi)
+    else:
+        tau_peak = [NAN] * N_CONTROLS
+        excess = margin_excess = NAN
+
+    # Virtual control.
+    u_initial = float(u[0, 0]) if u.shape[0] else NAN
+    u_min = float(np.min(u)) if u.shape[0] else NAN
+
+    # Nonholonomic constraints (Eq. 25) on the logged state: max |A(q) q̇|.
+    if q.shape[0] and qdot.shape[0] == q.shape[0]:
+        residual = np.abs(np.stack([pfaffian(qi, robot) @ vi for qi, vi in zip(q, qdot, strict=True)]))
+        rows = np.max(residual, axis=0)
+        nh_max = float(np.max(rows))
+        nh_rows = rows.tolist()
+    else:
+        nh_max, nh_rows = NAN, [NAN] * 3
+
+    # Tip acceleration: gravity removed with the logged arm pitch (docs/analysis.md).
+    if accel.shape[0] >= 2:
+        pitch = link4_pitch(log, a_t)
+        figs = tip_accel_figures(a_t, accel, pitch=pitch)
+        acc_rms, acc_band, acc_peak = figs.rms.tolist(), figs.band_rms.tolist(), figs.peak.tolist()
+        removal = "link4_pitch+initial_mean" if pitch is not None else "initial_mean"
+        rate = float(1.0 / np.median(np.diff(a_t)))
+    else:
+        acc_rms = acc_band = acc_peak = [NAN] * 3
+        removal, rate = "none", NAN
+
+    if sim_time_s is None:
+        sim_time_s = float(q_t[-1]) if q_t.size else NAN
+
+    metrics: dict[str, Any] = {
+        "status": str(status),
+        "generator": generator_name(log),
+        "reached": reached,
+        "tolerance_m": float(tolerance_m),
+        "task_time_s": t_task,
+        "final_position_error_m": final_err,
+        "tau_peak": tau_peak,
+        "tau_limit_excess": excess,
+        "tau_margin_excess": margin_excess,
+        "u_initial": u_initial,
+        "u_min": u_min,
+        "vcc_infeasible_steps": int(vcc_infeasible_steps),
+        "nonholonomic_residual_max": nh_max,
+        "joint_limit_margin_min_rad": margin_min,
+        "manipulability_initial": manip0,
+        "manipulability_final": manip1,
+        "tip_accel_rms": acc_rms,
+        "tip_accel_band_10_20hz": acc_band,
+        "sim_time_s": float(sim_time_s),
+        "wall_time_s": None if wall_time_s is None else float(wall_time_s),
+        # Extras.
+        "task_time_first_reach_s": t_first,
+        "tip_accel_peak": acc_peak,
+        "vibration_band_hz": list(VIBRATION_BAND_HZ),
+        "nonholonomic_residual_max_rows": nh_rows,
+        "tau_limited_index": index.tolist(),
+        "eps_tau": eps,
+        "gravity_removal": removal,
+        "n_samples": int(q.shape[0]),
+        "accel_rate_hz": rate,
+    }
+    out = to_jsonable(metrics)
+    assert isinstance(out, dict)
+    return out
+
+
+__all__ = [
+    "METRIC_KEYS",
+    "compute_metrics",
+    "generator_name",
+    "limited_controls",
+    "link4_pitch",
+    "signal",
+    "tip_positions",
+]
