@@ -51,7 +51,7 @@ def test_sdf_follows_robot_params() -> None:
 
 def test_plant_params_load_and_validate() -> None:
     p = load_params(PlantParams, data="mount_yaw: {frequency_hz: 17.5}\nrigid_arm: true\n")
-    assert p.mount_yaw.frequency_hz == 17.5 and p.rigid_arm and p.mount_pitch.frequency_hz == 14.0
+    assert p.mount_yaw.frequency_hz == 17.5 and p.rigid_arm and p.mount_pitch.frequency_hz == 18.0
     with pytest.raises(ConfigError, match=r"plant\.mount_pitch\.damping_ratio"):
         PlantParams(mount_pitch=dataclasses.replace(PlantParams().mount_pitch, damping_ratio=-0.1)).validate()
     with pytest.raises(ConfigError, match=r"plant\.sensor_log_period"):

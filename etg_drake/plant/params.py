@@ -29,7 +29,7 @@ class CompliantJointParams:
     """
 
     enabled: bool = True
-    frequency_hz: float = 14.0
+    frequency_hz: float = 18.0
     """Undamped natural frequency f, Hz (the paper saw 10–20 Hz in Y and Z)."""
     damping_ratio: float = 0.03
     """Damping ratio ζ (light: a few percent)."""
@@ -40,7 +40,7 @@ class CompliantJointParams:
 
 
 def _yaw_default() -> CompliantJointParams:
-    return CompliantJointParams(frequency_hz=10.0, damping_ratio=0.03)
+    return CompliantJointParams(frequency_hz=12.0, damping_ratio=0.03)
 
 
 @dataclasses.dataclass
