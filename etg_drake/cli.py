@@ -12,6 +12,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 EXIT_BAD_INPUT = 2
 
@@ -80,7 +81,30 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0 if metrics["status"] == "ok" else 1
 
 
-def _summary_line(m: dict) -> str:  # type: ignore[type-arg]
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from etg_drake.paper import run_paper, run_variants, summary_table, variants_table
+    from etg_drake.simulate import StopRequest, stop_on_signals
+
+    out = _prepare_out_dir(Path(args.out), args.overwrite)
+    meshcat = _start_meshcat() if args.meshcat else None
+    with stop_on_signals(StopRequest()) as stop:
+        result = run_paper(out, meshcat=meshcat, stop=stop)
+        for name in result.metrics:
+            print(_summary_line(result.metrics[name]))
+        if result.status != "interrupted":
+            print()
+            print(summary_table(result.summary))
+        if args.variants and result.status != "interrupted":
+            print("\nReadings of the paper (etg-drake paper --variants):")
+            rows = run_variants(
+                out / "variants", stop=stop, progress=lambda n: print(f"  running {n} ...", flush=True)
+            )
+            print(variants_table(rows))
+    print(f"\nwrote {len(result.files)} files into {out} in {result.summary['wall_time_s']:.1f} s")
+    return 0 if result.status == "ok" else 1
+
+
+def _summary_line(m: dict[str, Any]) -> str:
     tt = m.get("task_time_s")
     task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
     peak = m.get("tau_peak") or [float("nan")] * 2
@@ -130,6 +154,29 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--meshcat", action="store_true", help="serve the live Meshcat view while it runs")
     simulate.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     simulate.set_defaults(func=_cmd_simulate)
+
+    paper = sub.add_parser(
+        "paper",
+        help="reproduce Section 5.3: TG vs ETG on the compliant youBot; figures, metrics, replay.html",
+        description=(
+            "Run the paper's experiment (Section 5.2) with TG and ETG on the compliant youBot and write "
+            "per-run metrics.json and log.npz, summary.json/summary.md, the PNG figures of Figs. 5-9 and "
+            "replay.html (offline Meshcat recording of both runs) into --out. Headless by default."
+        ),
+    )
+    paper.add_argument(
+        "--out", metavar="DIR", default="out/paper", help="output directory (default out/paper)"
+    )
+    paper.add_argument(
+        "--meshcat", action="store_true", help="also serve the live Meshcat view and print its URL"
+    )
+    paper.add_argument(
+        "--variants",
+        action="store_true",
+        help="also run the paper's open readings (r, u(0)) and print their table",
+    )
+    paper.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    paper.set_defaults(func=_cmd_paper)
     return parser
 
 

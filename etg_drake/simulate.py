@@ -27,6 +27,7 @@ from pydrake.systems.analysis import Simulator
 from etg_drake.coordinates import CONTROL_NAMES
 from etg_drake.diagram import BuiltDiagram, build_diagram
 from etg_drake.scenario import Scenario
+from etg_drake.systems._ports import as_drake, vector
 
 FloatArray = NDArray[np.float64]
 
@@ -92,7 +93,8 @@ def settled_plant_state(scenario: Scenario) -> FloatArray:
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
     pc = yb.plant.GetMyMutableContextFromRoot(ctx)
-    yb.plant.SetPositionsAndVelocities(pc, yb.from_paper(scenario.q0_array, np.zeros(len(scenario.q0))))
+    x0 = yb.from_paper(scenario.q0_array, np.zeros(len(scenario.q0)))
+    yb.plant.SetPositionsAndVelocities(pc, as_drake(x0))
     for name in (*WHEEL_JOINTS, *ARM_JOINTS):
         yb.plant.GetJointByName(name).Lock(pc)
     diagram.get_input_port(0).FixValue(ctx, np.zeros(len(CONTROL_NAMES)))
@@ -102,15 +104,13 @@ def settled_plant_state(scenario: Scenario) -> FloatArray:
 
 def _prime_holds(built: BuiltDiagram, context: Any) -> None:
     """Start the zero-order holds at the controller's output for the initial state (no zero first step)."""
-    from etg_drake.systems._ports import vector
-
     dm = built.blocks["dm"]
     tau0 = vector(dm.GetOutputPort("tau"), dm.GetMyContextFromRoot(context))
     u_src = built.blocks.get("vcc")
     u0 = vector(u_src.GetOutputPort("u"), u_src.GetMyContextFromRoot(context)) if u_src else np.ones(1)
     for name, value in (("tau_hold", tau0), ("u_hold", u0)):
         hold = built.diagram.GetSubsystemByName(name)
-        hold.GetMyMutableContextFromRoot(context).SetDiscreteState(np.asarray(value, dtype=float))
+        hold.GetMyMutableContextFromRoot(context).SetDiscreteState(as_drake(value))
 
 
 def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
@@ -132,7 +132,6 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
 
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
     from etg_drake.model.generator import generator_terms
-    from etg_drake.systems._ports import vector
 
     proj = built.blocks["projection"]
     pctx = proj.GetMyContextFromRoot(context)
@@ -157,7 +156,7 @@ def run(
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     plant_ctx = built.youbot.plant.GetMyMutableContextFromRoot(ctx)
-    built.youbot.plant.SetPositionsAndVelocities(plant_ctx, settled_plant_state(scenario))
+    built.youbot.plant.SetPositionsAndVelocities(plant_ctx, as_drake(settled_plant_state(scenario)))
     _prime_holds(built, ctx)
     if before_start is not None:
         before_start(built, sim)
@@ -193,7 +192,7 @@ def run(
     infeasible = 0
     vcc = built.blocks.get("vcc")
     if vcc is not None:
-        infeasible = int(vcc.GetOutputPort("state").Eval(vcc.GetMyContextFromRoot(ctx))[1])
+        infeasible = int(vector(vcc.GetOutputPort("state"), vcc.GetMyContextFromRoot(ctx))[1])
     return RunOutcome(status, detail, ctx.get_time(), wall, collect_log(built, ctx), infeasible, built, sim)
 
 
