@@ -193,6 +193,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ConfigError, SingularConfigurationError, _BadInput) as err:
         print(f"etg-drake: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except FileNotFoundError as err:
+        print(f"etg-drake: error: no such file: {err.filename or err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ the allowed range.  The readings of the paper behind the defaults are in
 # dataclass field types at run time and needs them as real types.
 import dataclasses
 import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TypeVar
@@ -35,6 +36,11 @@ def _arm_upper() -> list[float]:
 
 
 # ---------------------------------------------------------------- checks
+
+
+class UnderdampedGainsWarning(UserWarning):
+    """Λ_V < 2√Λ_P: allowed (a user may want it), but outside the paper's monotonicity condition."""
+
 
 
 def check_finite(field: str, value: float) -> None:
@@ -183,6 +189,14 @@ class ControllerParams:
         check_positive(f"{prefix}.lambda_p", self.lambda_p)
         check_positive(f"{prefix}.lambda_v", self.lambda_v)
         check_positive(f"{prefix}.lambda_ii", self.lambda_ii)
+        if self.lambda_v < 2.0 * math.sqrt(self.lambda_p) * (1.0 - 1e-12):
+            warnings.warn(
+                f"{prefix}.lambda_v = {self.lambda_v:.4g} is below 2*sqrt(lambda_p) = "
+                f"{2.0 * math.sqrt(self.lambda_p):.4g}: the task error of Eq. (11) then oscillates, and the "
+                "paper's guarantee of a monotonic, limit-respecting approach does not hold",
+                UnderdampedGainsWarning,
+                stacklevel=2,
+            )
         check_vector(f"{prefix}.penalty_weights", self.penalty_weights, 4)
         for i, w in enumerate(self.penalty_weights):
             check_nonnegative(f"{prefix}.penalty_weights[{i}]", w)

@@ -1,0 +1,130 @@
+"""The command line as a user meets it: --help, bad input, faults, interruption, no lost output."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from etg_drake.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+CLI = [sys.executable, "-m", "etg_drake.cli"]
+
+
+def test_help_is_fast_and_lists_the_commands() -> None:
+    t0 = time.perf_counter()
+    proc = subprocess.run([*CLI, "--help"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0
+    assert time.perf_counter() - t0 < 5.0
+    for cmd in ("ideal", "simulate", "paper"):
+        assert cmd in proc.stdout
+
+
+@pytest.mark.parametrize(
+    ("yaml_text", "words"),
+    [
+        ("duraton: 3\n", ["duraton", "unknown"]),
+        ("q0: [0, 0, 0]\n", ["q0", "exactly 9"]),
+        ("target: [2.0, .nan, 0.3]\n", ["target[1]", "finite"]),
+        ("controller: {tau_min: [0.3, -0.2]}\n", ["controller.tau_min[0]", "tau_max"]),
+        ("controller: {eps_tau: 1.5}\n", ["controller.eps_tau", "[0.0, 1.0]"]),
+        ("controller: {rho_min: 0.0}\n", ["controller.rho_min", "(0, inf)"]),
+        ("controller: {rho_min: 20.0}\n", ["controller.rho_min", "rho_max"]),
+        ("controller: {lambda_p: -1.0}\n", ["controller.lambda_p", "(0, inf)"]),
+        ("controller: {period: 0.0}\n", ["controller.period", "(0, inf)"]),
+        ("controller: {period: 0.0015}\n", ["controller.period", "whole multiple"]),
+        ("duration: 0\n", ["duration", "(0, inf)"]),
+        ("tolerance_m: -0.1\n", ["tolerance_m", "(0, inf)"]),
+        ("generator: fast\n", ["generator", "tg, etg"]),
+        ("q0: [0, 0, 0, 0, 0, 0, -3.5, 0.39, 0]\n", ["q0[6]", "joint limits"]),
+        ("q0: [0, 0, 0, 0, 0, 0, -0.39, 0.0, 0.0]\n", ["q0", "singular"]),
+        ("target: [2.0, 1.0, 1.5]\n", ["target[2]", "reach"]),
+        ("plant: {time_step: 1.0}\n", ["plant.time_step", "1e-05"]),
+    ],
+)
+def test_bad_scenarios_exit_2_naming_the_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], yaml_text: str, words: list[str]
+) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml_text)
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    for w in words:
+        assert w in err
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_missing_scenario_file_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", str(tmp_path / "nope.yaml")]) == 2
+    assert "nope.yaml" in capsys.readouterr().err
+
+
+def test_underdamped_gains_warn_but_run(tmp_path: Path) -> None:
+    from etg_drake.params import UnderdampedGainsWarning
+    from etg_drake.scenario import load_scenario
+
+    with pytest.warns(UnderdampedGainsWarning, match="controller.lambda_v"):
+        load_scenario(data="controller: {lambda_v: 1.0}\n")
+
+
+def test_existing_output_is_not_overwritten(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "metrics.json").write_text("{}")
+    path = tmp_path / "s.yaml"
+    path.write_text("duration: 0.05\n")
+    assert main(["simulate", str(path), "--out", str(out)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert (out / "metrics.json").read_text() == "{}"
+
+
+def test_target_not_reached_ends_with_a_status_and_exit_1(tmp_path: Path) -> None:
+    path = tmp_path / "short.yaml"
+    path.write_text("duration: 0.2\ngenerator: etg\n")
+    out = tmp_path / "out"
+    assert main(["simulate", str(path), "--out", str(out)]) == 1
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "not_reached"
+    assert "0.200 s" in metrics["status_detail"]
+    log = np.load(out / "log.npz")
+    assert log["q"].shape[1] == 9 and log["q_t"][-1] == pytest.approx(0.2)
+
+
+def test_sigint_leaves_complete_logs_and_an_interrupted_status(tmp_path: Path) -> None:
+    path = tmp_path / "long.yaml"
+    path.write_text("duration: 12.0\n")
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(
+        [*CLI, "simulate", str(path), "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    assert proc.stderr is not None
+    line = ""
+    deadline = time.time() + 120
+    while "s sim" not in line and time.time() < deadline:  # wait for the progress bar: it is running
+        line = proc.stderr.readline()
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted"
+    assert "SIGINT" in metrics["status_detail"]
+    log = np.load(out / "log.npz")
+    t = log["q_t"]
+    assert 0.0 < t[-1] < 12.0
+    assert log["tau"].shape == (t.size, 6) and log["accel"].shape[1] == 3
+    assert not [p for p in out.iterdir() if p.name.endswith(".tmp") or p.name.startswith(".")]

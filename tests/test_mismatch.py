@@ -1,0 +1,33 @@
+"""Model mismatch: the simulated robot is not the controller's model (payload, masses, friction)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from etg_drake.metrics import compute_metrics
+from etg_drake.plant.params import PlantParams
+from etg_drake.scenario import paper_scenario
+from etg_drake.simulate import run
+
+CASES = {
+    "payload +0.5 kg": PlantParams(tip_payload_mass=0.5),
+    "masses x1.2": PlantParams(arm_mass_scale=1.2, platform_mass_scale=1.2),
+    "masses x0.8": PlantParams(arm_mass_scale=0.8, platform_mass_scale=0.8),
+    "friction x2": PlantParams(friction_scale=2.0),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_etg_reaches_the_target_and_holds_the_wheel_limits_under_mismatch(name: str) -> None:
+    sc = paper_scenario("etg", plant=CASES[name], duration=10.0)
+    outcome = run(sc)
+    assert outcome.status == "ok"
+    m = compute_metrics(outcome.log, sc.robot, tolerance_m=sc.tolerance_m)
+    assert m["reached"], m["final_position_error_m"]
+    # what DM computes is what is sent: the wheel torques stay inside the limits
+    assert m["tau_limit_excess"] == 0.0
+    span = np.subtract(sc.controller.tau_max, sc.controller.tau_min)
+    assert m["tau_margin_excess"] <= 0.01 * float(np.max(span))
+    # the controller's model is nominal: the plant's own perturbed parameters never reach it
+    assert outcome.built.rigid_model.total_mass() == pytest.approx(27.807, abs=1e-6)
