@@ -174,7 +174,7 @@ def run(
         except KeyboardInterrupt:
             status, detail = "interrupted", f"stopped by SIGINT at t = {ctx.get_time():.3f} s"
             break
-        except RuntimeError as err:
+        except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
             status, detail = "diverged", f"simulation failed at t = {ctx.get_time():.3f} s: {err}"
             break
         t = t_next
