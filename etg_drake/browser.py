@@ -150,17 +150,42 @@ def screenshot(
     budget_ms: int = 10000,
     timeout_s: float | None = None,
     extra_args: Sequence[str] = (),
+    retries: int = 0,
 ) -> Path:
     """Screenshot a local HTML file or a URL with headless Chromium; return the PNG path.
 
     ``budget_ms`` is Chromium's ``--virtual-time-budget``.  On software WebGL
     an animating page (Meshcat) pays real time for every frame of virtual
     time, so for Meshcat pages pass 1000–2000 ms; the 10 s default suits
-    static pages.  ``timeout_s`` is a wall-clock limit (default
-    ``30 + budget_ms / 100`` s); past it the browser is ended and
-    :class:`BrowserError` raised with the tail of Chromium's stderr.  A
-    fresh temporary profile is used every call.
+    static pages.  ``timeout_s`` is a wall-clock limit per attempt (default
+    ``30 + budget_ms / 100`` s); past it the browser is ended and, after
+    ``retries`` more attempts, :class:`BrowserError` raised with the tail of
+    Chromium's output.  Retrying helps because software-WebGL Chromium now
+    and then stalls under virtual time (seen 2 in 16 runs at 1280×800 on a
+    loaded 2-core machine, 0 in 14 at 640×400).  A fresh temporary profile
+    is used every attempt.
     """
+    _require_chromium()  # a missing browser is not worth retrying
+    for attempt in range(retries + 1):
+        try:
+            return _screenshot_once(
+                html_path_or_url, png_path, width, height, budget_ms, timeout_s, tuple(extra_args)
+            )
+        except BrowserError:
+            if attempt == retries:
+                raise
+    raise AssertionError("unreachable")
+
+
+def _screenshot_once(
+    html_path_or_url: str | os.PathLike[str],
+    png_path: str | os.PathLike[str],
+    width: int,
+    height: int,
+    budget_ms: int,
+    timeout_s: float | None,
+    extra_args: tuple[str, ...],
+) -> Path:
     url = _target_url(html_path_or_url)
     out = Path(png_path).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
