@@ -49,8 +49,8 @@ GRAVITY = 9.81
 VIBRATION_BAND_HZ = (10.0, 20.0)
 """The band in which the paper sees the arm's vibration (Section 5.3, Fig. 9)."""
 
-INITIAL_WINDOW_S = 0.2
-"""Length of the at-rest window at the start of a run used by :func:`gravity_removed`, s."""
+LIMIT_EXCESS_ATOL = 1e-12
+"""Excesses below this (N·m) are floating-point rounding of a control held on its bound, reported as 0."""
 
 
 # ---------------------------------------------------------------- task time
@@ -122,18 +122,31 @@ def uniform_samples(t: ArrayLike, x: ArrayLike, rtol: float = 1e-3) -> tuple[Flo
 # ---------------------------------------------------------------- spectra
 
 
-def amplitude_spectrum(t: ArrayLike, x: ArrayLike) -> tuple[FloatArray, FloatArray]:
+def amplitude_spectrum(t: ArrayLike, x: ArrayLike, *, pad_s: float = 0.0) -> tuple[FloatArray, FloatArray]:
     """Single-sided amplitude spectrum ``(freqs, amplitude)`` of ``x(t)``; ``x`` of shape (N,) or (N, k).
 
     Steps: resample to uniform spacing if needed (:func:`uniform_samples`),
-    remove the mean, multiply by a Hann window w, take the real FFT X, and
-    scale by the window's coherent gain: A_k = 2 |X_k| / Σw (not doubled at
-    0 Hz and at Nyquist).  A sine of amplitude A whose frequency falls on a
-    bin then shows a peak of exactly A; between bins the Hann window's
-    scalloping loss lowers it by at most 15 % (1.42 dB), spread over two
-    bins.  Frequencies in Hz, amplitude in the units of ``x``.
+    optionally extend the record by ``pad_s`` seconds of zeros on each side,
+    remove the mean, multiply by a Hann window w (over the whole, padded
+    record), take the real FFT X, and scale by the window's coherent gain:
+    A_k = 2 |X_k| / Σw (not doubled at 0 Hz and at Nyquist).
+
+    Without padding, a sine of amplitude A whose frequency falls on a bin
+    shows a peak of exactly A; between bins the Hann window's scalloping loss
+    lowers it by at most 15 % (1.42 dB).  The window also all but hides
+    whatever happens at the very start and end of the record — where the
+    TG's vibration is.  ``pad_s`` (for a gravity-removed reading, which is
+    zero while the robot rests before and after the run) moves the record
+    into the window's middle: with ``pad_s`` equal to the record's length, a
+    transient at t = 0 keeps 75 % of the weight, and a sine lasting the
+    whole record reads 0.61 A.  Frequencies in Hz, amplitude in the units
+    of ``x``.
     """
     _, xu, dt = uniform_samples(t, x)
+    if pad_s > 0.0:
+        n_pad = round(pad_s / dt)
+        pad = np.zeros((n_pad, *xu.shape[1:]))
+        xu = np.concatenate([pad, xu, pad], axis=0)
     n = xu.shape[0]
     xu = xu - xu.mean(axis=0)
     window = np.hanning(n)
@@ -206,39 +219,38 @@ def gravity_removed(
     t: ArrayLike | None = None,
     *,
     pitch: ArrayLike | None = None,
-    initial_window_s: float = INITIAL_WINDOW_S,
+    bias: ArrayLike | None = None,
 ) -> FloatArray:
-    """The accelerometer reading (N, 3) with gravity taken out.
+    """The accelerometer reading (N, 3) with gravity taken out: ``accel − gravity_in_sensor(β) − bias``.
 
-    Two steps:
+    * ``pitch`` (link-4 pitch β per sample, rad): the sensor rotates with
+      the arm, and the generator reconfigures the arm by tenths of a radian
+      on the way (paper-notes 13), which moves up to g·sin β of gravity from
+      Z into X; a constant offset cannot remove that.  Without ``pitch``,
+      β = 0 (link 4 horizontal, as at q₀): the static +g along Z is
+      subtracted.
+    * ``bias`` (3,): a sensor offset measured at rest *before* the run (a
+      real sensor's calibration); none by default — the simulated sensor
+      has none.
 
-    1. If ``pitch`` (link-4 pitch β per sample, rad) is given, subtract the
-       static reading :func:`gravity_in_sensor` (β): the sensor rotates
-       with the arm, and the generator reconfigures the arm by tenths of a
-       radian on the way (paper-notes 13), which moves up to g·sin β of
-       gravity from Z into X.  A constant offset cannot remove that.
-    2. Subtract the mean of what is left over the first
-       ``initial_window_s`` seconds (from ``t[0]``; the whole signal if
-       ``t`` is None).  Both runs start at rest, so this removes the
-       sensor's static reading (without step 1: all of gravity; with it:
-       any bias or mounting misalignment, ≈0 in simulation).
-
+    The mean of the first part of the run is *not* used as the static
+    reading: both generators accelerate from t = 0 (the TG's controls are
+    largest then), so the robot is not at rest in any initial window.  ``t``
+    is accepted for symmetry with the other functions and not used.
     What is left is the dynamic acceleration: platform and arm motion plus
     vibration.
     """
+    del t
     a = np.asarray(accel, dtype=float)
     if a.ndim != 2 or a.shape[1] != 3:
         raise ValueError(f"accel must have shape (N, 3), got {a.shape}")
-    if pitch is not None:
-        a = a - gravity_in_sensor(pitch)
-    if a.shape[0] == 0:
-        return a
-    if t is None:
-        sel = np.ones(a.shape[0], dtype=bool)
-    else:
-        tt = np.asarray(t, dtype=float).reshape(-1)
-        sel = tt <= tt[0] + initial_window_s
-    return np.asarray(a - a[sel].mean(axis=0), dtype=float)
+    beta = np.zeros(a.shape[0]) if pitch is None else np.asarray(pitch, dtype=float).reshape(-1)
+    if beta.size != a.shape[0]:
+        raise ValueError(f"pitch has {beta.size} samples but accel has {a.shape[0]}")
+    out = a - gravity_in_sensor(beta)
+    if bias is not None:
+        out = out - np.asarray(bias, dtype=float).reshape(1, 3)
+    return np.asarray(out, dtype=float)
 
 
 class TipAccelFigures(NamedTuple):
@@ -261,7 +273,7 @@ def tip_accel_figures(
 ) -> TipAccelFigures:
     """RMS, 10–20 Hz band RMS and peak of the tip acceleration per axis, after :func:`gravity_removed`."""
     t = np.asarray(accel_t, dtype=float).reshape(-1)
-    a = gravity_removed(accel, t, pitch=pitch)
+    a = gravity_removed(accel, pitch=pitch)
     if a.shape[0] < 2:
         nan = np.full(3, np.nan)
         return TipAccelFigures(nan, nan.copy(), nan.copy())
@@ -280,7 +292,9 @@ def tip_accel_figures(
 def limit_excess(values: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> float:
     """Largest amount by which any column of ``values`` (N, k) left its [lower, upper]; 0 if never.
 
-    ``max over samples and columns of max(lower − v, v − upper, 0)``.
+    ``max over samples and columns of max(lower − v, v − upper, 0)``; values
+    below :data:`LIMIT_EXCESS_ATOL` count as 0 (the VCC puts a control
+    exactly on its margin, and a_i u + b_i can land 1e-16 past it).
     """
     v = np.asarray(values, dtype=float)
     if v.ndim == 1:
@@ -289,5 +303,5 @@ def limit_excess(values: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> float
         return 0.0
     lo = np.asarray(lower, dtype=float).reshape(1, -1)
     hi = np.asarray(upper, dtype=float).reshape(1, -1)
-    excess = np.maximum(np.maximum(lo - v, v - hi), 0.0)
-    return float(np.max(excess))
+    excess = float(np.max(np.maximum(np.maximum(lo - v, v - hi), 0.0)))
+    return excess if excess > LIMIT_EXCESS_ATOL else 0.0

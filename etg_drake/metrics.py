@@ -187,7 +187,7 @@ def compute_metrics(
         pitch = link4_pitch(log, a_t)
         figs = tip_accel_figures(a_t, accel, pitch=pitch)
         acc_rms, acc_band, acc_peak = figs.rms.tolist(), figs.band_rms.tolist(), figs.peak.tolist()
-        removal = "link4_pitch+initial_mean" if pitch is not None else "initial_mean"
+        removal = "link4_pitch" if pitch is not None else "static_z"
         rate = float(1.0 / np.median(np.diff(a_t)))
     else:
         acc_rms = acc_band = acc_peak = [NAN] * 3

@@ -41,6 +41,11 @@ FIG_SIZE_IN: dict[str, tuple[float, float]] = {
 COLOURS = {"tg": "tab:blue", "etg": "tab:orange"}
 AXES = ("X", "Y", "Z")
 SPECTRUM_MAX_HZ = 50.0
+SPECTRUM_DECADES = 1e-5
+"""Fig. 9's log amplitude axis spans this fraction of the largest amplitude up to it.
+
+Linear axes show only the sub-hertz peak of the platform's own motion; the
+10–20 Hz vibration is 1–2 decades below it."""
 
 
 def _new(name: str) -> Figure:
@@ -121,8 +126,17 @@ def fig6_paths(log_tg: Log, log_etg: Log, robot: RobotParams, out_dir: str | Pat
             continue
         k = tip_positions(q, robot)
         c = COLOURS[tag]
-        ax.plot(q[:, 0], q[:, 1], color=c, lw=1.5, label=f"{_label(log, tag)} platform (x_c, y_c)")
-        ax.plot(k[:, 0], k[:, 1], color=c, lw=1.5, ls="--", label=f"{_label(log, tag)} end effector k(q)")
+        lw = 4.0 if tag == "tg" else 1.5  # TG wide underneath, so that identical paths show both
+        ax.plot(q[:, 0], q[:, 1], color=c, lw=lw, alpha=0.8, label=f"{_label(log, tag)} platform (x_c, y_c)")
+        ax.plot(
+            k[:, 0],
+            k[:, 1],
+            color=c,
+            lw=lw,
+            alpha=0.8,
+            ls="--",
+            label=f"{_label(log, tag)} end effector k(q)",
+        )
         ax.plot(q[0, 0], q[0, 1], "s", color=c, mfc="none", ms=8)
         ax.plot(k[0, 0], k[0, 1], "o", color=c, mfc="none", ms=8)
         if "target" in log:
@@ -174,7 +188,7 @@ def tip_acceleration(log: Log) -> tuple[np.ndarray, np.ndarray]:
     t, a = signal(log, "accel")
     if a.shape[0] < 2:
         return t, a
-    return t, gravity_removed(a, t, pitch=link4_pitch(log, t))
+    return t, gravity_removed(a, pitch=link4_pitch(log, t))
 
 
 def _shared_limits(values: list[np.ndarray], pad: float = 0.05, floor: float = 1e-9) -> tuple[float, float]:
@@ -213,17 +227,22 @@ def fig8_tip_acceleration(log_tg: Log, log_etg: Log, out_dir: str | Path) -> Pat
 
 
 def fig9_spectra(log_tg: Log, log_etg: Log, out_dir: str | Path) -> Path:
-    """Fig. 9: amplitude spectra of the tip acceleration X, Y, Z, 0–50 Hz, 10–20 Hz band shaded."""
+    """Fig. 9: amplitude spectra of the tip acceleration X, Y, Z, 0–50 Hz, 10–20 Hz band shaded.
+
+    Log amplitude axis (:data:`SPECTRUM_DECADES`), the same per axis for both generators.
+    """
     name = "fig9_spectra.png"
     fig = _new(name)
     axs = fig.subplots(2, 3, sharex=True)
     spectra: list[tuple[np.ndarray, np.ndarray] | None] = []
     for log in (log_tg, log_etg):
         t, a = tip_acceleration(log)
-        spectra.append(amplitude_spectrum(t, a) if a.shape[0] >= 2 else None)
+        pad = float(t[-1] - t[0]) if a.shape[0] >= 2 else 0.0  # see amplitude_spectrum: keeps t ≈ 0 visible
+        spectra.append(amplitude_spectrum(t, a, pad_s=pad) if a.shape[0] >= 2 else None)
     for j, axis in enumerate(AXES):
         shown = [amp[f <= SPECTRUM_MAX_HZ, j] for f, amp in (s for s in spectra if s is not None)]
         top = max((float(np.max(v)) for v in shown if v.size), default=1.0)
+        top = max(top, 1e-12)
         for i, (spec, tag, log) in enumerate(zip(spectra, ("tg", "etg"), (log_tg, log_etg), strict=True)):
             ax = axs[i, j]
             ax.axvspan(*VIBRATION_BAND_HZ, color="grey", alpha=0.2, label="10–20 Hz band")
@@ -232,9 +251,9 @@ def fig9_spectra(log_tg: Log, log_etg: Log, out_dir: str | Path) -> Path:
                 continue
             f, amp = spec
             keep = f <= SPECTRUM_MAX_HZ
-            ax.plot(f[keep], amp[keep, j], color=COLOURS[tag], lw=0.8)
+            ax.semilogy(f[keep], np.maximum(amp[keep, j], SPECTRUM_DECADES * top), color=COLOURS[tag], lw=0.8)
             ax.set_xlim(0.0, SPECTRUM_MAX_HZ)
-            ax.set_ylim(0.0, 1.05 * max(top, 1e-12))
+            ax.set_ylim(SPECTRUM_DECADES * top, 2.0 * top)
             ax.grid(True, alpha=0.3)
             ax.set_title(f"({'ab'[i]}) {_label(log, tag)}, {axis} axis", fontsize=10)
             if j == 0:
@@ -243,7 +262,10 @@ def fig9_spectra(log_tg: Log, log_etg: Log, out_dir: str | Path) -> Path:
                 ax.set_xlabel("frequency [Hz]")
             if i == 0 and j == 2:
                 ax.legend(loc="upper right", fontsize=8)
-    fig.suptitle("Fig. 9: amplitude spectra of the tip acceleration (Hann window, same scale per axis)")
+    fig.suptitle(
+        "Fig. 9: amplitude spectra of the tip acceleration (Hann window over the run zero-padded by its"
+        " length on both sides; log scale, the same per axis)"
+    )
     return _save(fig, Path(out_dir), name)
 
 

@@ -57,6 +57,19 @@ def test_spectrum_between_bins_loses_at_most_the_hann_scalloping() -> None:
     assert 0.84 < amp.max() < 1.0
 
 
+def test_padded_spectrum_keeps_a_transient_at_the_start() -> None:
+    t = np.arange(0.0, 12.0, 1e-3)
+    burst = np.where(t < 0.5, _sine(15.0, 1.0, t, phase=0.0), 0.0)  # vibration in the first 0.5 s only
+    f, plain = amplitude_spectrum(t, burst)
+    fp, padded = amplitude_spectrum(t, burst, pad_s=12.0)
+    band, band_p = (f >= 10) & (f <= 20), (fp >= 10) & (fp <= 20)
+    assert plain[band].max() < 1e-3  # the Hann window hides it
+    # Padded: the burst keeps ≥ 75 % weight; its peak ≈ A · 0.5 s / 36 s · 0.75 / 0.5 (Hann's mean).
+    assert padded[band_p].max() == pytest.approx(1.0 * 0.5 / 36.0 * 0.75 / 0.5, rel=0.1)
+    _, whole = amplitude_spectrum(T2, _sine(15.0, 1.0), pad_s=2.0)
+    assert whole.max() == pytest.approx(1.0 / 3.0 + math.sqrt(3.0) / (2.0 * math.pi), rel=0.02)  # 0.61 A
+
+
 def test_spectrum_columns_and_nonuniform_times() -> None:
     rng = np.random.default_rng(0)
     t = np.sort(T2 + rng.uniform(-2e-4, 2e-4, T2.size))
@@ -163,21 +176,25 @@ def test_gravity_in_sensor_matches_the_plant_accelerometer() -> None:
 
 def test_gravity_removed_with_and_without_the_arm_pitch() -> None:
     t = np.arange(0.0, 4.0, 1e-3)
-    pitch = np.where(t < 1.0, 0.0, 0.2 * np.minimum(t - 1.0, 1.0))  # rest, then the arm tips 0.2 rad
+    pitch = np.where(t < 1.0, 0.0, 0.2 * np.minimum(t - 1.0, 1.0))  # the arm tips 0.2 rad from t = 1 s
+    motion = np.stack(
+        [0.5 * np.exp(-t), 0.3 * np.exp(-t), np.zeros_like(t)], axis=1
+    )  # accelerating from t = 0
     vib = np.stack([_sine(15.0, 0.3, t), _sine(12.0, 0.2, t), _sine(17.0, 0.4, t)], axis=1)
-    accel = gravity_in_sensor(pitch) + vib + np.array([0.01, -0.02, 0.03])  # plus a sensor bias
+    accel = gravity_in_sensor(pitch) + motion + vib
     clean = gravity_removed(accel, t, pitch=pitch)
-    rest = t <= 0.2
-    np.testing.assert_allclose(clean, vib - vib[rest].mean(axis=0), atol=1e-12)
-    crude = gravity_removed(accel, t)  # the first-0.2 s mean only: the pitch's gravity shift remains
-    assert np.mean(crude[t > 2.0, 0]) == pytest.approx(-9.81 * math.sin(0.2), abs=0.02)
-    figs = tip_accel_figures(t, accel, pitch=pitch)
-    np.testing.assert_allclose(figs.rms, rms(clean), rtol=1e-12)
-    np.testing.assert_allclose(
-        figs.rms, [0.3, 0.2, 0.4] / np.sqrt(2.0), rtol=0.02
-    )  # the rest offset is small
+    np.testing.assert_allclose(clean, motion + vib, atol=1e-12)
+    static = gravity_removed(accel)  # β = 0: only the +g on Z; the pitch's gravity shift remains in X
+    left = static - motion - vib
+    np.testing.assert_allclose(left[t > 2.0, 0], -9.81 * math.sin(0.2), rtol=1e-12)
+    np.testing.assert_allclose(left[t > 2.0, 2], 9.81 * (math.cos(0.2) - 1.0), rtol=1e-12)
+    np.testing.assert_allclose(static[t < 1.0], clean[t < 1.0], atol=1e-12)
+    bias = np.array([0.01, -0.02, 0.03])
+    np.testing.assert_allclose(gravity_removed(accel + bias, pitch=pitch, bias=bias), clean, atol=1e-12)
+    figs = tip_accel_figures(t, accel - motion, pitch=pitch)
+    np.testing.assert_allclose(figs.rms, [0.3, 0.2, 0.4] / np.sqrt(2.0), rtol=0.01)
     np.testing.assert_allclose(figs.band_rms, [0.3, 0.2, 0.4] / np.sqrt(2.0), rtol=1e-3)
-    np.testing.assert_allclose(figs.peak, np.max(np.abs(clean), axis=0))
+    np.testing.assert_allclose(figs.peak, np.max(np.abs(vib), axis=0))
 
 
 # ------------------------------------------------------------------ limits
@@ -191,6 +208,8 @@ def test_safety_margins_eq19_and_limit_excess() -> None:
     assert limit_excess(values, [-0.2, -1.0], [0.2, 3.0]) == pytest.approx(0.5)
     assert limit_excess(values[:, :1], [-0.2], [0.2]) == pytest.approx(0.05)
     assert limit_excess(values[:1], [-0.2, -1.0], [0.2, 3.0]) == 0.0
+    on_margin = 0.18 + 1e-16  # a control put exactly on its margin by a u·a + b that rounds past it
+    assert limit_excess(np.array([[on_margin]]), [-0.18], [0.18]) == 0.0
 
 
 # ------------------------------------------------------------------ metrics
