@@ -64,7 +64,7 @@ def summarise(metrics: dict[str, dict[str, Any]]) -> dict[str, Any]:
     rows["tau_limit_excess"] = {"tg": tg["tau_limit_excess"], "etg": etg["tau_limit_excess"]}
     rows["u_initial"] = {"tg": tg["u_initial"], "etg": etg["u_initial"]}
     rows["u_min"] = {"tg": tg["u_min"], "etg": etg["u_min"]}
-    rows["status"] = {"tg": tg["status"], "etg": etg["status"]}
+    rows["run_status"] = {"tg": tg["status"], "etg": etg["status"]}
     return rows
 
 
@@ -125,6 +125,7 @@ def write_replay(outcomes: dict[str, RunOutcome], path: Path, meshcat: Any | Non
     from etg_drake.plant.meshcat import add_meshcat_visualizer
     from etg_drake.plant.sdf import render_sdf
     from etg_drake.plant.youbot import add_ground
+    from etg_drake.replay import look_at
 
     meshcat = meshcat if meshcat is not None else Meshcat()
     meshcat.Delete()
@@ -170,6 +171,8 @@ def write_replay(outcomes: dict[str, RunOutcome], path: Path, meshcat: Any | Non
         meshcat.SetLine(f"paths/{n}", tips.T, 3.0, colour)
         meshcat.SetObject(f"targets/{n}", Sphere(0.025), colour)
         meshcat.SetTransform(f"targets/{n}", RigidTransform(sc.target_array + off))
+    # a camera behind and to the right of the start, looking over both robots at their targets
+    look_at(meshcat, [-0.6, -2.6, 1.6], [1.1, -0.3, 0.2])
     return write_text_atomic(path, meshcat.StaticHtml())
 
 

@@ -42,7 +42,6 @@ class UnderdampedGainsWarning(UserWarning):
     """Λ_V < 2√Λ_P: allowed (a user may want it), but outside the paper's monotonicity condition."""
 
 
-
 def check_finite(field: str, value: float) -> None:
     """Raise if ``value`` is NaN or infinite."""
     if not math.isfinite(value):

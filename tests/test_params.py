@@ -30,7 +30,7 @@ def test_table1_defaults() -> None:
 
 def test_yaml_overrides_and_keeps_defaults(tmp_path) -> None:  # type: ignore[no-untyped-def]
     path = tmp_path / "c.yaml"
-    path.write_text("lambda_p: 2.0\nr_columns: [x_c, y_c, phi1, q1, q2, q4]\n")
+    path.write_text("lambda_p: 2.0\nlambda_v: 3.0\nr_columns: [x_c, y_c, phi1, q1, q2, q4]\n")
     c = load_params(ControllerParams, filename=path)
     assert c.lambda_p == 2.0 and c.lambda_ii == 1.0 and c.r_columns[2] == "phi1"
     assert load_params(RobotParams, data="r: 0.005\n").r == 0.005

@@ -1,0 +1,63 @@
+"""`etg-drake paper` in small: both generators, summary, figures and a replay that a browser renders."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from etg_drake import browser
+from etg_drake.paper import PaperResult, run_paper, summary_table
+from etg_drake.scenario import paper_scenario
+
+ORANGE = (0.95, 0.55, 0.1)  # the arm links' colour in models/youbot.sdf
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory: pytest.TempPathFactory) -> PaperResult:
+    out = tmp_path_factory.mktemp("paper")
+    scenarios = {g: paper_scenario(g, duration=1.5) for g in ("tg", "etg")}
+    return run_paper(out, scenarios=scenarios, show_progress=False)
+
+
+def test_writes_every_output(result: PaperResult) -> None:
+    out = result.files[0].parents[1]
+    for name in ("tg", "etg"):
+        m = json.loads((out / name / "metrics.json").read_text())
+        assert m["generator"] == name and m["sim_time_s"] == pytest.approx(1.5)
+        assert np.load(out / name / "log.npz")["tau"].shape[1] == 6
+    for fig in (
+        "fig5_wheel_controls",
+        "fig6_paths",
+        "fig7_virtual_control",
+        "fig8_tip_acceleration",
+        "fig9_spectra",
+    ):
+        assert (out / f"{fig}.png").stat().st_size > 10_000
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed"  # 1.5 s is too short to reach the target: said, not hidden
+    assert summary["wheel_tau_peak"]["tg_over_limit"] > 5
+    assert "| task time" in summary_table(result.summary)
+
+
+def test_replay_html_renders_both_robots_offline(result: PaperResult, tmp_path: Path) -> None:
+    if browser.chromium_path() is None:
+        import os
+
+        if os.environ.get("CI"):
+            pytest.fail("chromium is missing under CI")
+        pytest.skip("chromium not installed (apt-get install -y chromium)")
+    html = result.files[0].parents[1] / "replay.html"
+    text = html.read_text()
+    assert "http://" not in text.split("<script")[0]  # self-contained: nothing fetched before the scripts
+    # software WebGL makes every frame of virtual time cost real time: a small window and a short
+    # budget (what tests/test_browser.py measured as reliable), one retry for a stalled start
+    png = browser.screenshot(
+        html, tmp_path / "replay.png", width=640, height=400, budget_ms=1000, timeout_s=30, retries=1
+    )
+    arm = browser.count_hue_pixels(png, ORANGE)
+    total = 640 * 400
+    # two orange arms in view; an empty Meshcat scene has ~0.02% of such pixels (tests/test_browser.py)
+    assert arm / total > 0.001, arm
