@@ -128,3 +128,25 @@ def test_sigint_leaves_complete_logs_and_an_interrupted_status(tmp_path: Path) -
     assert 0.0 < t[-1] < 12.0
     assert log["tau"].shape == (t.size, 6) and log["accel"].shape[1] == 3
     assert not [p for p in out.iterdir() if p.name.endswith(".tmp") or p.name.startswith(".")]
+
+
+def test_sigint_during_paper_leaves_the_runs_outputs(tmp_path: Path) -> None:
+    out = tmp_path / "paper"
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(
+        [*CLI, "paper", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+    )
+    assert proc.stderr is not None
+    line = ""
+    deadline = time.time() + 120
+    while "s sim" not in line and time.time() < deadline:
+        line = proc.stderr.readline()
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 1, err
+    metrics = json.loads((out / "tg" / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted"
+    assert np.load(out / "tg" / "log.npz")["q"].shape[1] == 9
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+    assert not (out / "etg").exists()
