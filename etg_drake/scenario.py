@@ -78,12 +78,21 @@ class Scenario:
                     f"{Q_NAMES[5 + i]} = {qi} lies outside the joint limits "
                     f"({lo:.4f}, {hi:.4f}) of robot.q_arm_lower/upper",
                 )
+        from etg_drake.model.generator import generator_terms
         from etg_drake.model.transversality import check_split
 
+        q0 = np.asarray(self.q0, dtype=float)
         try:
-            check_split(np.asarray(self.q0, dtype=float), self.robot, self.controller)
+            check_split(q0, self.robot, self.controller)
+            cond_e = float(
+                np.linalg.cond(
+                    generator_terms(q0, np.zeros(N_Q), self.target_array, self.robot, self.controller).E
+                )
+            )
         except SingularConfigurationError as err:
             raise ConfigError("q0", f"singular start configuration: {err}") from None
+        if not np.isfinite(cond_e) or cond_e > 1e10:
+            raise ConfigError("q0", f"singular start configuration: cond(E(q0)) = {cond_e:.3g} > 1e10")
         reach = self.robot.l2 + self.robot.l3 + self.robot.l4
         z_arm = self.robot.z_c + self.robot.z_r
         z = self.target[2]

@@ -130,10 +130,7 @@ def _solve4(m: tuple[float, ...], *rhs: tuple[float, ...]) -> list[tuple[float, 
     c1 = a20 * a32 - a30 * a22
     c0 = a20 * a31 - a30 * a21
     det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
-    norm = max(abs(s0), abs(s1), abs(s2), abs(s3), abs(s4), abs(s5)) * max(
-        abs(c0), abs(c1), abs(c2), abs(c3), abs(c4), abs(c5)
-    )
-    if norm == 0.0 or abs(det) <= 1e-13 * norm:
+    if not abs(det) > 1e-300:  # exactly singular (or NaN): the caller falls back to a dense solve
         return None
     d = 1.0 / det
     i00 = (a11 * c5 - a12 * c4 + a13 * c3) * d
@@ -225,6 +222,13 @@ def error_terms(
     return ErrorTerms(np.array(e), q, qdot, out, v1, v2, None)
 
 
+def _combine(v1: tuple[float, ...], v2: tuple[float, ...], al: float, be: float) -> tuple[float, ...]:
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = v1
+    b0, b1, b2, b3, b4, b5, b6, b7, b8 = v2
+    return (al * a0 + be * b0, al * a1 + be * b1, al * a2 + be * b2, al * a3 + be * b3, al * a4 + be * b4,
+            al * a5 + be * b5, al * a6 + be * b6, al * a7 + be * b7, al * a8 + be * b8)  # fmt: skip
+
+
 def _structured_solve(
     terms: ErrorTerms, robot: RobotParams, combos: tuple[tuple[float, float], ...]
 ) -> list[FloatArray] | None:
@@ -246,7 +250,8 @@ def _structured_solve(
     c, s = half_r * math.cos(th), half_r * math.sin(th)
     w = half_r / robot.d
     v1, v2 = terms.v1, terms.v2
-    rhs = [tuple(al * a + be * b for a, b in zip(v1, v2, strict=True)) for al, be in combos]
+    rhs = [v1 if (al, be) == (1.0, 0.0) else v2 if (al, be) == (0.0, 1.0) else _combine(v1, v2, al, be)
+           for al, be in combos]  # fmt: skip
     m4 = (0.0, j22, j23, j24, d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24)
     sol = _solve4(m4, *[v[2:6] for v in rhs])
     det2 = c * j1t - s * j0t
