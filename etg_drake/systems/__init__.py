@@ -2,6 +2,9 @@
 
 Each block is a thin wrapper: it declares named ports (and state, where the
 block has memory) and calls one pure function of :mod:`etg_drake.model`.
+Every output declares what it depends on (its inputs, and its discrete state
+where it has one, never time), so a value computed for a controller update is
+reused by the loggers that sample it, instead of being computed again.
 
 =========================  ==========================  ==============================
 block (paper)              file                        function

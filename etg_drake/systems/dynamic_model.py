@@ -18,7 +18,9 @@ class DynamicModel(LeafSystem):
         super().__init__()
         self._qdd = self.DeclareVectorInputPort("qddot", N_Q)
         self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
-        self.DeclareVectorOutputPort("tau", N_CONTROLS, self._calc)
+        self.DeclareVectorOutputPort(
+            "tau", N_CONTROLS, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)

@@ -21,10 +21,17 @@ class DynamicParameters(LeafSystem):
         self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
         self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
         self._ab = self.DeclareAbstractOutputPort(
-            "ab", lambda: AbstractValue.Make((None, None)), self._calc_ab
+            "ab",
+            lambda: AbstractValue.Make((None, None)),
+            self._calc_ab,
+            prerequisites_of_calc={self.all_input_ports_ticket()},
         )
-        self.DeclareVectorOutputPort("a", N_CONTROLS, self._calc_a)
-        self.DeclareVectorOutputPort("b", N_CONTROLS, self._calc_b)
+        self.DeclareVectorOutputPort(
+            "a", N_CONTROLS, self._calc_a, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "b", N_CONTROLS, self._calc_b, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
 
     def _calc_ab(self, context: Any, output: Any) -> None:
         d = vector(self._dirs, context)

@@ -30,9 +30,14 @@ class ErrorBlock(LeafSystem):
         self._qdot = self.DeclareVectorInputPort("qdot", N_Q)
         model = error_terms(np.zeros(N_Q) + 0.1, np.zeros(N_Q), self._target, robot, controller)
         self._terms = self.DeclareAbstractOutputPort(
-            "terms", lambda: AbstractValue.Make(model), self._calc_terms
+            "terms",
+            lambda: AbstractValue.Make(model),
+            self._calc_terms,
+            prerequisites_of_calc={self.all_input_ports_ticket()},
         )
-        self.DeclareVectorOutputPort("e", N_Q, self._calc_e)
+        self.DeclareVectorOutputPort(
+            "e", N_Q, self._calc_e, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
 
     def _calc_terms(self, context: Any, output: Any) -> None:
         output.set_value(

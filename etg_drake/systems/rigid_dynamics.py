@@ -38,7 +38,12 @@ class RigidDynamics(LeafSystem):
         self._q = self.DeclareVectorInputPort("q", N_Q)
         self._qdot = self.DeclareVectorInputPort("qdot", N_Q)
         zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b, np.zeros((6, N_Q)))
-        self.DeclareAbstractOutputPort("dynamics", lambda: AbstractValue.Make(zero), self._calc)
+        self.DeclareAbstractOutputPort(
+            "dynamics",
+            lambda: AbstractValue.Make(zero),
+            self._calc,
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
 
     def _calc(self, context: Any, output: Any) -> None:
         q = vector(self._q, context)

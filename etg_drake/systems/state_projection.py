@@ -26,9 +26,21 @@ class StateProjection(LeafSystem):
         self._theta = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         # both outputs read one cached projection, computed once per step
-        self._both = self.DeclareVectorOutputPort("q_qdot", 2 * N_Q, self._calc_both)
-        self.DeclareVectorOutputPort("q", N_Q, self._calc_q)
-        self.DeclareVectorOutputPort("qdot", N_Q, self._calc_qdot)
+        self._both = self.DeclareVectorOutputPort(
+            "q_qdot",
+            2 * N_Q,
+            self._calc_both,
+            prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "q", N_Q, self._calc_q, prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "qdot",
+            N_Q,
+            self._calc_qdot,
+            prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
+        )
 
     def _project(self, context: Context) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         theta_ref = float(discrete(context, self._theta)[0])

@@ -25,8 +25,15 @@ class TrajectoryGenerator(LeafSystem):
         self._robot = robot
         self._controller = controller
         self._terms = self.DeclareAbstractInputPort("terms", AbstractValue.Make(None))
-        self._dirs = self.DeclareVectorOutputPort("directions", 2 * N_Q, self._calc_directions)
-        self.DeclareVectorOutputPort("qddot", N_Q, self._calc_qddot)
+        self._dirs = self.DeclareVectorOutputPort(
+            "directions",
+            2 * N_Q,
+            self._calc_directions,
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "qddot", N_Q, self._calc_qddot, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)

@@ -16,7 +16,9 @@ class TrajectoryScaling(LeafSystem):
         super().__init__()
         self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
         self._u = self.DeclareVectorInputPort("u", 1)
-        self.DeclareVectorOutputPort("qddot", N_Q, self._calc)
+        self.DeclareVectorOutputPort(
+            "qddot", N_Q, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         d = vector(self._dirs, context)

@@ -42,7 +42,9 @@ class VirtualControlCalculator(LeafSystem):
         self._state = self.DeclareDiscreteState(as_drake([u_init, 0.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)  # lets a caller (or a test) step it
-        self.DeclareVectorOutputPort("u", 1, self._calc_u)
+        self.DeclareVectorOutputPort(
+            "u", 1, self._calc_u, prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()}
+        )
         self.DeclareStateOutputPort("state", self._state)
 
     def _select(self, context: Context) -> VirtualControl:
