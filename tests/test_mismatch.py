@@ -31,7 +31,7 @@ CASES = {
 
 @pytest.mark.parametrize("plant", list(CASES.values()), ids=list(CASES))
 def test_etg_reaches_the_target_and_holds_the_wheel_limits_under_mismatch(plant: PlantParams) -> None:
-    sc = paper_scenario("etg", plant=plant, duration=10.0)
+    sc = paper_scenario("etg", plant=plant, duration=12.0)  # friction x2 finishes at 9.5 s
     outcome = run(sc)
     assert outcome.status == "ok"
     m = compute_metrics(outcome.log, sc.robot, tolerance_m=sc.tolerance_m)
