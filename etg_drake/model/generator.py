@@ -18,14 +18,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, Q4, THETA, X_C, Y_C
-from etg_drake.model.transversality import (
-    _call_generated,
-    _default_terms,
-    _resplit,
-    is_default_split,
-    split_indices,
-)
+from etg_drake.coordinates import N_Q, Q1, Q4, THETA, X_C, Y_C
+from etg_drake.model.constraints import pfaffian, pfaffian_rate_times_qdot
+from etg_drake.model.transversality import _call_generated, is_default_split, terms_for_split
 from etg_drake.params import ControllerParams, RobotParams
 
 FloatArray = NDArray[np.float64]
@@ -62,40 +57,24 @@ def generator_terms(
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
     out = _call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weights)
-    if is_default_split(controller):
-        tt = _default_terms(out)
-    else:
-        tt = _resplit(_default_terms(out), q, qdot, robot, split_indices(controller)[1])
-    vl = qdot.tolist()
-    th = q[THETA]
-    half_r = 0.5 * robot.r
-    c_r, s_r = half_r * math.cos(th), half_r * math.sin(th)
-    w_r = half_r / robot.d
-
+    tt = terms_for_split(out, q, qdot, robot, controller)
+    a_mat = pfaffian(q, robot)
+    jac = np.array(out[3:18]).reshape(3, 5)  # J's θ, q₁…q₄ columns; x_c, y_c give the identity
     e_mat = np.zeros((N_Q, N_Q))
     e_mat[0, X_C] = e_mat[1, Y_C] = 1.0
-    e_mat[0:3, THETA : THETA + 1] = np.array(out[3:18]).reshape(3, 5)[:, 0:1]
-    e_mat[0:3, Q1 : Q4 + 1] = np.array(out[3:18]).reshape(3, 5)[:, 1:5]
+    e_mat[0:3, THETA] = jac[:, 0]
+    e_mat[0:3, Q1 : Q4 + 1] = jac[:, 1:5]
     e_mat[3:6] = tt.jacobian
-    # A(q) (Eq. 25)
-    e_mat[6, THETA], e_mat[6, PHI1], e_mat[6, PHI2] = 1.0, -w_r, w_r
-    e_mat[7, X_C], e_mat[7, PHI1], e_mat[7, PHI2] = 1.0, -c_r, -c_r
-    e_mat[8, Y_C], e_mat[8, PHI1], e_mat[8, PHI2] = 1.0, -s_r, -s_r
-
-    wsum = vl[PHI1] + vl[PHI2]
-    a_qdot = np.array([vl[THETA] - w_r * (vl[PHI1] - vl[PHI2]), vl[X_C] - c_r * wsum, vl[Y_C] - s_r * wsum])
-    err_i = np.empty(6)
-    err_i[0:3] = np.asarray(out[0:3]) - np.asarray(target, dtype=float)
-    err_i[3:6] = tt.value
-    e_dot = e_mat[0:6] @ qdot
-    thd = vl[THETA]
-    v1 = np.empty(N_Q)
-    v1[0:3] = out[18:21]
-    v1[3:6] = tt.second
-    v1[6:9] = (0.0, s_r * thd * wsum, -c_r * thd * wsum)  # (d/dt A) q̇
-    v2 = np.empty(N_Q)
-    v2[0:6] = controller.lambda_v * e_dot + controller.lambda_p * err_i
-    v2[6:9] = controller.lambda_ii * a_qdot
+    e_mat[6:9] = a_mat
+    err_i = np.concatenate([np.asarray(out[0:3]) - np.asarray(target, dtype=float), tt.value])
+    a_qdot = a_mat @ qdot
+    v1 = np.concatenate([out[18:21], tt.second, pfaffian_rate_times_qdot(q, qdot, robot)])
+    v2 = np.concatenate(
+        [
+            controller.lambda_v * (e_mat[0:6] @ qdot) + controller.lambda_p * err_i,
+            controller.lambda_ii * a_qdot,
+        ]
+    )
     error = np.concatenate([err_i, a_qdot])
     return GeneratorTerms(error, e_mat, v1, v2)
 

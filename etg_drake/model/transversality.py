@@ -177,17 +177,24 @@ def _resplit(
     return TransversalityTerms(value, jac, second)
 
 
+def terms_for_split(
+    out: tuple[float, ...], q: FloatArray, qdot: FloatArray, robot: RobotParams, controller: ControllerParams
+) -> TransversalityTerms:
+    """The transversality terms of the chosen split from the generated (default-split) outputs."""
+    base = _default_terms(out)
+    if is_default_split(controller):
+        return base
+    return _resplit(base, q, qdot, robot, split_indices(controller)[1])
+
+
 def transversality_terms(
     q: FloatArray, qdot: FloatArray, robot: RobotParams, controller: ControllerParams
 ) -> TransversalityTerms:
     """T(q) (Eq. 9), ∂T/∂q and D²T[q̇, q̇] for the split chosen in ``controller.r_columns``."""
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
-    base = _default_terms(_call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weights))
-    if is_default_split(controller):
-        return base
-    _, free = split_indices(controller)
-    return _resplit(base, q, qdot, robot, free)
+    out = _call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weights)
+    return terms_for_split(out, q, qdot, robot, controller)
 
 
 def transversality(q: FloatArray, robot: RobotParams, controller: ControllerParams) -> FloatArray:
