@@ -5,15 +5,17 @@ Used to check that a Meshcat replay (a ``StaticHtml`` file, or the live
 that a file exists.  See docs/analysis.md, "Browser replay verification".
 
 Chromium is Debian's ``/usr/bin/chromium`` (``apt-get install -y chromium``),
-run headless with software WebGL (SwiftShader).  Two behaviours of that
-set-up shape :func:`screenshot`:
+run headless with software WebGL (SwiftShader) and driven over the DevTools
+protocol on a pipe (``--remote-debugging-pipe``: JSON messages ended by a NUL
+byte on file descriptors 3 and 4, so nothing beyond the standard library is
+needed).  :func:`screenshot` opens the page, waits for its load event, lets
+it draw for ``settle_s`` seconds of wall-clock time and captures the
+viewport with ``Page.captureScreenshot``.
 
-* Every software-rendered WebGL frame costs real time, and Meshcat animates
-  continuously, so the virtual-time budget is expensive: keep it small
-  (1–2 s of virtual time is enough for Meshcat to load and draw).
-* On a page with an open WebSocket (the live Meshcat URL) Chromium writes
-  the PNG but may never exit.  :func:`screenshot` therefore polls for a
-  complete PNG and then ends the browser's process group itself.
+Why not ``--screenshot`` with ``--virtual-time-budget``: Meshcat animates
+without end, and every software-rendered frame of virtual time costs real
+time; on a loaded 2-core CI machine that stalled the browser past 25 s twice
+in a row (both attempts of a test).  Wall-clock waiting has no such mode.
 
 PNGs are read with :func:`matplotlib.image.imread` (already a
 dependency); :func:`png_complete` checks a file's signature and IEND chunk
@@ -22,23 +24,32 @@ without decoding it.
 
 from __future__ import annotations
 
+import base64
 import contextlib
+import json
 import os
+import select
 import shutil
 import signal
 import subprocess
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from etg_drake.io import write_bytes_atomic
 
 CHROMIUM = "/usr/bin/chromium"
 """Debian's Chromium; install with ``apt-get update && apt-get install -y chromium``."""
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+POLL_S = 0.5
+"""Seconds between captures while waiting for ``ready``."""
 
 
 class BrowserError(RuntimeError):
@@ -110,16 +121,9 @@ def _end_group(proc: subprocess.Popen[bytes]) -> None:
 
 
 def chromium_command(
-    url: str,
-    png_path: Path,
-    user_data_dir: Path,
-    *,
-    width: int,
-    height: int,
-    budget_ms: int,
-    extra_args: Sequence[str] = (),
+    user_data_dir: Path, *, width: int, height: int, extra_args: Sequence[str] = ()
 ) -> list[str]:
-    """The Chromium command line :func:`screenshot` runs."""
+    """The Chromium command line :func:`screenshot` runs (the page is opened over DevTools)."""
     return [
         _require_chromium(),
         "--headless",
@@ -127,18 +131,100 @@ def chromium_command(
         "--disable-gpu",
         "--use-gl=swiftshader",
         "--enable-unsafe-swiftshader",
-        f"--virtual-time-budget={int(budget_ms)}",
+        "--remote-debugging-pipe",
         "--disable-background-networking",
         "--disable-component-update",
         "--disable-sync",
         "--no-first-run",
         "--hide-scrollbars",
         f"--user-data-dir={user_data_dir}",
-        f"--screenshot={png_path}",
         f"--window-size={int(width)},{int(height)}",
         *extra_args,
-        url,
+        "about:blank",
     ]
+
+
+class _DevTools:
+    """A DevTools-protocol client on Chromium's ``--remote-debugging-pipe`` (fd 3 in, fd 4 out)."""
+
+    def __init__(self, cmd: list[str], log: Any) -> None:
+        to_child_r, self._to_child = os.pipe()
+        self._from_child, from_child_w = os.pipe()
+
+        def wire_fds() -> None:  # in the child: the pipe ends on fds 3 and 4, inheritable
+            read_end, write_end = os.dup(to_child_r), os.dup(from_child_w)
+            os.dup2(read_end, 3)
+            os.dup2(write_end, 4)
+
+        try:
+            self.proc = subprocess.Popen(
+                cmd,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                preexec_fn=wire_fds,
+                close_fds=False,
+                start_new_session=True,
+            )
+        finally:
+            os.close(to_child_r)
+            os.close(from_child_w)
+        self._buffer = b""
+        self._next_id = 0
+        self.events: list[str] = []
+
+    def close(self) -> None:
+        with contextlib.suppress(OSError):
+            self.call("Browser.close", deadline=time.monotonic() + 2.0)
+        _end_group(self.proc)
+        for fd in (self._to_child, self._from_child):
+            with contextlib.suppress(OSError):
+                os.close(fd)
+
+    def _receive(self, deadline: float) -> dict[str, Any]:
+        while b"\0" not in self._buffer:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError("no DevTools message before the deadline")
+            ready, _, _ = select.select([self._from_child], [], [], left)
+            if ready:
+                chunk = os.read(self._from_child, 1 << 20)
+                if not chunk:
+                    raise BrowserError(f"chromium closed its DevTools pipe (exit code {self.proc.poll()})")
+                self._buffer += chunk
+        message, _, self._buffer = self._buffer.partition(b"\0")
+        result: dict[str, Any] = json.loads(message)
+        return result
+
+    def call(
+        self,
+        method: str,
+        params: dict[str, Any] | None = None,
+        *,
+        session: str | None = None,
+        deadline: float,
+    ) -> dict[str, Any]:
+        """Send one command and return its ``result``; events that arrive meanwhile are noted by name."""
+        self._next_id += 1
+        message: dict[str, Any] = {"id": self._next_id, "method": method, "params": params or {}}
+        if session is not None:
+            message["sessionId"] = session
+        os.write(self._to_child, json.dumps(message).encode() + b"\0")
+        while True:
+            reply = self._receive(deadline)
+            if reply.get("id") == self._next_id:
+                if "error" in reply:
+                    raise BrowserError(f"DevTools {method} failed: {reply['error']}")
+                result: dict[str, Any] = reply.get("result", {})
+                return result
+            if "method" in reply:
+                self.events.append(str(reply["method"]))
+
+    def wait_event(self, name: str, deadline: float) -> None:
+        while name not in self.events:
+            reply = self._receive(deadline)
+            if "method" in reply:
+                self.events.append(str(reply["method"]))
 
 
 def screenshot(
@@ -147,29 +233,35 @@ def screenshot(
     *,
     width: int = 1280,
     height: int = 800,
-    budget_ms: int = 10000,
-    timeout_s: float | None = None,
+    settle_s: float = 2.0,
+    timeout_s: float = 60.0,
+    ready: Callable[[Path], bool] | None = None,
     extra_args: Sequence[str] = (),
     retries: int = 0,
 ) -> Path:
     """Screenshot a local HTML file or a URL with headless Chromium; return the PNG path.
 
-    ``budget_ms`` is Chromium's ``--virtual-time-budget``.  On software WebGL
-    an animating page (Meshcat) pays real time for every frame of virtual
-    time, so for Meshcat pages pass 1000–2000 ms; the 10 s default suits
-    static pages.  ``timeout_s`` is a wall-clock limit per attempt (default
-    ``30 + budget_ms / 100`` s); past it the browser is ended and, after
-    ``retries`` more attempts, :class:`BrowserError` raised with the tail of
-    Chromium's output.  Retrying helps because software-WebGL Chromium now
-    and then stalls under virtual time (seen 2 in 16 runs at 1280×800 on a
-    loaded 2-core machine, 0 in 14 at 640×400).  A fresh temporary profile
-    is used every attempt.
+    The page is opened in a ``width`` × ``height`` viewport; after its load
+    event and ``settle_s`` more seconds (wall clock) the viewport is
+    captured.  With ``ready`` given, captures repeat every
+    :data:`POLL_S` seconds until ``ready(png)`` is true; if it never is
+    before the deadline, the last capture is returned for the caller to
+    judge.  ``timeout_s`` bounds each attempt: past it the browser is ended
+    and, after ``retries`` more attempts (each with a fresh profile),
+    :class:`BrowserError` is raised with the tail of Chromium's output.
     """
     _require_chromium()  # a missing browser is not worth retrying
     for attempt in range(retries + 1):
         try:
             return _screenshot_once(
-                html_path_or_url, png_path, width, height, budget_ms, timeout_s, tuple(extra_args)
+                _target_url(html_path_or_url),
+                Path(png_path).resolve(),
+                width,
+                height,
+                settle_s,
+                timeout_s,
+                ready,
+                tuple(extra_args),
             )
         except BrowserError:
             if attempt == retries:
@@ -178,52 +270,68 @@ def screenshot(
 
 
 def _screenshot_once(
-    html_path_or_url: str | os.PathLike[str],
-    png_path: str | os.PathLike[str],
+    url: str,
+    out: Path,
     width: int,
     height: int,
-    budget_ms: int,
-    timeout_s: float | None,
+    settle_s: float,
+    timeout_s: float,
+    ready: Callable[[Path], bool] | None,
     extra_args: tuple[str, ...],
 ) -> Path:
-    url = _target_url(html_path_or_url)
-    out = Path(png_path).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     out.unlink(missing_ok=True)
-    limit = 30.0 + budget_ms / 100.0 if timeout_s is None else float(timeout_s)
+    start = time.monotonic()
+    deadline = start + float(timeout_s)
     with tempfile.TemporaryDirectory(prefix="etg-chromium-") as tmp:
-        profile = Path(tmp) / "profile"
         log_path = Path(tmp) / "chromium.log"
-        cmd = chromium_command(
-            url, out, profile, width=width, height=height, budget_ms=budget_ms, extra_args=extra_args
-        )
+        cmd = chromium_command(Path(tmp) / "profile", width=width, height=height, extra_args=extra_args)
         with log_path.open("wb") as log:
-            proc = subprocess.Popen(
-                cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
-            )
-            start = time.monotonic()
+            browser = _DevTools(cmd, log)
             try:
-                while True:
-                    if png_complete(out):
-                        # Written: Chromium may linger (open WebSocket); let it exit briefly, then end it.
-                        with contextlib.suppress(subprocess.TimeoutExpired):
-                            proc.wait(timeout=1.0)
-                        break
-                    if proc.poll() is not None:
-                        break
-                    if time.monotonic() - start > limit:
-                        break
-                    time.sleep(0.05)
+                _capture(browser, url, out, width, height, settle_s, ready, deadline)
+            except (TimeoutError, BrowserError, OSError, ValueError) as exc:
+                problem: Exception | None = exc
+            else:
+                problem = None
             finally:
-                _end_group(proc)
-        if not png_complete(out):
+                browser.close()
+        if problem is not None or not png_complete(out):
             tail = log_path.read_text(errors="replace")[-2000:]
-            elapsed = time.monotonic() - start
             raise BrowserError(
-                f"chromium produced no screenshot of {url} after {elapsed:.1f} s "
-                f"(exit code {proc.returncode}); last output:\n{tail}"
+                f"chromium produced no screenshot of {url} after {time.monotonic() - start:.1f} s "
+                f"({problem or 'no PNG'}; exit code {browser.proc.returncode}); last output:\n{tail}"
             )
     return out
+
+
+def _capture(
+    browser: _DevTools,
+    url: str,
+    out: Path,
+    width: int,
+    height: int,
+    settle_s: float,
+    ready: Callable[[Path], bool] | None,
+    deadline: float,
+) -> None:
+    target = browser.call("Target.createTarget", {"url": "about:blank"}, deadline=deadline)["targetId"]
+    session = browser.call("Target.attachToTarget", {"targetId": target, "flatten": True}, deadline=deadline)[
+        "sessionId"
+    ]
+    metrics = {"width": int(width), "height": int(height), "deviceScaleFactor": 1, "mobile": False}
+    browser.call("Emulation.setDeviceMetricsOverride", metrics, session=session, deadline=deadline)
+    browser.call("Page.enable", session=session, deadline=deadline)
+    browser.events.clear()
+    browser.call("Page.navigate", {"url": url}, session=session, deadline=deadline)
+    browser.wait_event("Page.loadEventFired", deadline)
+    time.sleep(max(0.0, min(settle_s, deadline - time.monotonic())))
+    while True:
+        shot = browser.call("Page.captureScreenshot", {"format": "png"}, session=session, deadline=deadline)
+        write_bytes_atomic(out, base64.b64decode(shot["data"]))
+        if ready is None or ready(out) or time.monotonic() + POLL_S > deadline:
+            return
+        time.sleep(POLL_S)
 
 
 # ---------------------------------------------------------------- PNG reading

@@ -24,8 +24,7 @@ from etg_drake.plant.sdf import ARM_JOINTS, DEFAULT_SDF_PATH
 Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])
 TARGET = np.array([0.55, 0.35, 0.3])
 WIDTH, HEIGHT = 640, 400
-BUDGET_MS = 1000
-SHOT = {"width": WIDTH, "height": HEIGHT, "budget_ms": BUDGET_MS, "timeout_s": 25.0, "retries": 1}
+SHOT = {"width": WIDTH, "height": HEIGHT, "settle_s": 2.0, "timeout_s": 45.0, "retries": 1}
 MIN_ARM_FRACTION = 0.003  # of the pixels: the orange arm covers ~1.1% (an empty viewer: 0.02%)
 
 
@@ -97,6 +96,11 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Run]:
     yield Run(meshcat, html, time.perf_counter() - start)
 
 
+def _arm_drawn(png: Path) -> bool:
+    """``screenshot``'s ready test: enough orange arm pixels (a slow machine may need another frame)."""
+    return browser.count_hue_pixels(png, _arm_colour()) > MIN_ARM_FRACTION * WIDTH * HEIGHT
+
+
 def _check_robot_drawn(png: Path) -> dict[str, float]:
     image = browser.read_png(png)
     assert image.shape[:2] == (HEIGHT, WIDTH)
@@ -114,23 +118,22 @@ def _check_robot_drawn(png: Path) -> dict[str, float]:
 def test_replay_html_from_disk_draws_the_robot(run: Run, tmp_path: Path) -> None:
     html = run.html.read_text()
     assert len(html) > 100_000 and "<html" in html.lower()
-    png = browser.screenshot(run.html, tmp_path / "replay.png", **SHOT)
+    png = browser.screenshot(run.html, tmp_path / "replay.png", ready=_arm_drawn, **SHOT)
     _check_robot_drawn(png)
 
 
 def test_live_meshcat_url_draws_the_robot(tmp_path: Path) -> None:
     """The live viewer after a short run, without a recording.
 
-    A published recording makes the live page animate without end, and
-    software-WebGL Chromium then stalls under virtual time (measured: 2 of
-    3 attempts past 20 s); the recording is the HTML file's business.
+    The recording is the HTML file's business (the test above); here the
+    live page must show the plant's last published pose.
     """
     _require_chromium()
     from pydrake.geometry import Meshcat
 
     meshcat = Meshcat()
     _drive(meshcat, 0.3, None)
-    png = browser.screenshot(meshcat.web_url(), tmp_path / "live.png", **SHOT)
+    png = browser.screenshot(meshcat.web_url(), tmp_path / "live.png", ready=_arm_drawn, **SHOT)
     _check_robot_drawn(png)
 
 
@@ -177,3 +180,20 @@ def test_png_helpers_on_a_known_image(tmp_path: Path) -> None:
     truncated = tmp_path / "cut.png"
     truncated.write_bytes(path.read_bytes()[:-20])
     assert not browser.png_complete(truncated)
+
+
+def test_a_page_that_never_loads_ends_in_a_browser_error_by_the_deadline(tmp_path: Path) -> None:
+    """A server that accepts and never answers: the load event never comes; the deadline ends it."""
+    _require_chromium()
+    import socket
+
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        url = f"http://127.0.0.1:{server.getsockname()[1]}/"
+        start = time.monotonic()
+        with pytest.raises(browser.BrowserError, match="no screenshot of http://127.0.0.1"):
+            browser.screenshot(url, tmp_path / "never.png", width=320, height=200, timeout_s=4.0)
+        elapsed = time.monotonic() - start
+    assert elapsed < 4.0 + 15.0, elapsed  # the deadline, plus ending the browser (3 s TERM, 5 s KILL)
+    assert not (tmp_path / "never.png").exists()

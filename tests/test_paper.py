@@ -52,12 +52,14 @@ def test_replay_html_renders_both_robots_offline(result: PaperResult, tmp_path: 
     html = result.files[0].parents[1] / "replay.html"
     text = html.read_text()
     assert "http://" not in text.split("<script")[0]  # self-contained: nothing fetched before the scripts
-    # software WebGL makes every frame of virtual time cost real time: a small window and a short
-    # budget (what tests/test_browser.py measured as reliable), one retry for a stalled start
+    total = 640 * 400
+
+    def two_arms_drawn(png: Path) -> bool:
+        return browser.count_hue_pixels(png, ORANGE) / total > 0.001
+
     png = browser.screenshot(
-        html, tmp_path / "replay.png", width=640, height=400, budget_ms=1000, timeout_s=30, retries=1
+        html, tmp_path / "replay.png", width=640, height=400, timeout_s=45, ready=two_arms_drawn, retries=1
     )
     arm = browser.count_hue_pixels(png, ORANGE)
-    total = 640 * 400
     # two orange arms in view; an empty Meshcat scene has ~0.02% of such pixels (tests/test_browser.py)
     assert arm / total > 0.001, arm
