@@ -3,12 +3,15 @@
     python benchmarks/bench_tg.py [--calls 20000]
 
 Prints medians over repeated batches (µs per call):
+* the first call in this process (numba loading its on-disk cache, or compiling on a fresh install);
 * ``tg_acceleration`` (default split: generated derivatives + block-structured solve) — budget ≤ 50 µs;
-* its parts: the generated terms alone, the dense 9×9 solve it avoids;
+* its parts: the generated terms alone, compiled (numba) and interpreted, and the dense 9×9 solve it avoids;
 * ``tg_acceleration`` with a non-default column split (dense path);
 * the same objective derivatives (gradient, Hessian, third derivative of H)
   evaluated through ``pydrake.symbolic`` instead of generated code, for the
-  choice of code generation (docs/design.md).
+  choice of code generation (docs/paper-notes.md);
+* a pure-Python reference loop in ns per iteration: this shared machine's
+  speed drifts by up to ~1.7×, and this figure tells a slow moment from a slow change.
 """
 
 from __future__ import annotations
@@ -16,11 +19,13 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import time
 import timeit
 from collections.abc import Callable
 
 import numpy as np
 
+from etg_drake.model import _kernels
 from etg_drake.model.generator import generator_terms, tg_acceleration
 from etg_drake.model.objective import objective_derivatives
 from etg_drake.model.transversality import _call_generated
@@ -31,6 +36,12 @@ def median_us(fn: Callable[[], object], calls: int, repeats: int = 7) -> float:
     fn()
     times = timeit.repeat(fn, number=calls, repeat=repeats)
     return statistics.median(times) / calls * 1e6
+
+
+def reference_ns() -> float:
+    """ns per iteration of a tiny pure-Python loop: the machine's speed right now."""
+    times = timeit.repeat("for i in range(1000): x = i * 1.5 + 2.0", number=1000, repeat=7)
+    return min(times) / 1e6 * 1e9
 
 
 def symbolic_objective(
@@ -72,7 +83,15 @@ def main() -> None:
     qd = np.random.default_rng(0).normal(size=9)
     target = np.array([2.0, 1.0, 0.3])
     ql, vl = q.tolist(), qd.tolist()
+    start = time.perf_counter()
     terms = generator_terms(q, qd, target, robot, ctrl)
+    first_ms = (time.perf_counter() - start) * 1e3
+    print(f"first call (numba {'on' if _kernels.jit_enabled() else 'off'}): {first_ms:.0f} ms")
+    interpreted = _kernels.interpreted("tg_terms")
+    flat = (
+        *ql[0:3], *ql[5:9], vl[2], *vl[5:9], robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
+        *robot.lengths, *ctrl.penalty_weights, *robot.q_arm_lower, *robot.q_arm_upper,
+    )  # fmt: skip
     n = args.calls
     rows = [
         (
@@ -83,6 +102,7 @@ def main() -> None:
             "  generated terms alone",
             median_us(lambda: _call_generated(ql, vl, robot, ctrl.penalty_weights), n),
         ),
+        ("  generated terms alone, interpreted", median_us(lambda: interpreted(*flat), n // 4)),
         ("  numpy dense 9x9 solve (avoided)", median_us(lambda: np.linalg.solve(terms.E, terms.v1), n)),
         (
             "tg_acceleration, other split (dense path)",
@@ -97,9 +117,11 @@ def main() -> None:
     rows.append(
         ("objective derivatives, pydrake.symbolic", median_us(lambda: sym(q[5:], qd[5:]), max(n // 100, 10)))
     )
+    rows.append(("reference loop (x = i * 1.5 + 2.0), ns/iteration", reference_ns()))
     width = max(len(r[0]) for r in rows)
     for name, us in rows:
-        print(f"{name:<{width}}  {us:9.1f} us")
+        unit = "ns" if name.endswith("ns/iteration") else "us"
+        print(f"{name:<{width}}  {us:9.1f} {unit}")
 
 
 if __name__ == "__main__":

@@ -192,7 +192,7 @@ def test_a_page_that_never_loads_ends_in_a_browser_error_by_the_deadline(tmp_pat
         server.listen()
         url = f"http://127.0.0.1:{server.getsockname()[1]}/"
         start = time.monotonic()
-        with pytest.raises(browser.BrowserError, match="no screenshot of http://127.0.0.1"):
+        with pytest.raises(browser.BrowserError, match=r"no screenshot of http://127\.0\.0\.1"):
             browser.screenshot(url, tmp_path / "never.png", width=320, height=200, timeout_s=4.0)
         elapsed = time.monotonic() - start
     assert elapsed < 4.0 + 15.0, elapsed  # the deadline, plus ending the browser (3 s TERM, 5 s KILL)

@@ -19,7 +19,7 @@ F = {φ₁, φ₂, q₄} of Eq. (9):
 
 Each piece is differentiated by sympy and simplified by common-subexpression
 elimination; the pieces are then chained with the product rule in plain
-scalar code, which keeps the generated function small (see docs/design.md).
+scalar code, which keeps the generated function small (see docs/paper-notes.md).
 """
 
 from __future__ import annotations

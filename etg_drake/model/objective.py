@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from etg_drake.coordinates import ARM
-from etg_drake.model._generated import objective_terms
+from etg_drake.model import _kernels
 from etg_drake.params import RobotParams
 
 FloatArray = NDArray[np.float64]
@@ -51,7 +51,7 @@ def objective_derivatives(
     w1, w2, w3, w4 = penalty_weights
     lo1, lo2, lo3, lo4 = robot.q_arm_lower
     hi1, hi2, hi3, hi4 = robot.q_arm_upper
-    out = objective_terms(
+    out = _kernels.objective_terms(
         a1, a2, a3, a4, v1, v2, v3, v4, robot.l1, robot.l2, robot.l3, robot.l4, w1, w2, w3, w4,
         lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4,
     )  # fmt: skip

@@ -20,7 +20,8 @@ from numpy.typing import NDArray
 
 from etg_drake.coordinates import ARM, N_Q, PHI1, PHI2, Q1, Q2, Q3, Q4, THETA, X_C, Y_C
 from etg_drake.errors import SingularConfigurationError
-from etg_drake.model._generated import N_Z_ENTRIES, null_space_terms, tg_terms
+from etg_drake.model import _kernels
+from etg_drake.model._generated import N_Z_ENTRIES
 from etg_drake.model.constraints import pfaffian
 from etg_drake.model.kinematics import end_effector_jacobian
 from etg_drake.model.objective import objective_derivatives
@@ -91,7 +92,7 @@ def _call_generated(
 ) -> tuple[float, ...]:
     """The generated terms at q = ``ql``, q̇ = ``vl`` (plain lists, for speed)."""
     try:
-        return tg_terms(
+        return _kernels.tg_terms(
             ql[0], ql[1], ql[2], ql[5], ql[6], ql[7], ql[8],
             vl[2], vl[5], vl[6], vl[7], vl[8],
             robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
@@ -120,7 +121,7 @@ def default_null_space(
     qdot = np.asarray(qdot, dtype=float)
     a1, a2, a3, a4 = q[ARM].tolist()
     v1, v2, v3, v4 = qdot[ARM].tolist()
-    out = null_space_terms(
+    out = _kernels.null_space_terms(
         a1, a2, a3, a4, v1, v2, v3, v4, robot.r, robot.d, robot.x_r, robot.y_r,
         robot.l1, robot.l2, robot.l3, robot.l4,
     )  # fmt: skip

@@ -1,0 +1,80 @@
+"""The generated scalar kernels of :mod:`etg_drake.model._generated`, compiled with numba.
+
+``_generated.py`` is plain straight-line Python (about 2,500 float
+operations for ``tg_terms``), written by ``tools/generate_model.py``.  Run by
+the interpreter it costs 35–60 µs per call on the project's 2-core machine,
+which is most of the TG's 50 µs budget; compiled by numba it costs about
+3.5 µs (``benchmarks/bench_tg.py`` prints both).  Neither Drake nor numpy can
+compile scalar code (``pydrake.symbolic`` evaluation of the same derivatives
+takes ~1.2 ms), which is why numba is a dependency (docs/paper-notes.md).
+
+Compilation is lazy and cached on disk (``cache=True``): nothing happens on
+``import etg_drake``; the first call in a fresh install compiles (a few
+seconds), later processes load the cache (well under a second).  The
+interpreted functions stay the reference: ``ETG_DRAKE_JIT=0`` in the
+environment selects them (same results to the last bit in the tests), and
+they are what the tests compare the compiled ones with.
+
+numba keeps Python's float semantics where the callers rely on them: a
+division by zero raises :class:`ZeroDivisionError` (its default
+``error_model="python"``), which the callers turn into
+:class:`~etg_drake.errors.SingularConfigurationError`.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any
+
+from etg_drake.model import _generated
+
+JIT_ENV = "ETG_DRAKE_JIT"
+"""Environment variable: ``0`` runs the interpreted generated code instead of the compiled one."""
+
+KERNELS = ("tg_terms", "null_space_terms", "objective_terms")
+
+Kernel = Callable[..., tuple[float, ...]]
+
+
+def jit_enabled() -> bool:
+    """True unless ``ETG_DRAKE_JIT=0`` (the default is to compile)."""
+    return os.environ.get(JIT_ENV, "1").strip() != "0"
+
+
+def interpreted(name: str) -> Kernel:
+    """The plain-Python generated function ``name``."""
+    fn: Kernel = getattr(_generated, name)
+    return fn
+
+
+def _compile(name: str) -> Kernel:
+    import numba
+
+    fn: Kernel = numba.njit(cache=True, nogil=True)(interpreted(name))
+    return fn
+
+
+class _Lazy:
+    """Stands for a kernel until its first call, then puts the real one in this module's namespace."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __call__(self, *args: float) -> tuple[float, ...]:
+        fn = _compile(self.name) if jit_enabled() else interpreted(self.name)
+        globals()[self.name] = fn
+        return fn(*args)
+
+
+def compiled(name: str) -> Any:
+    """The compiled kernel ``name`` (compiling or loading it now), whatever ``ETG_DRAKE_JIT`` says."""
+    return _compile(name)
+
+
+tg_terms: Kernel = _Lazy("tg_terms")
+"""See :func:`etg_drake.model._generated.tg_terms`."""
+null_space_terms: Kernel = _Lazy("null_space_terms")
+"""See :func:`etg_drake.model._generated.null_space_terms`."""
+objective_terms: Kernel = _Lazy("objective_terms")
+"""See :func:`etg_drake.model._generated.objective_terms`."""
