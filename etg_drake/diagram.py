@@ -80,9 +80,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     dm = add("DM", DynamicModel())
     blocks: dict[str, LeafSystem] = {"projection": proj, "error": err, "tg": tg, "dynamics": dyn, "dm": dm}
     builder.Connect(yb.plant.get_state_output_port(), proj.GetInputPort("plant_state"))
-    for name in ("q", "qdot"):
-        builder.Connect(proj.GetOutputPort(name), err.GetInputPort(name))
-        builder.Connect(proj.GetOutputPort(name), dyn.GetInputPort(name))
+    builder.Connect(proj.GetOutputPort("state"), err.GetInputPort("state"))
+    builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
 

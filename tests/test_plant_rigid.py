@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,12 +15,14 @@ from pydrake.systems.analysis import Simulator
 from etg_drake.coordinates import PHI1, PHI2, THETA
 from etg_drake.model.constraints import null_space_basis, pfaffian
 from etg_drake.params import RobotParams
+from etg_drake.plant import rigid_model
 from etg_drake.plant.friction import wheel_friction_torque
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.plant.sdf import ARM_JOINTS
 from etg_drake.plant.youbot import build_plant_diagram
 
+ROOT = Path(__file__).resolve().parents[1]
 Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])
 
 
@@ -159,3 +165,56 @@ def test_eq15_reproduces_commanded_accelerations_on_the_contact_plant() -> None:
     assert np.all(err / scale < 0.01), err / scale
     assert max(slips) < 1e-3  # Eq. (25) holds on the contact plant
     assert qds[-1][0] > 0.005 and qds[-1][THETA] > 0.1  # it did move
+
+
+def test_generated_dynamics_equal_the_multibody_plant(model: RigidModel) -> None:
+    """M and c from tools/generate_rigid_dynamics.py agree with Drake's plant at random states."""
+    assert model.uses_generated_code  # the default model is the generated one
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        q = rng.uniform(-3.0, 3.0, size=9)
+        qdot = rng.uniform(-5.0, 5.0, size=9)
+        m, c = model.mass_matrix_and_bias(q, qdot)
+        m_ref, c_ref = model.mass_matrix_and_bias_mbp(q, qdot)
+        np.testing.assert_allclose(m, m_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(c, c_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(model.mass_matrix(q), m_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(model.bias(q, qdot), c_ref, rtol=1e-12, atol=1e-12)
+
+
+def test_the_interpreted_generated_dynamics_equal_the_compiled() -> None:
+    from etg_drake.plant import _generated_rigid
+
+    rng = np.random.default_rng(3)
+    q, v = rng.normal(size=9), rng.normal(size=9)
+    outs = []
+    for fn in (_generated_rigid.rigid_dynamics_into, rigid_model._GENERATED.impl):
+        m, c = np.empty((9, 9)), np.empty(9)
+        fn(q, v, m, c)
+        outs.append((m, c))
+    np.testing.assert_allclose(outs[0][0], outs[1][0], rtol=1e-13, atol=1e-14)
+    np.testing.assert_allclose(outs[0][1], outs[1][1], rtol=1e-13, atol=1e-14)
+
+
+def test_another_model_uses_the_plant_not_the_generated_code() -> None:
+    """A changed parameter changes the fingerprint: M and c then come from the MultibodyPlant."""
+    heavier = RigidModel(dataclasses.replace(RobotParams(), m_p=RobotParams().m_p + 1.0))
+    assert not heavier.uses_generated_code
+    default = RigidModel()
+    q = np.array([0.1, 0.2, 0.3, 0.0, 0.0, 0.2, -0.4, 0.6, 0.1])
+    qd = np.linspace(-1.0, 1.0, 9)
+    m_heavy, _ = heavier.mass_matrix_and_bias(q, qd)
+    np.testing.assert_allclose(m_heavy, heavier.mass_matrix_and_bias_mbp(q, qd)[0])
+    assert heavier.total_mass() == pytest.approx(default.total_mass() + 1.0)
+    assert m_heavy[0, 0] == pytest.approx(default.mass_matrix(q)[0, 0] + 1.0)
+
+
+def test_the_generated_dynamics_are_for_the_current_default_model() -> None:
+    """tools/generate_rigid_dynamics.py --check: regenerate after changing the default model."""
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "generate_rigid_dynamics.py"), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr

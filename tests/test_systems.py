@@ -71,8 +71,7 @@ def test_state_projection_maps_and_unwraps_heading() -> None:
 def test_error_block_equals_eq10() -> None:
     blk = ErrorBlock(TARGET, ROBOT, CTRL)
     ctx = blk.CreateDefaultContext()
-    blk.GetInputPort("q").FixValue(ctx, Q)
-    blk.GetInputPort("qdot").FixValue(ctx, QD)
+    blk.GetInputPort("state").FixValue(ctx, np.concatenate([Q, QD]))
     np.testing.assert_allclose(
         blk.GetOutputPort("e").Eval(ctx), error(Q, QD, TARGET, ROBOT, CTRL), rtol=1e-14
     )
@@ -97,13 +96,13 @@ def test_trajectory_generator_equals_eq12() -> None:
 def test_rigid_dynamics_block_equals_rigid_model(rigid: RigidModel) -> None:
     blk = RigidDynamics(rigid)
     ctx = blk.CreateDefaultContext()
-    blk.GetInputPort("q").FixValue(ctx, Q)
-    blk.GetInputPort("qdot").FixValue(ctx, QD)
+    blk.GetInputPort("state").FixValue(ctx, np.concatenate([Q, QD]))
     out = blk.GetOutputPort("dynamics").Eval(ctx)
     np.testing.assert_allclose(out.m, rigid.mass_matrix(Q))
     np.testing.assert_allclose(out.c, rigid.bias(Q, QD))
     np.testing.assert_allclose(out.n, null_space_basis(Q, ROBOT))
     np.testing.assert_allclose(out.p @ out.b, np.eye(6), atol=1e-14)
+    np.testing.assert_allclose(out.p, control_projection(out.n, out.b), atol=1e-15)
 
 
 def test_dynamic_parameters_equal_eq18_and_agree_with_eq15(rigid: RigidModel) -> None:

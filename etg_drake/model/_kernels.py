@@ -8,12 +8,11 @@ which is most of the TG's 50 µs budget; compiled by numba it costs about
 compile scalar code (``pydrake.symbolic`` evaluation of the same derivatives
 takes ~1.2 ms), which is why numba is a dependency (docs/paper-notes.md).
 
-Compilation is lazy and cached on disk (``cache=True``): nothing happens on
-``import etg_drake``; the first call in a fresh install compiles (a few
-seconds), later processes load the cache (well under a second).  The
+Compilation is lazy and cached on disk (:mod:`etg_drake._jit`): nothing
+happens on ``import etg_drake``; the first call in a fresh install compiles
+(a few seconds), later processes load the cache (well under a second).  The
 interpreted functions stay the reference: ``ETG_DRAKE_JIT=0`` in the
-environment selects them (same results to the last bit in the tests), and
-they are what the tests compare the compiled ones with.
+environment selects them, and the tests compare the compiled ones with them.
 
 numba keeps Python's float semantics where the callers rely on them: a
 division by zero raises :class:`ZeroDivisionError` (its default
@@ -23,23 +22,17 @@ division by zero raises :class:`ZeroDivisionError` (its default
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from typing import Any
 
+from etg_drake._jit import JIT_ENV, compile_function, jit_enabled
 from etg_drake.model import _generated
 
-JIT_ENV = "ETG_DRAKE_JIT"
-"""Environment variable: ``0`` runs the interpreted generated code instead of the compiled one."""
+__all__ = ["JIT_ENV", "KERNELS", "compiled", "interpreted", "jit_enabled"]
 
 KERNELS = ("tg_terms", "null_space_terms", "objective_terms")
 
 Kernel = Callable[..., tuple[float, ...]]
-
-
-def jit_enabled() -> bool:
-    """True unless ``ETG_DRAKE_JIT=0`` (the default is to compile)."""
-    return os.environ.get(JIT_ENV, "1").strip() != "0"
 
 
 def interpreted(name: str) -> Kernel:
@@ -48,28 +41,22 @@ def interpreted(name: str) -> Kernel:
     return fn
 
 
-def _compile(name: str) -> Kernel:
-    import numba
-
-    fn: Kernel = numba.njit(cache=True, nogil=True)(interpreted(name))
-    return fn
-
-
 class _Lazy:
-    """Stands for a kernel until its first call, then puts the real one in this module's namespace."""
+    """Stands for a kernel until its first call, then puts the real one in this module's namespace
+    (callers look it up as ``_kernels.name`` on every call, so later calls go straight to it)."""
 
     def __init__(self, name: str) -> None:
         self.name = name
 
     def __call__(self, *args: float) -> tuple[float, ...]:
-        fn = _compile(self.name) if jit_enabled() else interpreted(self.name)
+        fn = compile_function(interpreted(self.name)) if jit_enabled() else interpreted(self.name)
         globals()[self.name] = fn
         return fn(*args)
 
 
 def compiled(name: str) -> Any:
     """The compiled kernel ``name`` (compiling or loading it now), whatever ``ETG_DRAKE_JIT`` says."""
-    return _compile(name)
+    return compile_function(interpreted(name))
 
 
 tg_terms: Kernel = _Lazy("tg_terms")

@@ -15,11 +15,23 @@ with f the wheel friction of Eq. (26) read as a rim force
 (:func:`~etg_drake.plant.friction.wheel_friction_torque`) on φ₁, φ₂ only.
 The constraint forces Aᵀλ of Eq. (13) are not here: Eq. (15) removes them
 with N(q) from :mod:`etg_drake.model.constraints`.
+
+**Two evaluations of the same M and c.**  The MultibodyPlant is the
+reference (``*_mbp`` methods).  For the default model (RobotParams() and
+nominal PlantParams(), recognised by :func:`model_fingerprint`) M and
+C q̇ − τ_g also exist as code generated from this very plant by
+``tools/generate_rigid_dynamics.py`` (Drake's symbolic MultibodyPlant →
+sympy CSE → ``_generated_rigid.py``), compiled by numba: ≈ 3 µs against
+≈ 50 µs through pydrake.  :meth:`mass_matrix_and_bias` and the methods built
+on it use the generated code when the fingerprint matches, the plant
+otherwise; the tests check both agree at random states.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,6 +40,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 
+from etg_drake._jit import LazyKernel
 from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.params import RobotParams
@@ -37,6 +50,32 @@ from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf import ARM_JOINTS, PLATFORM_BODY, WHEEL_JOINTS, render_sdf
 
 FloatArray = NDArray[np.float64]
+
+GRAVITY = 9.81
+
+
+def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:
+    """sha256[:16] of what fixes the rigid model: its SDFormat text, the planar joint height, gravity."""
+    text = render_sdf(robot, rigid_params) + f"\nz_c={robot.z_c!r}\ng={GRAVITY!r}\n"
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _generated_kernel(fingerprint: str) -> LazyKernel[..., None] | None:
+    """The generated M, c writer if it was generated for this model, else None."""
+    from etg_drake.plant import _generated_rigid
+
+    if _generated_rigid.MODEL_FINGERPRINT != fingerprint:
+        return None
+    return _GENERATED
+
+
+def _load_generated() -> LazyKernel[..., None]:
+    from etg_drake.plant import _generated_rigid
+
+    return LazyKernel(_generated_rigid.rigid_dynamics_into)
+
+
+_GENERATED = _load_generated()
 
 
 class RigidModel:
@@ -53,7 +92,12 @@ class RigidModel:
         self.robot = robot if robot is not None else RobotParams()
         base = plant_params if plant_params is not None else PlantParams()
         params = dataclasses.replace(base.nominal(), rigid_arm=True)
+        self.params = params
         self.v_s = params.coulomb_smoothing_velocity
+        self.fingerprint = model_fingerprint(self.robot, params)
+        self._generated = _generated_kernel(self.fingerprint)
+        r = self.robot.r
+        self._fric = (r * self.robot.mu_c, r / self.v_s, r * r * self.robot.mu_v)
         plant = MultibodyPlant(0.0)
         Parser(plant).AddModelsFromString(render_sdf(self.robot, params), "sdf")
         platform = plant.GetBodyByName(PLATFORM_BODY)
@@ -68,7 +112,7 @@ class RigidModel:
                 platform.body_frame(),
             )
         )
-        plant.mutable_gravity_field().set_gravity_vector(arr([0.0, 0.0, -9.81]))
+        plant.mutable_gravity_field().set_gravity_vector(arr([0.0, 0.0, -GRAVITY]))
         plant.Finalize()
         if plant.num_positions() != N_Q or plant.num_velocities() != N_Q:
             raise RuntimeError(f"rigid model has {plant.num_positions()} positions, expected {N_Q}")
@@ -117,10 +161,23 @@ class RigidModel:
 
     # -------------------------------------------------------------- model
 
-    def mass_matrix(self, q: FloatArray) -> FloatArray:
-        """M(q) of Eq. (13), (9, 9), symmetric positive definite, paper order."""
+    @property
+    def uses_generated_code(self) -> bool:
+        """True if M and c come from the generated code (the default model), False if from the plant."""
+        return self._generated is not None
+
+    def mass_matrix_mbp(self, q: FloatArray) -> FloatArray:
+        """M(q) of Eq. (13) from the MultibodyPlant, (9, 9), paper order."""
         self._set(q, None)
         return np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
+
+    def mass_matrix_and_bias_mbp(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(M(q), c(q, q̇)) from the MultibodyPlant: the reference for the generated code."""
+        self._set(q, qdot)
+        m = np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
+        cv = np.asarray(self.plant.CalcBiasTerm(self.context))
+        tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
+        return m, (cv - tau_g)[self.perm] + self.friction(qdot)
 
     def friction(self, qdot: FloatArray) -> FloatArray:
         """The friction part of c: r F_f(r φ̇) (Eq. 26) on φ₁, φ₂, zero elsewhere."""
@@ -128,20 +185,30 @@ class RigidModel:
         f[[PHI1, PHI2]] = wheel_friction_torque(np.asarray(qdot)[[PHI1, PHI2]], self.robot, self.v_s)
         return f
 
+    def mass_matrix_and_bias(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(M(q), c(q, q̇)) of Eq. (13), paper order: what a controller step needs."""
+        if self._generated is None:
+            return self.mass_matrix_and_bias_mbp(q, qdot)
+        q = np.asarray(q, dtype=np.float64)
+        qdot = np.asarray(qdot, dtype=np.float64)
+        m = np.empty((N_Q, N_Q))
+        c = np.empty(N_Q)
+        self._generated(q, qdot, m, c)
+        coulomb, gain, viscous = self._fric  # wheel_friction_torque, written out for the two wheels
+        w1, w2 = float(qdot[PHI1]), float(qdot[PHI2])
+        c[PHI1] += coulomb * math.tanh(gain * w1) + viscous * w1
+        c[PHI2] += coulomb * math.tanh(gain * w2) + viscous * w2
+        return m, c
+
+    def mass_matrix(self, q: FloatArray) -> FloatArray:
+        """M(q) of Eq. (13), (9, 9), symmetric positive definite, paper order."""
+        if self._generated is None:
+            return self.mass_matrix_mbp(q)
+        return self.mass_matrix_and_bias(q, np.zeros(N_Q))[0]
+
     def bias(self, q: FloatArray, qdot: FloatArray) -> FloatArray:
         """c(q, q̇) of Eq. (13): Coriolis/centrifugal − gravity + wheel friction, (9,)."""
-        self._set(q, qdot)
-        cv = np.asarray(self.plant.CalcBiasTerm(self.context))
-        tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
-        return (cv - tau_g)[self.perm] + self.friction(qdot)
-
-    def mass_matrix_and_bias(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(M(q), c(q, q̇)) with one state update: what a controller step needs."""
-        self._set(q, qdot)
-        m = np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
-        cv = np.asarray(self.plant.CalcBiasTerm(self.context))
-        tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
-        return m, (cv - tau_g)[self.perm] + self.friction(qdot)
+        return self.mass_matrix_and_bias(q, qdot)[1]
 
     def actuation_matrix(self) -> FloatArray:
         """B of Eq. (13), (9, 6)."""
@@ -152,11 +219,7 @@ class RigidModel:
 
     def controls(self, q: FloatArray, qdot: FloatArray, qddot: FloatArray) -> FloatArray:
         """τ of Eq. (15): (NᵀB)⁻¹ Nᵀ (M(q) q̈ + c(q, q̇)), shape (6,), order [τ_φ₁, τ_φ₂, τ_q₁…τ_q₄]."""
-        self._set(q, qdot)
-        m = np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
-        cv = np.asarray(self.plant.CalcBiasTerm(self.context))
-        tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
-        c = (cv - tau_g)[self.perm] + self.friction(qdot)
+        m, c = self.mass_matrix_and_bias(q, qdot)
         n = null_space_basis(np.asarray(q, dtype=float), self.robot)
         rhs = n.T @ (m @ np.asarray(qddot, dtype=float) + c)
         return np.asarray(np.linalg.solve(n.T @ self._b, rhs))

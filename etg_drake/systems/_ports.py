@@ -13,6 +13,12 @@ def vector(port: Any, context: Any) -> NDArray[np.float64]:
     return np.asarray(port.Eval(context), dtype=np.float64)
 
 
+def state(port: Any, context: Any, n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(q, q̇) from a state input port holding [q; q̇] (2n entries): one port evaluation."""
+    x = np.asarray(port.Eval(context), dtype=np.float64)
+    return x[:n], x[n:]
+
+
 def value(port: Any, context: Any) -> Any:
     """The value of an abstract port."""
     return port.Eval(context)

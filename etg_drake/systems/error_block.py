@@ -11,11 +11,11 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem
 from etg_drake.coordinates import N_Q
 from etg_drake.model.generator import ErrorTerms, error_terms
 from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.systems._ports import set_vector, value, vector
+from etg_drake.systems._ports import set_vector, state, value
 
 
 class ErrorBlock(LeafSystem):
-    """Inputs ``q``, ``qdot``; outputs ``e`` (9) and ``terms`` (:class:`ErrorTerms`, for TG).
+    """Input ``state`` = [q; q̇] (18); outputs ``e`` (9) and ``terms`` (:class:`ErrorTerms`, for TG).
 
     ``terms`` carries, besides e, the derivative pieces from which TG builds
     E, v₁ and v₂, so they are computed once per step.
@@ -26,8 +26,7 @@ class ErrorBlock(LeafSystem):
         self._target = np.asarray(target, dtype=float)
         self._robot = robot
         self._controller = controller
-        self._q = self.DeclareVectorInputPort("q", N_Q)
-        self._qdot = self.DeclareVectorInputPort("qdot", N_Q)
+        self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         model = error_terms(np.zeros(N_Q) + 0.1, np.zeros(N_Q), self._target, robot, controller)
         self._terms = self.DeclareAbstractOutputPort(
             "terms",
@@ -40,15 +39,8 @@ class ErrorBlock(LeafSystem):
         )
 
     def _calc_terms(self, context: Any, output: Any) -> None:
-        output.set_value(
-            error_terms(
-                vector(self._q, context),
-                vector(self._qdot, context),
-                self._target,
-                self._robot,
-                self._controller,
-            )
-        )
+        q, qdot = state(self._state, context, N_Q)
+        output.set_value(error_terms(q, qdot, self._target, self._robot, self._controller))
 
     def _calc_e(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)

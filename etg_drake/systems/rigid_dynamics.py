@@ -10,9 +10,8 @@ from pydrake.systems.framework import LeafSystem
 
 from etg_drake.coordinates import N_Q
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import control_projection
 from etg_drake.plant.rigid_model import RigidModel
-from etg_drake.systems._ports import vector
+from etg_drake.systems._ports import state
 
 
 class DynamicsTerms(NamedTuple):
@@ -29,14 +28,13 @@ class DynamicsTerms(NamedTuple):
 
 
 class RigidDynamics(LeafSystem):
-    """Inputs ``q``, ``qdot``; output ``dynamics`` (:class:`DynamicsTerms`), evaluated once per step."""
+    """Input ``state`` = [q; q̇] (18); output ``dynamics`` (:class:`DynamicsTerms`), once per step."""
 
     def __init__(self, model: RigidModel) -> None:
         super().__init__()
         self._model = model
         self._b = actuation_matrix()
-        self._q = self.DeclareVectorInputPort("q", N_Q)
-        self._qdot = self.DeclareVectorInputPort("qdot", N_Q)
+        self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b, np.zeros((6, N_Q)))
         self.DeclareAbstractOutputPort(
             "dynamics",
@@ -46,8 +44,9 @@ class RigidDynamics(LeafSystem):
         )
 
     def _calc(self, context: Any, output: Any) -> None:
-        q = vector(self._q, context)
-        qdot = vector(self._qdot, context)
+        q, qdot = state(self._state, context, N_Q)
         m, c = self._model.mass_matrix_and_bias(q, qdot)
         n = null_space_basis(q, self._model.robot)
-        output.set_value(DynamicsTerms(m, c, n, self._b, control_projection(n, self._b)))
+        # N's driven rows are the identity (NᵀB = I, tests/test_model.py), so P = (NᵀB)⁻¹Nᵀ = Nᵀ:
+        # control_projection's general solve and its check are not needed on every step.
+        output.set_value(DynamicsTerms(m, c, n, self._b, np.ascontiguousarray(n.T)))

@@ -12,7 +12,9 @@ from etg_drake.systems._ports import discrete, set_discrete, set_vector, vector
 
 
 class StateProjection(LeafSystem):
-    """Input ``plant_state``; outputs ``q`` and ``qdot`` (9 each).
+    """Input ``plant_state``; outputs ``state`` = [q; q̇] (18, what the controller blocks read, like
+    the ``estimated_state`` input of Drake's own controllers) and ``q``, ``qdot`` (9 each, for
+    loggers and users).
 
     The heading θ is unwrapped against the last sampled θ (discrete state,
     updated every ``period``), so it stays continuous over full turns.
@@ -25,9 +27,9 @@ class StateProjection(LeafSystem):
         self._x = self.DeclareVectorInputPort("plant_state", n_x)
         self._theta = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        # both outputs read one cached projection, computed once per step
+        # q and qdot read this one cached projection, computed once per step
         self._both = self.DeclareVectorOutputPort(
-            "q_qdot",
+            "state",
             2 * N_Q,
             self._calc_both,
             prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
