@@ -15,6 +15,7 @@ import statistics
 import time
 
 import numpy as np
+from _reference import reference_ns
 
 from etg_drake.diagram import build_diagram
 from etg_drake.scenario import paper_scenario
@@ -53,6 +54,7 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=2000, help="updates per timed batch")
     parser.add_argument("--batches", type=int, default=7)
     args = parser.parse_args()
+    print(f"reference loop: {reference_ns():.1f} ns/iteration (this machine's speed now)")
     for generator in ("etg", "tg"):
         full, setting = measure(generator, args.updates, args.batches)
         print(

@@ -24,6 +24,7 @@ import timeit
 from collections.abc import Callable
 
 import numpy as np
+from _reference import reference_ns
 
 from etg_drake.model import _kernels
 from etg_drake.model.generator import generator_terms, tg_acceleration
@@ -36,12 +37,6 @@ def median_us(fn: Callable[[], object], calls: int, repeats: int = 7) -> float:
     fn()
     times = timeit.repeat(fn, number=calls, repeat=repeats)
     return statistics.median(times) / calls * 1e6
-
-
-def reference_ns() -> float:
-    """ns per iteration of a tiny pure-Python loop: the machine's speed right now."""
-    times = timeit.repeat("for i in range(1000): x = i * 1.5 + 2.0", number=1000, repeat=7)
-    return min(times) / 1e6 * 1e9
 
 
 def symbolic_objective(

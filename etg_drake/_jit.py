@@ -28,7 +28,11 @@ def jit_enabled() -> bool:
 
 
 def compile_function(fn: Callable[P, R]) -> Callable[P, R]:
-    """``fn`` compiled by numba (nopython, cached on disk), whatever ``ETG_DRAKE_JIT`` says."""
+    """``fn`` compiled by numba (nopython, cached on disk), whatever ``ETG_DRAKE_JIT`` says.
+
+    A kernel does not call other kernels: numba's on-disk cache is invalidated by
+    changes to the kernel's own source file only, so each kernel is self-contained.
+    """
     import numba
 
     compiled: Callable[P, R] = numba.njit(cache=True, nogil=True)(fn)

@@ -1,6 +1,6 @@
 """The one place that builds the controller-and-plant diagram of Figs. 1–2 from a scenario.
 
-    plant state ─► StateProjection ─► q, q̇ ─► ErrorBlock (Eq. 10) ─► TG (Eq. 12)
+    plant state ─► StateProjection ─► [q; q̇] ─► ErrorBlock (Eq. 10) ─► TG (Eq. 12)
                                         └──► RigidDynamics (M, c, N, B)
     tg:   TG.q̈' ───────────────────────────────────────────► DM (Eq. 15) ─► ZOH ─► τ ─► plant
     etg:  TG ─► DP (Eq. 18) ─► VCC (Eqs. 19–22) ─► TS (Eq. 17) ─► DM ─► ZOH ─► τ ─► plant
@@ -92,8 +92,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         blocks.update(dp=dp, vcc=vcc, ts=ts)
         builder.Connect(tg.GetOutputPort("directions"), dp.GetInputPort("directions"))
         builder.Connect(dyn.GetOutputPort("dynamics"), dp.GetInputPort("dynamics"))
-        builder.Connect(dp.GetOutputPort("a"), vcc.GetInputPort("a"))
-        builder.Connect(dp.GetOutputPort("b"), vcc.GetInputPort("b"))
+        builder.Connect(dp.GetOutputPort("ab"), vcc.GetInputPort("ab"))
         builder.Connect(err.GetOutputPort("e"), vcc.GetInputPort("e"))
         builder.Connect(tg.GetOutputPort("directions"), ts.GetInputPort("directions"))
         builder.Connect(vcc.GetOutputPort("u"), ts.GetInputPort("u"))

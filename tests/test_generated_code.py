@@ -74,3 +74,18 @@ def test_jit_switch_selects_the_interpreted_code() -> None:
     assert outs["0"][1] == "False function"
     assert outs["1"][1] == "True CPUDispatcher"
     np.testing.assert_allclose(outs["0"][0], outs["1"][0], rtol=1e-12, atol=1e-12)
+
+
+def test_the_model_and_block_tests_also_pass_interpreted() -> None:
+    """Every kernel (generated or hand-written) runs interpreted too: the same tests, ETG_DRAKE_JIT=0."""
+    env = {**os.environ, _kernels.JIT_ENV: "0"}
+    files = ["tests/test_model.py", "tests/test_systems.py", "tests/test_virtual_control.py"]
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *files],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:]

@@ -23,6 +23,7 @@ from etg_drake.plant.sdf import ARM_JOINTS
 from etg_drake.plant.youbot import build_plant_diagram
 
 ROOT = Path(__file__).resolve().parents[1]
+ROBOT = RobotParams()
 Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])
 
 
@@ -180,6 +181,11 @@ def test_generated_dynamics_equal_the_multibody_plant(model: RigidModel) -> None
         np.testing.assert_allclose(c, c_ref, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(model.mass_matrix(q), m_ref, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(model.bias(q, qdot), c_ref, rtol=1e-12, atol=1e-12)
+        _, _, n, pm, pc = model.controller_terms(q, qdot)
+        n_ref = null_space_basis(q, ROBOT)
+        np.testing.assert_array_equal(n, n_ref)
+        np.testing.assert_allclose(pm, n_ref.T @ m_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(pc, n_ref.T @ c_ref, rtol=1e-12, atol=1e-12)
 
 
 def test_the_interpreted_generated_dynamics_equal_the_compiled() -> None:
@@ -188,12 +194,12 @@ def test_the_interpreted_generated_dynamics_equal_the_compiled() -> None:
     rng = np.random.default_rng(3)
     q, v = rng.normal(size=9), rng.normal(size=9)
     outs = []
-    for fn in (_generated_rigid.rigid_dynamics_into, rigid_model._GENERATED.impl):
-        m, c = np.empty((9, 9)), np.empty(9)
-        fn(q, v, m, c)
-        outs.append((m, c))
-    np.testing.assert_allclose(outs[0][0], outs[1][0], rtol=1e-13, atol=1e-14)
-    np.testing.assert_allclose(outs[0][1], outs[1][1], rtol=1e-13, atol=1e-14)
+    for fn in (_generated_rigid.controller_dynamics_into, rigid_model._GENERATED.impl):
+        arrays = (np.empty((9, 9)), np.empty(9), np.empty((9, 6)), np.empty((6, 9)), np.empty(6))
+        fn(q, v, 0.05, 0.15, 0.01, 50.0, 0.002, *arrays)
+        outs.append(arrays)
+    for interpreted, compiled in zip(*outs, strict=True):
+        np.testing.assert_allclose(interpreted, compiled, rtol=1e-13, atol=1e-14)
 
 
 def test_another_model_uses_the_plant_not_the_generated_code() -> None:

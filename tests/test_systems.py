@@ -49,7 +49,8 @@ def rigid() -> RigidModel:
 
 def dyn_terms(rigid: RigidModel) -> DynamicsTerms:
     n, b = null_space_basis(Q, ROBOT), actuation_matrix()
-    return DynamicsTerms(rigid.mass_matrix(Q), rigid.bias(Q, QD), n, b, control_projection(n, b))
+    m, c, p = rigid.mass_matrix(Q), rigid.bias(Q, QD), control_projection(n, b)
+    return DynamicsTerms(m, c, n, b, p, p @ m, p @ c)
 
 
 def test_state_projection_maps_and_unwraps_heading() -> None:
@@ -113,6 +114,7 @@ def test_dynamic_parameters_equal_eq18_and_agree_with_eq15(rigid: RigidModel) ->
     blk.GetInputPort("directions").FixValue(ctx, np.concatenate([x1, x2]))
     blk.GetInputPort("dynamics").FixValue(ctx, AbstractValue.Make(dyn))
     a, b = blk.GetOutputPort("a").Eval(ctx), blk.GetOutputPort("b").Eval(ctx)
+    np.testing.assert_array_equal(blk.GetOutputPort("ab").Eval(ctx), np.concatenate([a, b]))
     ea, eb = dynamic_parameters(dyn.m, dyn.c, dyn.p, x1, x2)
     np.testing.assert_allclose(a, ea)
     np.testing.assert_allclose(b, eb)
@@ -143,8 +145,7 @@ def test_dynamic_model_equals_eq15(rigid: RigidModel) -> None:
 
 def vcc_context(blk: VirtualControlCalculator, a: np.ndarray, b: np.ndarray, dist: float, u_prev: float):  # type: ignore[no-untyped-def]
     ctx = blk.CreateDefaultContext()
-    blk.GetInputPort("a").FixValue(ctx, np.concatenate([a, np.zeros(4)]))
-    blk.GetInputPort("b").FixValue(ctx, np.concatenate([b, np.zeros(4)]))
+    blk.GetInputPort("ab").FixValue(ctx, np.concatenate([a, np.zeros(4), b, np.zeros(4)]))
     e = np.zeros(N_Q)
     e[0] = dist
     blk.GetInputPort("e").FixValue(ctx, e)

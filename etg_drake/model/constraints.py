@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from etg_drake._jit import kernel
 from etg_drake.coordinates import N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.params import RobotParams
 
@@ -51,22 +52,32 @@ def null_space_basis(q: FloatArray, robot: RobotParams) -> FloatArray:
     selects those coordinates, Nᵀ(q) B = I and Eq. (15) reads
     τ = Nᵀ(q) (M(q) q̈ + c(q, q̇)).
     """
-    r, d = robot.r, robot.d
-    c, s = math.cos(q[THETA]), math.sin(q[THETA])
-    n = np.zeros((N_Q, N_CONTROLS))
-    for col, wheel, sign in ((0, PHI1, 1.0), (1, PHI2, -1.0)):
-        n[X_C, col] = 0.5 * r * c
-        n[Y_C, col] = 0.5 * r * s
-        n[THETA, col] = sign * r / (2.0 * d)
-        n[wheel, col] = 1.0
-    for j in range(4):
-        n[Q1 + j, 2 + j] = 1.0
+    n = _N_CONSTANT.copy()
+    null_space_into(float(q[THETA]), robot.r, robot.d, n)
     return n
+
+
+@kernel
+def null_space_into(theta: float, r: float, d: float, n: FloatArray) -> None:
+    """Write the q-dependent entries of N(q) (the platform rows of the wheel columns) into ``n``."""
+    n[X_C, 0] = n[X_C, 1] = 0.5 * r * math.cos(theta)
+    n[Y_C, 0] = n[Y_C, 1] = 0.5 * r * math.sin(theta)
+    n[THETA, 0] = r / (2.0 * d)
+    n[THETA, 1] = -r / (2.0 * d)
+
+
+def _constant_part() -> FloatArray:
+    """The entries of N(q) that are the same for every q and robot: ones on the driven rows."""
+    n = np.zeros((N_Q, N_CONTROLS))
+    for col, idx in enumerate((PHI1, PHI2, Q1, Q1 + 1, Q1 + 2, Q1 + 3)):
+        n[idx, col] = 1.0
+    return n
+
+
+_N_CONSTANT = _constant_part()
+"""N(q) without its q-dependent entries (what :func:`null_space_into` fills in)."""
 
 
 def actuation_matrix() -> FloatArray:
     """B of Eq. (13): (9, 6), selecting the driven coordinates φ₁, φ₂, q₁…q₄."""
-    b = np.zeros((N_Q, N_CONTROLS))
-    for col, idx in enumerate((PHI1, PHI2, Q1, Q1 + 1, Q1 + 2, Q1 + 3)):
-        b[idx, col] = 1.0
-    return b
+    return _constant_part()

@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from etg_drake._jit import kernel
+
 FloatArray = NDArray[np.float64]
 
 
@@ -30,14 +32,50 @@ def control_projection(n: FloatArray, b: FloatArray) -> FloatArray:
     return np.asarray(np.linalg.solve(ntb, n.T), dtype=np.float64)
 
 
+def projected_dynamics(m: FloatArray, c: FloatArray, p: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(P M, P c): Eq. (15) with the projection applied once, so τ = (P M) q̈ + P c; (6, 9) and (6,).
+
+    DP and DM both need τ as a function of q̈ at the same (q, q̇); the rigid
+    dynamics block forms these two products once per step.
+    """
+    return np.asarray(p @ m, dtype=np.float64), np.asarray(p @ c, dtype=np.float64)
+
+
+def controls_projected(pm: FloatArray, pc: FloatArray, qddot: FloatArray) -> FloatArray:
+    """τ of Eq. (15) from (P M, P c) of :func:`projected_dynamics`; (6,)."""
+    return np.asarray(pm @ qddot + pc, dtype=np.float64)
+
+
+def dynamic_parameters_projected(
+    pm: FloatArray, pc: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """(a, b) of Eq. (18) from (P M, P c): a = −P M E⁻¹v₂, b = P c − P M E⁻¹v₁."""
+    ab = np.empty(2 * pc.shape[0])
+    affine_controls_into(pm, pc, np.concatenate((e_inv_v1, e_inv_v2)), ab)
+    return ab[: pc.shape[0]], ab[pc.shape[0] :]
+
+
+@kernel
+def affine_controls_into(pm: FloatArray, pc: FloatArray, directions: FloatArray, ab: FloatArray) -> None:
+    """[a; b] of Eq. (18) into ``ab`` from P M, P c and ``directions`` = [E⁻¹v₁; E⁻¹v₂] (what DP runs)."""
+    n_c, n_q = pm.shape
+    for i in range(n_c):
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n_q):
+            s1 += pm[i, j] * directions[j]
+            s2 += pm[i, j] * directions[n_q + j]
+        ab[i] = -s2
+        ab[n_c + i] = pc[i] - s1
+
+
 def controls(m: FloatArray, c: FloatArray, p: FloatArray, qddot: FloatArray) -> FloatArray:
     """τ of Eq. (15) for the accelerations q̈, with P = (NᵀB)⁻¹Nᵀ from :func:`control_projection`; (6,)."""
-    return np.asarray(p @ (m @ qddot + c), dtype=np.float64)
+    return controls_projected(*projected_dynamics(m, c, p), qddot)
 
 
 def dynamic_parameters(
     m: FloatArray, c: FloatArray, p: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """(a, b) of Eq. (18) from M, c, P = (NᵀB)⁻¹Nᵀ and the generator directions E⁻¹v₁, E⁻¹v₂."""
-    pm = p @ m
-    return np.asarray(-(pm @ e_inv_v2), dtype=np.float64), np.asarray(p @ c - pm @ e_inv_v1, dtype=np.float64)
+    return dynamic_parameters_projected(*projected_dynamics(m, c, p), e_inv_v1, e_inv_v2)

@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from etg_drake._jit import kernel
 from etg_drake.coordinates import N_Q, Q1, Q4, THETA, X_C, Y_C
 from etg_drake.model.constraints import pfaffian, pfaffian_rate_times_qdot
 from etg_drake.model.transversality import _call_generated, is_default_split, terms_for_split
@@ -88,17 +89,30 @@ def _dense_directions(
     return x[:, 0], x[:, 1]
 
 
-def _solve4(m: tuple[float, ...], *rhs: tuple[float, ...]) -> list[tuple[float, ...]] | None:
-    """Solve the 4×4 system m x = b for each b in ``rhs`` (m row-major, 16 entries); None if singular.
+@kernel
+def block_solve(
+    raw: FloatArray, cos_th: float, sin_th: float, w: float, rhs: FloatArray, out: FloatArray
+) -> bool:
+    """x = E⁻¹ b for each row b of ``rhs`` (k × 9) into ``out`` (k × 9), default split; False if singular.
 
-    The inverse comes from the 2×2 minors of the top and bottom row pairs
-    (Laplace expansion), written out: about 150 flops in straight-line code,
-    several times cheaper than a LAPACK call from Python at this size.
+    E is block-structured: the A rows (Eq. 25) give the platform accelerations
+    from σ = φ̈₁ + φ̈₂ and δ = φ̈₁ − φ̈₂; the k_z row and the three transversality
+    rows involve q̈₁…q̈₄ only (a 4×4 system, inverted from the 2×2 minors of its
+    top and bottom row pairs); the k_x, k_y rows then fix (σ, δ) (a 2×2 system).
+    Same solution as a dense solve, at a fraction of the cost.  ``raw`` is the
+    generated ``tg_terms`` output; ``cos_th``, ``sin_th`` are (r/2) cos θ, (r/2) sin θ
+    and ``w`` = r / (2d).  Compiled by numba (:mod:`etg_drake._jit`).
     """
-    a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33 = m
-    s0 = a00 * a11 - a10 * a01
-    s1 = a00 * a12 - a10 * a02
-    s2 = a00 * a13 - a10 * a03
+    j0t, j01, j02, j03, j04 = raw[3], raw[4], raw[5], raw[6], raw[7]
+    j1t, j11, j12, j13, j14 = raw[8], raw[9], raw[10], raw[11], raw[12]
+    a01, a02, a03 = raw[15], raw[16], raw[17]  # k_z row on q2, q3, q4 (a00 = ∂k_z/∂q1 = 0)
+    a10, a11, a12, a13 = raw[24], raw[25], raw[26], raw[27]
+    a20, a21, a22, a23 = raw[28], raw[29], raw[30], raw[31]
+    a30, a31, a32, a33 = raw[32], raw[33], raw[34], raw[35]
+    c, s = cos_th, sin_th
+    s0 = -a10 * a01
+    s1 = -a10 * a02
+    s2 = -a10 * a03
     s3 = a01 * a12 - a11 * a02
     s4 = a01 * a13 - a11 * a03
     s5 = a02 * a13 - a12 * a03
@@ -109,52 +123,65 @@ def _solve4(m: tuple[float, ...], *rhs: tuple[float, ...]) -> list[tuple[float, 
     c1 = a20 * a32 - a30 * a22
     c0 = a20 * a31 - a30 * a21
     det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
-    if not abs(det) > 1e-300:  # exactly singular (or NaN): the caller falls back to a dense solve
-        return None
+    det2 = c * j1t - s * j0t
+    if not abs(det) > 1e-300 or abs(det2) < 1e-14:  # singular (or NaN): the caller solves densely
+        return False
     d = 1.0 / det
     i00 = (a11 * c5 - a12 * c4 + a13 * c3) * d
     i01 = (-a01 * c5 + a02 * c4 - a03 * c3) * d
     i02 = (a31 * s5 - a32 * s4 + a33 * s3) * d
     i03 = (-a21 * s5 + a22 * s4 - a23 * s3) * d
     i10 = (-a10 * c5 + a12 * c2 - a13 * c1) * d
-    i11 = (a00 * c5 - a02 * c2 + a03 * c1) * d
+    i11 = (-a02 * c2 + a03 * c1) * d
     i12 = (-a30 * s5 + a32 * s2 - a33 * s1) * d
     i13 = (a20 * s5 - a22 * s2 + a23 * s1) * d
     i20 = (a10 * c4 - a11 * c2 + a13 * c0) * d
-    i21 = (-a00 * c4 + a01 * c2 - a03 * c0) * d
+    i21 = (a01 * c2 - a03 * c0) * d
     i22 = (a30 * s4 - a31 * s2 + a33 * s0) * d
     i23 = (-a20 * s4 + a21 * s2 - a23 * s0) * d
     i30 = (-a10 * c3 + a11 * c1 - a12 * c0) * d
-    i31 = (a00 * c3 - a01 * c1 + a02 * c0) * d
+    i31 = (-a01 * c1 + a02 * c0) * d
     i32 = (-a30 * s3 + a31 * s1 - a32 * s0) * d
     i33 = (a20 * s3 - a21 * s1 + a22 * s0) * d
-    out: list[tuple[float, ...]] = []
-    for b0_, b1_, b2_, b3_ in rhs:
-        out.append(
-            (
-                i00 * b0_ + i01 * b1_ + i02 * b2_ + i03 * b3_,
-                i10 * b0_ + i11 * b1_ + i12 * b2_ + i13 * b3_,
-                i20 * b0_ + i21 * b1_ + i22 * b2_ + i23 * b3_,
-                i30 * b0_ + i31 * b1_ + i32 * b2_ + i33 * b3_,
-            )
-        )
-    return out
+    for k in range(rhs.shape[0]):
+        b0, b1, b2, b3, b4, b5, b6, b7, b8 = (
+            rhs[k, 0], rhs[k, 1], rhs[k, 2], rhs[k, 3], rhs[k, 4], rhs[k, 5], rhs[k, 6], rhs[k, 7], rhs[k, 8]
+        )  # fmt: skip
+        qa1 = i00 * b2 + i01 * b3 + i02 * b4 + i03 * b5
+        qa2 = i10 * b2 + i11 * b3 + i12 * b4 + i13 * b5
+        qa3 = i20 * b2 + i21 * b3 + i22 * b4 + i23 * b5
+        qa4 = i30 * b2 + i31 * b3 + i32 * b4 + i33 * b5
+        r0 = b0 - b7 - j0t * b6 - (j01 * qa1 + j02 * qa2 + j03 * qa3 + j04 * qa4)
+        r1 = b1 - b8 - j1t * b6 - (j11 * qa1 + j12 * qa2 + j13 * qa3 + j14 * qa4)
+        sigma = (r0 * j1t - r1 * j0t) / det2
+        delta = (c * r1 - s * r0) / (w * det2)
+        out[k, 0] = b7 + c * sigma
+        out[k, 1] = b8 + s * sigma
+        out[k, 2] = b6 + w * delta
+        out[k, 3] = 0.5 * (sigma + delta)
+        out[k, 4] = 0.5 * (sigma - delta)
+        out[k, 5] = qa1
+        out[k, 6] = qa2
+        out[k, 7] = qa3
+        out[k, 8] = qa4
+    return True
 
 
 class ErrorTerms(NamedTuple):
     """What the error block (Eq. 10, Fig. 1) hands to TG: e and the pieces of E, v₁, v₂.
 
-    For the default split ``raw`` holds the generated scalars and ``v1``,
-    ``v2`` the right-hand sides as tuples; for other splits ``dense`` holds
-    the assembled :class:`GeneratorTerms`.
+    For the default split ``raw`` holds the generated scalars (an array),
+    ``rhs`` the right-hand sides [v₁; v₂] (2 × 9) and ``platform`` the
+    (r/2 cos θ, r/2 sin θ, r/2d) that :func:`block_solve` needs; for other
+    splits ``dense`` holds the assembled :class:`GeneratorTerms`.
     """
 
     error: FloatArray
     q: FloatArray
     qdot: FloatArray
-    raw: tuple[float, ...] | None
-    v1: tuple[float, ...]
-    v2: tuple[float, ...]
+    raw: FloatArray | None
+    rhs: FloatArray | None
+    platform: tuple[float, float, float]
     dense: GeneratorTerms | None
 
 
@@ -167,105 +194,94 @@ def error_terms(
     target = np.asarray(target, dtype=float)
     if not is_default_split(controller):
         dense = generator_terms(q, qdot, target, robot, controller)
-        return ErrorTerms(dense.error, q, qdot, None, (), (), dense)
+        return ErrorTerms(dense.error, q, qdot, None, None, (0.0, 0.0, 0.0), dense)
     ql = q.tolist()
-    vl = qdot.tolist()
-    out = _call_generated(ql, vl, robot, controller.penalty_weights)
-    (kx, ky, kz, j0t, j01, j02, j03, j04, j1t, j11, j12, j13, j14, _, _, j22, j23, j24,
-     kk0, kk1, kk2, t0, t1, t2,
-     d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24,
-     tt0, tt1, tt2) = out  # fmt: skip
-    xd, yd, thd, p1d, p2d, a1d, a2d, a3d, a4d = vl
+    raw = np.array(_call_generated(ql, qdot.tolist(), robot, controller.penalty_weights))
     th = ql[THETA]
     half_r = 0.5 * robot.r
     c, s = half_r * math.cos(th), half_r * math.sin(th)
     w = half_r / robot.d
-    wsum = p1d + p2d
+    e = np.empty(N_Q)
+    rhs = np.empty((2, N_Q))
     lp, lv, lii = controller.lambda_p, controller.lambda_v, controller.lambda_ii
-    px, py, pz = target.tolist()
-    e = (kx - px, ky - py, kz - pz, t0, t1, t2, thd - w * (p1d - p2d), xd - c * wsum, yd - s * wsum)
-    # v₂ = [Λ_V ė_I + Λ_P e_I; Λ_II A q̇]
-    v2 = (
-        lv * (xd + j0t * thd + j01 * a1d + j02 * a2d + j03 * a3d + j04 * a4d) + lp * e[0],
-        lv * (yd + j1t * thd + j11 * a1d + j12 * a2d + j13 * a3d + j14 * a4d) + lp * e[1],
-        lv * (j22 * a2d + j23 * a3d + j24 * a4d) + lp * e[2],
-        lv * (d01 * a1d + d02 * a2d + d03 * a3d + d04 * a4d) + lp * t0,
-        lv * (d11 * a1d + d12 * a2d + d13 * a3d + d14 * a4d) + lp * t1,
-        lv * (d21 * a1d + d22 * a2d + d23 * a3d + d24 * a4d) + lp * t2,
-        lii * e[6],
-        lii * e[7],
-        lii * e[8],
-    )
-    # v₁ = [D²k[q̇,q̇]; D²T[q̇,q̇]; (d/dt A) q̇]
-    v1 = (kk0, kk1, kk2, tt0, tt1, tt2, 0.0, s * thd * wsum, -c * thd * wsum)
-    return ErrorTerms(np.array(e), q, qdot, out, v1, v2, None)
+    assemble_error(raw, qdot, target, c, s, w, lp, lv, lii, e, rhs)
+    return ErrorTerms(e, q, qdot, raw, rhs, (c, s, w), None)
 
 
-def _combine(v1: tuple[float, ...], v2: tuple[float, ...], al: float, be: float) -> tuple[float, ...]:
-    a0, a1, a2, a3, a4, a5, a6, a7, a8 = v1
-    b0, b1, b2, b3, b4, b5, b6, b7, b8 = v2
-    return (al * a0 + be * b0, al * a1 + be * b1, al * a2 + be * b2, al * a3 + be * b3, al * a4 + be * b4,
-            al * a5 + be * b5, al * a6 + be * b6, al * a7 + be * b7, al * a8 + be * b8)  # fmt: skip
+@kernel
+def assemble_error(
+    raw: FloatArray,
+    qdot: FloatArray,
+    target: FloatArray,
+    c: float,
+    s: float,
+    w: float,
+    lp: float,
+    lv: float,
+    lii: float,
+    e: FloatArray,
+    rhs: FloatArray,
+) -> None:
+    """e of Eq. (10) into ``e`` and [v₁; v₂] of Eq. (12) into ``rhs`` (2 × 9), from the generated terms.
 
-
-def _structured_solve(
-    terms: ErrorTerms, robot: RobotParams, combos: tuple[tuple[float, float], ...]
-) -> list[FloatArray] | None:
-    """x = E⁻¹(α v₁ + β v₂) for each (α, β) in ``combos``, default split; None if a block is singular.
-
-    E is block-structured: the A rows (Eq. 25) give the platform accelerations
-    from σ = φ̈₁ + φ̈₂ and δ = φ̈₁ − φ̈₂; the k_z row and the three transversality
-    rows involve q̈₁…q̈₄ only (a 4×4 system); the k_x, k_y rows then fix (σ, δ)
-    (a 2×2 system).  Same solution as a dense solve, at a fraction of the cost.
+    ``raw`` is ``tg_terms``' output: k, the J columns θ, q₁…q₄, D²k[q̇,q̇], T,
+    ∂T/∂q₁…q₄ and D²T[q̇,q̇]; the A rows (Eq. 25) are written out with
+    c, s = (r/2) cos θ, (r/2) sin θ and w = r/(2d).  Compiled by numba.
     """
-    out = terms.raw
-    assert out is not None
-    (_, _, _, j0t, j01, j02, j03, j04, j1t, j11, j12, j13, j14, _, _, j22, j23, j24,
-     _, _, _, _, _, _,
-     d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24,
-     _, _, _) = out  # fmt: skip
-    th = float(terms.q[THETA])
-    half_r = 0.5 * robot.r
-    c, s = half_r * math.cos(th), half_r * math.sin(th)
-    w = half_r / robot.d
-    v1, v2 = terms.v1, terms.v2
-    rhs = [v1 if (al, be) == (1.0, 0.0) else v2 if (al, be) == (0.0, 1.0) else _combine(v1, v2, al, be)
-           for al, be in combos]  # fmt: skip
-    m4 = (0.0, j22, j23, j24, d01, d02, d03, d04, d11, d12, d13, d14, d21, d22, d23, d24)
-    sol = _solve4(m4, *[v[2:6] for v in rhs])
-    det2 = c * j1t - s * j0t
-    if sol is None or abs(det2) < 1e-14:
+    xd, yd, thd, p1d, p2d = qdot[0], qdot[1], qdot[2], qdot[3], qdot[4]
+    a1d, a2d, a3d, a4d = qdot[5], qdot[6], qdot[7], qdot[8]
+    wsum = p1d + p2d
+    e[0] = raw[0] - target[0]
+    e[1] = raw[1] - target[1]
+    e[2] = raw[2] - target[2]
+    e[3] = raw[21]
+    e[4] = raw[22]
+    e[5] = raw[23]
+    e[6] = thd - w * (p1d - p2d)
+    e[7] = xd - c * wsum
+    e[8] = yd - s * wsum
+    # v₁ = [D²k[q̇,q̇]; D²T[q̇,q̇]; (d/dt A) q̇]
+    rhs[0, 0] = raw[18]
+    rhs[0, 1] = raw[19]
+    rhs[0, 2] = raw[20]
+    rhs[0, 3] = raw[36]
+    rhs[0, 4] = raw[37]
+    rhs[0, 5] = raw[38]
+    rhs[0, 6] = 0.0
+    rhs[0, 7] = s * thd * wsum
+    rhs[0, 8] = -c * thd * wsum
+    # v₂ = [Λ_V ė_I + Λ_P e_I; Λ_II A q̇]
+    rhs[1, 0] = (
+        lv * (xd + raw[3] * thd + raw[4] * a1d + raw[5] * a2d + raw[6] * a3d + raw[7] * a4d) + lp * e[0]
+    )
+    rhs[1, 1] = (
+        lv * (yd + raw[8] * thd + raw[9] * a1d + raw[10] * a2d + raw[11] * a3d + raw[12] * a4d) + lp * e[1]
+    )
+    rhs[1, 2] = lv * (raw[15] * a2d + raw[16] * a3d + raw[17] * a4d) + lp * e[2]
+    for i in range(3):
+        row = 24 + 4 * i
+        rate = raw[row] * a1d + raw[row + 1] * a2d + raw[row + 2] * a3d + raw[row + 3] * a4d
+        rhs[1, 3 + i] = lv * rate + lp * e[3 + i]
+    rhs[1, 6] = lii * e[6]
+    rhs[1, 7] = lii * e[7]
+    rhs[1, 8] = lii * e[8]
+
+
+def _structured(terms: ErrorTerms, rhs: FloatArray) -> FloatArray | None:
+    """E⁻¹ b for the rows b of ``rhs`` by :func:`block_solve` (default split); None if a block is singular."""
+    if terms.raw is None:
         return None
-    result = []
-    for v, (qa1, qa2, qa3, qa4) in zip(rhs, sol, strict=True):
-        b0 = v[0] - v[7] - j0t * v[6] - (j01 * qa1 + j02 * qa2 + j03 * qa3 + j04 * qa4)
-        b1 = v[1] - v[8] - j1t * v[6] - (j11 * qa1 + j12 * qa2 + j13 * qa3 + j14 * qa4)
-        sigma = (b0 * j1t - b1 * j0t) / det2
-        delta = (c * b1 - s * b0) / (w * det2)
-        result.append(
-            np.array(
-                [
-                    v[7] + c * sigma,
-                    v[8] + s * sigma,
-                    v[6] + w * delta,
-                    0.5 * (sigma + delta),
-                    0.5 * (sigma - delta),
-                    qa1,
-                    qa2,
-                    qa3,
-                    qa4,
-                ]
-            )
-        )
-    return result
+    out = np.empty_like(rhs)
+    c, s, w = terms.platform
+    return out if block_solve(terms.raw, c, s, w, rhs, out) else None
 
 
 def directions_from_terms(
     terms: ErrorTerms, target: FloatArray, robot: RobotParams, controller: ControllerParams
 ) -> tuple[FloatArray, FloatArray]:
     """(E⁻¹v₁, E⁻¹v₂) from the error block's terms (the TG block of Fig. 1)."""
-    if terms.raw is not None:
-        res = _structured_solve(terms, robot, ((1.0, 0.0), (0.0, 1.0)))
+    if terms.rhs is not None:
+        res = _structured(terms, terms.rhs)
         if res is not None:
             return res[0], res[1]
     return _dense_directions(terms.q, terms.qdot, target, robot, controller)
@@ -273,7 +289,7 @@ def directions_from_terms(
 
 def scaled_acceleration(e_inv_v1: FloatArray, e_inv_v2: FloatArray, u: float) -> FloatArray:
     """q̈ = −E⁻¹v₁ − u E⁻¹v₂: the scaled trajectory of Eq. (17) (TS block of Fig. 2)."""
-    return -(np.asarray(e_inv_v1) + u * np.asarray(e_inv_v2))
+    return -(e_inv_v1 + u * e_inv_v2)
 
 
 def tg_directions(
@@ -297,8 +313,8 @@ def tg_acceleration(
 ) -> FloatArray:
     """q̈ = −E⁻¹(v₁ + u v₂): Eq. (12) for u = 1, the scaled trajectory of Eq. (17) otherwise; shape (9,)."""
     terms = error_terms(q, qdot, target, robot, controller)
-    if terms.raw is not None:
-        res = _structured_solve(terms, robot, ((-1.0, -u),))
+    if terms.rhs is not None:
+        res = _structured(terms, -(terms.rhs[0:1] + u * terms.rhs[1:2]))
         if res is not None:
             return res[0]
     x1, x2 = _dense_directions(terms.q, terms.qdot, np.asarray(target, dtype=float), robot, controller)

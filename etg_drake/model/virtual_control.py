@@ -49,12 +49,20 @@ def recover(u: float, rho: float, dt: float) -> float:
     return 1.0 - (1.0 - u) * math.exp(-dt / rho)
 
 
-def feasible_interval(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> tuple[float, float]:
+def _floats(x: FloatArray | list[float]) -> list[float]:
+    """Python floats of an array or list (the per-step loops below run on Python floats)."""
+    return x if isinstance(x, list) else np.asarray(x, dtype=float).tolist()
+
+
+def feasible_interval(
+    a: FloatArray | list[float],
+    b: FloatArray | list[float],
+    lo: FloatArray | list[float],
+    hi: FloatArray | list[float],
+) -> tuple[float, float]:
     """[u_lo, u_hi] = {u ∈ [0, 1] : lo ≤ a u + b ≤ hi for every i} (Eq. 20); u_lo > u_hi if empty."""
     u_lo, u_hi = U_MIN, U_MAX
-    for ai, bi, li, hi_i in zip(
-        np.asarray(a).tolist(), np.asarray(b).tolist(), lo.tolist(), hi.tolist(), strict=True
-    ):
+    for ai, bi, li, hi_i in zip(_floats(a), _floats(b), _floats(lo), _floats(hi), strict=True):
         if ai > 0.0:
             u_lo = max(u_lo, (li - bi) / ai)
             u_hi = min(u_hi, (hi_i - bi) / ai)
@@ -101,12 +109,17 @@ class VirtualControl(NamedTuple):
 
 
 def select_virtual_control(
-    a: FloatArray, b: FloatArray, lo_eps: FloatArray, hi_eps: FloatArray, u_rec: float
+    a: FloatArray | list[float],
+    b: FloatArray | list[float],
+    lo_eps: FloatArray | list[float],
+    hi_eps: FloatArray | list[float],
+    u_rec: float,
 ) -> VirtualControl:
     """u for this step, given the recovering value u_rec (Eqs. 20, 21); see the module docstring."""
     u_lo, u_hi = feasible_interval(a, b, lo_eps, hi_eps)
     if u_lo > u_hi:
-        return VirtualControl(least_violating(a, b, lo_eps, hi_eps), False)
+        lo, hi = np.asarray(lo_eps, dtype=float), np.asarray(hi_eps, dtype=float)
+        return VirtualControl(least_violating(np.asarray(a), np.asarray(b), lo, hi), False)
     if u_rec > u_hi:
         return VirtualControl(u_hi, True)
     if u_rec < u_lo:

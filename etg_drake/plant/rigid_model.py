@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,22 +59,24 @@ def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def _load_generated() -> LazyKernel[..., None] | None:
+    """The generated kernel, or None if the module has none (while the generator itself runs)."""
+    from etg_drake.plant import _generated_rigid
+
+    fn = getattr(_generated_rigid, "controller_dynamics_into", None)
+    return None if fn is None else LazyKernel(fn)
+
+
+_GENERATED = _load_generated()
+
+
 def _generated_kernel(fingerprint: str) -> LazyKernel[..., None] | None:
     """The generated M, c writer if it was generated for this model, else None."""
     from etg_drake.plant import _generated_rigid
 
-    if _generated_rigid.MODEL_FINGERPRINT != fingerprint:
+    if _GENERATED is None or _generated_rigid.MODEL_FINGERPRINT != fingerprint:
         return None
     return _GENERATED
-
-
-def _load_generated() -> LazyKernel[..., None]:
-    from etg_drake.plant import _generated_rigid
-
-    return LazyKernel(_generated_rigid.rigid_dynamics_into)
-
-
-_GENERATED = _load_generated()
 
 
 class RigidModel:
@@ -185,19 +186,45 @@ class RigidModel:
         f[[PHI1, PHI2]] = wheel_friction_torque(np.asarray(qdot)[[PHI1, PHI2]], self.robot, self.v_s)
         return f
 
-    def mass_matrix_and_bias(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(M(q), c(q, q̇)) of Eq. (13), paper order: what a controller step needs."""
+    def controller_terms(
+        self, q: FloatArray, qdot: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(M, c, N, P M, P c) at (q, q̇), P = Nᵀ (Eq. 15): everything DP and DM need, in one call.
+
+        N is :func:`~etg_drake.model.constraints.null_space_basis` (whose driven rows are the
+        identity, so (NᵀB)⁻¹Nᵀ = Nᵀ).  Generated code for the default model, else the plant.
+        """
         if self._generated is None:
-            return self.mass_matrix_and_bias_mbp(q, qdot)
-        q = np.asarray(q, dtype=np.float64)
-        qdot = np.asarray(qdot, dtype=np.float64)
+            m, c = self.mass_matrix_and_bias_mbp(q, qdot)
+            n = null_space_basis(np.asarray(q, dtype=float), self.robot)
+            return m, c, n, n.T @ m, n.T @ c
         m = np.empty((N_Q, N_Q))
         c = np.empty(N_Q)
-        self._generated(q, qdot, m, c)
-        coulomb, gain, viscous = self._fric  # wheel_friction_torque, written out for the two wheels
-        w1, w2 = float(qdot[PHI1]), float(qdot[PHI2])
-        c[PHI1] += coulomb * math.tanh(gain * w1) + viscous * w1
-        c[PHI2] += coulomb * math.tanh(gain * w2) + viscous * w2
+        n = np.empty((N_Q, 6))
+        pm = np.empty((6, N_Q))
+        pc = np.empty(6)
+        coulomb, gain, viscous = self._fric
+        self._generated(
+            np.asarray(q, dtype=np.float64),
+            np.asarray(qdot, dtype=np.float64),
+            self.robot.r,
+            self.robot.d,
+            coulomb,
+            gain,
+            viscous,
+            m,
+            c,
+            n,
+            pm,
+            pc,
+        )
+        return m, c, n, pm, pc
+
+    def mass_matrix_and_bias(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(M(q), c(q, q̇)) of Eq. (13), paper order."""
+        if self._generated is None:
+            return self.mass_matrix_and_bias_mbp(q, qdot)
+        m, c, _, _, _ = self.controller_terms(q, qdot)
         return m, c
 
     def mass_matrix(self, q: FloatArray) -> FloatArray:

@@ -92,6 +92,16 @@ class StateMap:
         self.joint_q = np.array([plant.GetJointByName(n).position_start() for n in names], dtype=int)
         self.joint_v = np.array([plant.GetJointByName(n).velocity_start() for n in names], dtype=int)
         self.paper_joint_idx = np.array([PHI1, PHI2, Q1, Q1 + 1, Q1 + 2, Q1 + 3], dtype=int)
+        # [q; q̇] = x[_gather] except θ (from the quaternion): paper index -> plant state index
+        gather = np.empty(2 * N_Q, dtype=np.intp)
+        gather[[X_C, Y_C, THETA]] = [self.pos_start, self.pos_start + 1, self.quat_start]
+        gather[self.paper_joint_idx] = self.joint_q
+        nq = self.num_positions
+        gather[N_Q + np.array([X_C, Y_C, THETA])] = nq + np.array(
+            [self.v_start, self.v_start + 1, self.w_start + 2]
+        )
+        gather[N_Q + self.paper_joint_idx] = nq + self.joint_v
+        self._gather = gather
         self.mount_q: dict[str, int] = {}
         self.mount_v: dict[str, int] = {}
         for n in MOUNT_JOINTS:
@@ -103,26 +113,24 @@ class StateMap:
     def wheel_v_indices(self) -> tuple[int, int]:
         return int(self.joint_v[0]), int(self.joint_v[1])
 
+    def to_paper_state(self, x: FloatArray, theta_ref: float | None = None) -> FloatArray:
+        """[q; q̇] (18) of Eq. (23) from the plant state, with one gather.  θ is wrapped to (−π, π],
+        or to the branch nearest ``theta_ref`` if given."""
+        x = np.asarray(x, dtype=np.float64)
+        out = x[self._gather]  # θ's slot holds the quaternion's w for now
+        k = self.quat_start
+        w, qx, qy, qz = float(x[k]), float(x[k + 1]), float(x[k + 2]), float(x[k + 3])
+        th = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))  # yaw_from_quaternion
+        if theta_ref is not None:
+            th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
+        out[THETA] = th
+        return out
+
     def to_paper(self, x: FloatArray, theta_ref: float | None = None) -> tuple[FloatArray, FloatArray]:
         """(q, q̇) of Eq. (23) from the plant state.  θ is wrapped to (−π, π], or
         to the branch nearest ``theta_ref`` if given."""
-        x = np.asarray(x, dtype=float)
-        nq = self.num_positions
-        q = np.empty(N_Q)
-        qd = np.empty(N_Q)
-        q[X_C] = x[self.pos_start]
-        q[Y_C] = x[self.pos_start + 1]
-        th = yaw_from_quaternion(x[self.quat_start : self.quat_start + 4])
-        if theta_ref is not None:
-            th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
-        q[THETA] = th
-        q[self.paper_joint_idx] = x[self.joint_q]
-        v = x[nq:]
-        qd[X_C] = v[self.v_start]
-        qd[Y_C] = v[self.v_start + 1]
-        qd[THETA] = v[self.w_start + 2]
-        qd[self.paper_joint_idx] = v[self.joint_v]
-        return q, qd
+        both = self.to_paper_state(x, theta_ref)
+        return both[:N_Q].copy(), both[N_Q:].copy()
 
     def from_paper(
         self, q: FloatArray, qdot: FloatArray, z: float | None = None, x_base: FloatArray | None = None

@@ -9,14 +9,14 @@ reused by the loggers that sample it, instead of being computed again.
 =========================  ==========================  ==============================
 block (paper)              file                        function
 =========================  ==========================  ==============================
-state → (q, q̇)             ``state_projection.py``     plant ``StateMap.to_paper``
+state → (q, q̇)             ``state_projection.py``     plant ``StateMap.to_paper_state``
 error e, k/HC/AC (Eq. 10)  ``error_block.py``          ``model.generator.error_terms``
 TG (Eq. 12)                ``trajectory_generator.py`` ``model.generator.directions_from_terms``
-M(q), c(q, q̇) (Eq. 13)     ``rigid_dynamics.py``       ``plant.rigid_model.RigidModel``
-DP (Eq. 18)                ``dynamic_parameters.py``   ``model.dynamics.dynamic_parameters``
+M(q), c(q, q̇) (Eq. 13)     ``rigid_dynamics.py``       ``RigidModel.controller_terms``
+DP (Eq. 18)                ``dynamic_parameters.py``   ``dynamic_parameters_projected``
 VCC (Eqs. 19–22)           ``virtual_control.py``      ``model.virtual_control``
 TS (Eq. 17)                ``trajectory_scaling.py``   q̈ = −E⁻¹v₁ − u E⁻¹v₂
-DM (Eq. 15)                ``dynamic_model.py``        ``model.dynamics.controls``
+DM (Eq. 15)                ``dynamic_model.py``        ``model.dynamics.controls_projected``
 =========================  ==========================  ==============================
 """
 

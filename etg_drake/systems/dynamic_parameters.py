@@ -2,29 +2,26 @@
 
 from __future__ import annotations
 
-from typing import Any
-
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
-from etg_drake.model.dynamics import dynamic_parameters
+from etg_drake.model.dynamics import affine_controls_into
 from etg_drake.systems._ports import set_vector, value, vector
 from etg_drake.systems.rigid_dynamics import DynamicsTerms
 
 
 class DynamicParameters(LeafSystem):
-    """Inputs ``directions`` (18, from TG) and ``dynamics``; outputs ``a`` and ``b`` (6 each)."""
+    """Inputs ``directions`` (18, from TG) and ``dynamics``; outputs ``ab`` (12) = [a; b], what VCC
+    reads, and ``a``, ``b`` (6 each) for loggers and users."""
 
     def __init__(self) -> None:
         super().__init__()
         self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
         self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
-        self._ab = self.DeclareAbstractOutputPort(
-            "ab",
-            lambda: AbstractValue.Make((None, None)),
-            self._calc_ab,
-            prerequisites_of_calc={self.all_input_ports_ticket()},
+        self._ab = self.DeclareVectorOutputPort(
+            "ab", 2 * N_CONTROLS, self._calc_ab, prerequisites_of_calc={self.all_input_ports_ticket()}
         )
         self.DeclareVectorOutputPort(
             "a", N_CONTROLS, self._calc_a, prerequisites_of_calc={self.all_input_ports_ticket()}
@@ -33,13 +30,14 @@ class DynamicParameters(LeafSystem):
             "b", N_CONTROLS, self._calc_b, prerequisites_of_calc={self.all_input_ports_ticket()}
         )
 
-    def _calc_ab(self, context: Any, output: Any) -> None:
-        d = vector(self._dirs, context)
+    def _calc_ab(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
-        output.set_value(dynamic_parameters(dyn.m, dyn.c, dyn.p, d[:N_Q], d[N_Q:]))
+        ab = np.empty(2 * N_CONTROLS)
+        affine_controls_into(dyn.pm, dyn.pc, vector(self._dirs, context), ab)  # Eq. (18)
+        set_vector(output, ab)
 
     def _calc_a(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, vector(self._ab, context)[0])
+        set_vector(output, vector(self._ab, context)[:N_CONTROLS])
 
     def _calc_b(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, vector(self._ab, context)[1])
+        set_vector(output, vector(self._ab, context)[N_CONTROLS:])

@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.model.constraints import actuation_matrix
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import state
 
@@ -25,6 +25,10 @@ class DynamicsTerms(NamedTuple):
     """B, (9, 6)"""
     p: np.ndarray
     """(NᵀB)⁻¹Nᵀ, (6, 9): τ = P (M q̈ + c) (Eq. 15)"""
+    pm: np.ndarray
+    """P M, (6, 9)"""
+    pc: np.ndarray
+    """P c, (6,): with ``pm``, τ = P M q̈ + P c, what DP and DM evaluate"""
 
 
 class RigidDynamics(LeafSystem):
@@ -35,7 +39,8 @@ class RigidDynamics(LeafSystem):
         self._model = model
         self._b = actuation_matrix()
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
-        zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b, np.zeros((6, N_Q)))
+        z6 = np.zeros((6, N_Q))
+        zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b, z6, z6, np.zeros(6))
         self.DeclareAbstractOutputPort(
             "dynamics",
             lambda: AbstractValue.Make(zero),
@@ -45,8 +50,6 @@ class RigidDynamics(LeafSystem):
 
     def _calc(self, context: Any, output: Any) -> None:
         q, qdot = state(self._state, context, N_Q)
-        m, c = self._model.mass_matrix_and_bias(q, qdot)
-        n = null_space_basis(q, self._model.robot)
-        # N's driven rows are the identity (NᵀB = I, tests/test_model.py), so P = (NᵀB)⁻¹Nᵀ = Nᵀ:
-        # control_projection's general solve and its check are not needed on every step.
-        output.set_value(DynamicsTerms(m, c, n, self._b, np.ascontiguousarray(n.T)))
+        m, c, n, pm, pc = self._model.controller_terms(q, qdot)
+        # N's driven rows are the identity (NᵀB = I, tests/test_model.py), so P = (NᵀB)⁻¹Nᵀ = Nᵀ
+        output.set_value(DynamicsTerms(m, c, n, self._b, n.T, pm, pc))

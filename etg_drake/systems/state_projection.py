@@ -8,7 +8,7 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Even
 
 from etg_drake.coordinates import N_Q, THETA
 from etg_drake.plant.youbot import StateMap
-from etg_drake.systems._ports import discrete, set_discrete, set_vector, vector
+from etg_drake.systems._ports import set_discrete, set_vector, vector
 
 
 class StateProjection(LeafSystem):
@@ -44,13 +44,12 @@ class StateProjection(LeafSystem):
             prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
         )
 
-    def _project(self, context: Context) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        theta_ref = float(discrete(context, self._theta)[0])
-        return self._map.to_paper(vector(self._x, context), theta_ref)
+    def _project(self, context: Context) -> NDArray[np.float64]:
+        theta_ref = float(context.get_discrete_state(int(self._theta)).GetAtIndex(0))
+        return self._map.to_paper_state(vector(self._x, context), theta_ref)
 
     def _calc_both(self, context: Context, output: BasicVector) -> None:
-        q, qdot = self._project(context)
-        set_vector(output, np.concatenate([q, qdot]))
+        set_vector(output, self._project(context))
 
     def _calc_q(self, context: Context, output: BasicVector) -> None:
         set_vector(output, vector(self._both, context)[:N_Q])
@@ -59,5 +58,5 @@ class StateProjection(LeafSystem):
         set_vector(output, vector(self._both, context)[N_Q:])
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        set_discrete(state, self._theta, [self._project(context)[0][THETA]])
+        set_discrete(state, self._theta, [self._project(context)[THETA]])
         return EventStatus.Succeeded()

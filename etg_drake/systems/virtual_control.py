@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
@@ -18,7 +20,7 @@ from etg_drake.systems._ports import as_drake, discrete, set_discrete, vector
 
 
 class VirtualControlCalculator(LeafSystem):
-    """Inputs ``a``, ``b`` (6 each, Eq. 18) and ``e`` (9, Eq. 10); outputs ``u`` (1) and
+    """Inputs ``ab`` (12 = [a; b] of Eq. 18, from DP) and ``e`` (9, Eq. 10); outputs ``u`` (1) and
     ``infeasible_steps`` (1, the count of steps whose Eq. (20) intersection was empty).
 
     State: [u of the last step, infeasible-step count], updated every ``period``.
@@ -35,11 +37,16 @@ class VirtualControlCalculator(LeafSystem):
         self._lo, self._hi = safety_margins(
             np.array(controller.tau_min), np.array(controller.tau_max), controller.eps_tau
         )
-        self._a = self.DeclareVectorInputPort("a", N_CONTROLS)
-        self._b = self.DeclareVectorInputPort("b", N_CONTROLS)
+        self._ab = self.DeclareVectorInputPort("ab", 2 * N_CONTROLS)
+        self._idx_list: list[int] = self._idx.tolist()
+        self._b_list: list[int] = [i + N_CONTROLS for i in self._idx_list]
+        self._rho_min, self._rho_max, self._period = controller.rho_min, controller.rho_max, controller.period
+        self._lo_list: list[float] = self._lo.tolist()
+        self._hi_list: list[float] = self._hi.tolist()
         self._e = self.DeclareVectorInputPort("e", N_Q)
         u_init = 1.0 if controller.u_initial == "largest_feasible" else controller.u0
         self._state = self.DeclareDiscreteState(as_drake([u_init, 0.0]))
+        self._state_i = int(self._state)
         self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)  # lets a caller (or a test) step it
         self.DeclareVectorOutputPort(
@@ -48,13 +55,15 @@ class VirtualControlCalculator(LeafSystem):
         self.DeclareStateOutputPort("state", self._state)
 
     def _select(self, context: Context) -> VirtualControl:
-        u_prev = float(discrete(context, self._state)[0])
-        dist = float(np.linalg.norm(vector(self._e, context)[:3]))
-        rho = growth_coefficient(dist, self._c.rho_min, self._c.rho_max)
-        u_rec = recover(u_prev, rho, self._c.period)
-        a = vector(self._a, context)[self._idx]
-        b = vector(self._b, context)[self._idx]
-        return select_virtual_control(a, b, self._lo, self._hi, u_rec)
+        u_prev = float(context.get_discrete_state(self._state_i).GetAtIndex(0))
+        ex, ey, ez = vector(self._e, context)[:3].tolist()
+        dist = math.sqrt(ex * ex + ey * ey + ez * ez)  # ‖k − p_f‖
+        rho = growth_coefficient(dist, self._rho_min, self._rho_max)
+        u_rec = recover(u_prev, rho, self._period)
+        ab = vector(self._ab, context).tolist()
+        a = [ab[i] for i in self._idx_list]
+        b = [ab[i] for i in self._b_list]
+        return select_virtual_control(a, b, self._lo_list, self._hi_list, u_rec)
 
     def _calc_u(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, self._select(context).u)
