@@ -15,9 +15,12 @@ from etg_drake.model import _kernels
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_generated_module_is_up_to_date() -> None:
+@pytest.mark.parametrize("tool", ["generate_model.py", "generate_rigid_dynamics.py"])
+def test_generated_module_is_up_to_date(tool: str) -> None:
+    """Each generator's --check: the TG's derivatives match the generator's text; the rigid
+    dynamics were generated for the current default model (regenerate after changing it)."""
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "generate_model.py"), "--check"],
+        [sys.executable, str(ROOT / "tools" / tool), "--check"],
         capture_output=True,
         text=True,
         timeout=300,

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -213,14 +211,3 @@ def test_another_model_uses_the_plant_not_the_generated_code() -> None:
     np.testing.assert_allclose(m_heavy, heavier.mass_matrix_and_bias_mbp(q, qd)[0])
     assert heavier.total_mass() == pytest.approx(default.total_mass() + 1.0)
     assert m_heavy[0, 0] == pytest.approx(default.mass_matrix(q)[0, 0] + 1.0)
-
-
-def test_the_generated_dynamics_are_for_the_current_default_model() -> None:
-    """tools/generate_rigid_dynamics.py --check: regenerate after changing the default model."""
-    proc = subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "generate_rigid_dynamics.py"), "--check"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
