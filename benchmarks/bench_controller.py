@@ -54,13 +54,14 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=2000, help="updates per timed batch")
     parser.add_argument("--batches", type=int, default=7)
     args = parser.parse_args()
-    print(f"reference loop: {reference_ns():.1f} ns/iteration (this machine's speed now)")
+    before = reference_ns()
     for generator in ("etg", "tg"):
         full, setting = measure(generator, args.updates, args.batches)
         print(
             f"{generator}: full controller update {full - setting:7.1f} us "
             f"(with state change {full:7.1f} us; state change alone {setting:5.1f} us; budget 150 us)"
         )
+    print(f"reference loop: {before:.1f} ns/iteration before, {reference_ns():.1f} after (machine speed)")
 
 
 if __name__ == "__main__":

@@ -9,8 +9,9 @@ from numpy.typing import ArrayLike, NDArray
 
 
 def vector(port: Any, context: Any) -> NDArray[np.float64]:
-    """The value of a vector input or output port as a float array."""
-    return np.asarray(port.Eval(context), dtype=np.float64)
+    """The value of a vector input or output port (pydrake returns a fresh float64 array)."""
+    x: NDArray[np.float64] = port.Eval(context)
+    return x
 
 
 def state(port: Any, context: Any, n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -24,9 +25,9 @@ def value(port: Any, context: Any) -> Any:
     return port.Eval(context)
 
 
-def set_vector(output: Any, x: ArrayLike) -> None:
-    """Write ``x`` into a ``BasicVector`` output."""
-    output.SetFromVector(np.asarray(x, dtype=np.float64))
+def set_vector(output: Any, x: NDArray[np.float64]) -> None:
+    """Write the float64 array ``x`` into a ``BasicVector`` output."""
+    output.SetFromVector(x)
 
 
 def discrete(context: Any, index: Any) -> NDArray[np.float64]:
