@@ -29,7 +29,7 @@ from _reference import reference_ns
 from etg_drake.model import _kernels
 from etg_drake.model.generator import generator_terms, tg_acceleration
 from etg_drake.model.objective import objective_derivatives
-from etg_drake.model.transversality import _call_generated
+from etg_drake.model.transversality import _call_generated, generated_arguments
 from etg_drake.params import ControllerParams, RobotParams
 
 
@@ -83,10 +83,7 @@ def main() -> None:
     first_ms = (time.perf_counter() - start) * 1e3
     print(f"first call (numba {'on' if _kernels.jit_enabled() else 'off'}): {first_ms:.0f} ms")
     interpreted = _kernels.interpreted("tg_terms")
-    flat = (
-        *ql[0:3], *ql[5:9], vl[2], *vl[5:9], robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
-        *robot.lengths, *ctrl.penalty_weights, *robot.q_arm_lower, *robot.q_arm_upper,
-    )  # fmt: skip
+    flat = generated_arguments(ql, vl, robot, ctrl.penalty_weights)
     n = args.calls
     rows = [
         (

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from typing import Any, Generic, ParamSpec, TypeVar
+from typing import Generic, ParamSpec, TypeVar
 
 JIT_ENV = "ETG_DRAKE_JIT"
 """Environment variable: ``0`` runs the interpreted kernels instead of the compiled ones."""
@@ -62,8 +62,3 @@ class LazyKernel(Generic[P, R]):
 def kernel(fn: Callable[P, R]) -> LazyKernel[P, R]:
     """Decorator: a :class:`LazyKernel` of ``fn`` (signature and types kept for callers)."""
     return LazyKernel(fn)
-
-
-def is_compiled(fn: Any) -> bool:
-    """True if ``fn`` is a numba dispatcher."""
-    return type(fn).__name__ == "CPUDispatcher"

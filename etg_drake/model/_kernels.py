@@ -25,7 +25,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from etg_drake._jit import JIT_ENV, compile_function, jit_enabled
+from etg_drake._jit import JIT_ENV, LazyKernel, compile_function, jit_enabled
 from etg_drake.model import _generated
 
 __all__ = ["JIT_ENV", "KERNELS", "compiled", "interpreted", "jit_enabled"]
@@ -49,7 +49,7 @@ class _Lazy:
         self.name = name
 
     def __call__(self, *args: float) -> tuple[float, ...]:
-        fn = compile_function(interpreted(self.name)) if jit_enabled() else interpreted(self.name)
+        fn = LazyKernel(interpreted(self.name)).impl  # compiled, or interpreted under ETG_DRAKE_JIT=0
         globals()[self.name] = fn
         return fn(*args)
 

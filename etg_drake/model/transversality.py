@@ -87,18 +87,25 @@ def transversality_direct(q: FloatArray, robot: RobotParams, controller: Control
     return np.asarray(hq[f] - w.T @ hq[r])
 
 
+def generated_arguments(
+    ql: list[float], vl: list[float], robot: RobotParams, weights: list[float]
+) -> tuple[float, ...]:
+    """The arguments of the generated ``tg_terms`` at q = ``ql``, q̇ = ``vl``, in its order."""
+    return (
+        ql[0], ql[1], ql[2], ql[5], ql[6], ql[7], ql[8],
+        vl[2], vl[5], vl[6], vl[7], vl[8],
+        robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
+        robot.l1, robot.l2, robot.l3, robot.l4, *weights,
+        *robot.q_arm_lower, *robot.q_arm_upper,
+    )  # fmt: skip
+
+
 def _call_generated(
     ql: list[float], vl: list[float], robot: RobotParams, weights: list[float]
 ) -> tuple[float, ...]:
     """The generated terms at q = ``ql``, q̇ = ``vl`` (plain lists, for speed)."""
     try:
-        return _kernels.tg_terms(
-            ql[0], ql[1], ql[2], ql[5], ql[6], ql[7], ql[8],
-            vl[2], vl[5], vl[6], vl[7], vl[8],
-            robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
-            robot.l1, robot.l2, robot.l3, robot.l4, *weights,
-            *robot.q_arm_lower, *robot.q_arm_upper,
-        )  # fmt: skip
+        return _kernels.tg_terms(*generated_arguments(ql, vl, robot, weights))
     except ZeroDivisionError:
         raise SingularConfigurationError(
             f"the default 𝒥_R is singular at q = {np.round(ql, 4).tolist()} "

@@ -42,6 +42,7 @@ from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 from etg_drake._jit import LazyKernel
 from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.model.dynamics import control_projection, controls, projected_dynamics
 from etg_drake.params import RobotParams
 from etg_drake.plant._typing import arr
 from etg_drake.plant.friction import wheel_friction_torque
@@ -59,24 +60,20 @@ def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _load_generated() -> LazyKernel[..., None] | None:
-    """The generated kernel, or None if the module has none (while the generator itself runs)."""
+def _load_generated() -> tuple[str, LazyKernel[..., None] | None]:
+    """(fingerprint, kernel) of the generated module; no kernel while the generator itself runs."""
     from etg_drake.plant import _generated_rigid
 
     fn = getattr(_generated_rigid, "controller_dynamics_into", None)
-    return None if fn is None else LazyKernel(fn)
+    return _generated_rigid.MODEL_FINGERPRINT, None if fn is None else LazyKernel(fn)
 
 
-_GENERATED = _load_generated()
+_GENERATED_FINGERPRINT, _GENERATED = _load_generated()
 
 
 def _generated_kernel(fingerprint: str) -> LazyKernel[..., None] | None:
     """The generated M, c writer if it was generated for this model, else None."""
-    from etg_drake.plant import _generated_rigid
-
-    if _GENERATED is None or _generated_rigid.MODEL_FINGERPRINT != fingerprint:
-        return None
-    return _GENERATED
+    return _GENERATED if fingerprint == _GENERATED_FINGERPRINT else None
 
 
 class RigidModel:
@@ -197,7 +194,7 @@ class RigidModel:
         if self._generated is None:
             m, c = self.mass_matrix_and_bias_mbp(q, qdot)
             n = null_space_basis(np.asarray(q, dtype=float), self.robot)
-            return m, c, n, n.T @ m, n.T @ c
+            return m, c, n, *projected_dynamics(m, c, n.T)
         m = np.empty((N_Q, N_Q))
         c = np.empty(N_Q)
         n = np.empty((N_Q, 6))
@@ -248,5 +245,4 @@ class RigidModel:
         """τ of Eq. (15): (NᵀB)⁻¹ Nᵀ (M(q) q̈ + c(q, q̇)), shape (6,), order [τ_φ₁, τ_φ₂, τ_q₁…τ_q₄]."""
         m, c = self.mass_matrix_and_bias(q, qdot)
         n = null_space_basis(np.asarray(q, dtype=float), self.robot)
-        rhs = n.T @ (m @ np.asarray(qddot, dtype=float) + c)
-        return np.asarray(np.linalg.solve(n.T @ self._b, rhs))
+        return controls(m, c, control_projection(n, self._b), np.asarray(qddot, dtype=float))

@@ -49,7 +49,7 @@ GROUND_SIZE = 200.0
 GROUND_THICKNESS = 1.0
 
 
-def yaw_from_quaternion(wxyz: FloatArray) -> float:
+def yaw_from_quaternion(wxyz: FloatArray | list[float]) -> float:
     """Heading θ (rotation about world z) of a unit quaternion [w, x, y, z]."""
     w, x, y, z = (float(v) for v in wxyz)
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
@@ -118,9 +118,7 @@ class StateMap:
         or to the branch nearest ``theta_ref`` if given."""
         x = np.asarray(x, dtype=np.float64)
         out = x[self._gather]  # θ's slot holds the quaternion's w for now
-        k = self.quat_start
-        w, qx, qy, qz = float(x[k]), float(x[k + 1]), float(x[k + 2]), float(x[k + 3])
-        th = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))  # yaw_from_quaternion
+        th = yaw_from_quaternion(x[self.quat_start : self.quat_start + 4].tolist())
         if theta_ref is not None:
             th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
         out[THETA] = th

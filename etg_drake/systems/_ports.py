@@ -16,7 +16,7 @@ def vector(port: Any, context: Any) -> NDArray[np.float64]:
 
 def state(port: Any, context: Any, n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(q, q̇) from a state input port holding [q; q̇] (2n entries): one port evaluation."""
-    x = np.asarray(port.Eval(context), dtype=np.float64)
+    x = vector(port, context)
     return x[:n], x[n:]
 
 
