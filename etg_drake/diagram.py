@@ -5,6 +5,12 @@
     tg:   TG.q̈' ───────────────────────────────────────────► DM (Eq. 15) ─► ZOH ─► τ ─► plant
     etg:  TG ─► DP (Eq. 18) ─► VCC (Eqs. 19–22) ─► TS (Eq. 17) ─► DM ─► ZOH ─► τ ─► plant
 
+With ``controller.tracking.enabled`` (not in the paper) the generator reads a
+reference model instead of the plant, and a tracking PID makes the robot follow it:
+
+    ReferenceModel x_r ─► ErrorBlock ─► TG ─► JointTracking (+ N ν̈_fb from x_r − x) ─► DP / TS ─► DM
+          ▲───────────────── q̈ of Eq. (17) at x_r (TG's directions, u) ◄──┘
+
 The controller blocks are direct-feedthrough functions of the sampled plant
 state; the zero-order holds sample the chain every ``controller.period`` and
 hold τ (and u) in between, like the youBot's EtherCAT loop.  The plant
@@ -15,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
@@ -33,6 +40,8 @@ from etg_drake.systems import (
     DynamicModel,
     DynamicParameters,
     ErrorBlock,
+    JointTracking,
+    ReferenceModel,
     RigidDynamics,
     StateProjection,
     TrajectoryGenerator,
@@ -42,7 +51,8 @@ from etg_drake.systems import (
 from etg_drake.systems._ports import as_drake
 
 LOGGED = ("q", "qdot", "tau", "u", "error", "accel")
-"""Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``)."""
+"""Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``); with tracking also
+``reference`` (x_r, 18) and ``nu_ddot`` (the feedback acceleration, 6)."""
 
 
 @dataclasses.dataclass
@@ -53,7 +63,8 @@ class BuiltDiagram:
     scenario: Scenario
     youbot: YoubotPlant
     blocks: dict[str, LeafSystem]
-    """The controller's blocks by their Fig. 1–2 names: projection, error, tg, dynamics, dp, vcc, ts, dm."""
+    """The controller's blocks by their Fig. 1–2 names: projection, error, tg, dynamics, dp, vcc, ts, dm
+    (and reference, tracking when tracking is enabled)."""
     loggers: dict[str, VectorLogSink]
     """One logger per entry of :data:`LOGGED`."""
     rigid_model: RigidModel
@@ -80,27 +91,47 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     dm = add("DM", DynamicModel())
     blocks: dict[str, LeafSystem] = {"projection": proj, "error": err, "tg": tg, "dynamics": dyn, "dm": dm}
     builder.Connect(yb.plant.get_state_output_port(), proj.GetInputPort("plant_state"))
-    builder.Connect(proj.GetOutputPort("state"), err.GetInputPort("state"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
+    tracking = ctrl.tracking.enabled
+    directions = tg.GetOutputPort("directions")  # what DP and TS scale
+    if tracking:
+        x_init = np.concatenate([scenario.q0_array, np.zeros(len(scenario.q0))])
+        ref = add("reference_model", ReferenceModel(x_init, period))
+        track = add("joint_tracking", JointTracking(ctrl.tracking, period))
+        blocks.update(reference=ref, tracking=track)
+        builder.Connect(ref.GetOutputPort("state"), err.GetInputPort("state"))
+        builder.Connect(tg.GetOutputPort("directions"), ref.GetInputPort("directions"))
+        builder.Connect(ref.GetOutputPort("state"), track.GetInputPort("reference"))
+        builder.Connect(proj.GetOutputPort("state"), track.GetInputPort("state"))
+        builder.Connect(dyn.GetOutputPort("dynamics"), track.GetInputPort("dynamics"))
+        builder.Connect(tg.GetOutputPort("directions"), track.GetInputPort("directions"))
+        directions = track.GetOutputPort("directions")
+    else:
+        builder.Connect(proj.GetOutputPort("state"), err.GetInputPort("state"))
 
     if scenario.generator == "etg":
         dp = add("DP", DynamicParameters())
         vcc = add("VCC", VirtualControlCalculator(ctrl))
-        ts = add("TS", TrajectoryScaling())
-        blocks.update(dp=dp, vcc=vcc, ts=ts)
-        builder.Connect(tg.GetOutputPort("directions"), dp.GetInputPort("directions"))
+        blocks.update(dp=dp, vcc=vcc)
+        builder.Connect(directions, dp.GetInputPort("directions"))
         builder.Connect(dyn.GetOutputPort("dynamics"), dp.GetInputPort("dynamics"))
         builder.Connect(dp.GetOutputPort("ab"), vcc.GetInputPort("ab"))
         builder.Connect(err.GetOutputPort("e"), vcc.GetInputPort("e"))
-        builder.Connect(tg.GetOutputPort("directions"), ts.GetInputPort("directions"))
-        builder.Connect(vcc.GetOutputPort("u"), ts.GetInputPort("u"))
-        builder.Connect(ts.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
         u_port = vcc.GetOutputPort("u")
     else:
-        builder.Connect(tg.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
         u_port = add("u_identically_one", ConstantVectorSource(as_drake([1.0]))).get_output_port()
+    if scenario.generator == "etg" or tracking:
+        ts = add("TS", TrajectoryScaling())
+        blocks["ts"] = ts
+        builder.Connect(directions, ts.GetInputPort("directions"))
+        builder.Connect(u_port, ts.GetInputPort("u"))
+        builder.Connect(ts.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
+    else:
+        builder.Connect(tg.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
+    if tracking:
+        builder.Connect(u_port, ref.GetInputPort("u"))
 
     tau_hold = add("tau_hold", ZeroOrderHold(period, N_CONTROLS))
     u_hold = add("u_hold", ZeroOrderHold(period, 1))
@@ -117,6 +148,9 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
         "error": LogVectorOutput(err.GetOutputPort("e"), builder, period),
     }
+    if tracking:
+        loggers["reference"] = LogVectorOutput(ref.GetOutputPort("state"), builder, period)
+        loggers["nu_ddot"] = LogVectorOutput(track.GetOutputPort("nu_ddot"), builder, period)
     for name, log in loggers.items():
         log.set_name(f"log_{name}")
     assert yb.accelerometer is not None

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
-from etg_drake.coordinates import CONTROL_NAMES
+from etg_drake.coordinates import CONTROL_NAMES, N_Q
 from etg_drake.diagram import BuiltDiagram, build_diagram
 from etg_drake.scenario import Scenario
 from etg_drake.systems._ports import as_drake, vector
@@ -133,10 +133,9 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
     from etg_drake.model.generator import generator_terms
 
-    proj = built.blocks["projection"]
-    pctx = proj.GetMyContextFromRoot(context)
-    q = vector(proj.GetOutputPort("q"), pctx)
-    qdot = vector(proj.GetOutputPort("qdot"), pctx)
+    err = built.blocks["error"]  # E where the generator evaluates it: the robot, or the reference model
+    x = vector(err.GetInputPort("state"), err.GetMyContextFromRoot(context))
+    q, qdot = x[:N_Q], x[N_Q:]
     sc = built.scenario
     return float(np.linalg.cond(generator_terms(q, qdot, sc.target_array, sc.robot, sc.controller).E))
 
@@ -156,7 +155,12 @@ def run(
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     plant_ctx = built.youbot.plant.GetMyMutableContextFromRoot(ctx)
-    built.youbot.plant.SetPositionsAndVelocities(plant_ctx, as_drake(settled_plant_state(scenario)))
+    x_settled = settled_plant_state(scenario)
+    built.youbot.plant.SetPositionsAndVelocities(plant_ctx, as_drake(x_settled))
+    ref = built.blocks.get("reference")
+    if ref is not None:  # the reference model starts where the robot rests
+        q0, qdot0 = built.youbot.to_paper(x_settled)
+        ref.GetMyMutableContextFromRoot(ctx).SetDiscreteState(as_drake(np.concatenate([q0, qdot0])))
     _prime_holds(built, ctx)
     if before_start is not None:
         before_start(built, sim)

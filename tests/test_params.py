@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
 from etg_drake.errors import ConfigError
 from etg_drake.params import ControllerParams, RobotParams, load_params
+from etg_drake.scenario import load_scenario
 
 
 def test_table1_defaults() -> None:
@@ -36,6 +38,13 @@ def test_yaml_overrides_and_keeps_defaults(tmp_path) -> None:  # type: ignore[no
     assert load_params(RobotParams, data="r: 0.005\n").r == 0.005
 
 
+def test_tracking_loads_from_yaml_and_is_off_by_default() -> None:
+    assert not ControllerParams().tracking.enabled  # the paper's loop
+    ctrl = load_params(ControllerParams, data="tracking: {enabled: true, arm_frequency_hz: 2.5}\n")
+    assert ctrl.tracking.enabled and ctrl.tracking.arm_frequency_hz == 2.5
+    assert ctrl.tracking.wheel_frequency_hz == 1.0  # the rest keeps its defaults
+
+
 @pytest.mark.parametrize(
     ("schema", "data", "field", "words"),
     [
@@ -56,6 +65,37 @@ def test_yaml_overrides_and_keeps_defaults(tmp_path) -> None:  # type: ignore[no
         ),
         (ControllerParams, "limited_controls: [phi1, wheel]\n", "controller.limited_controls[1]", "unknown"),
         (ControllerParams, "u_initial: small\n", "controller.u_initial", "largest_feasible"),
+        (
+            ControllerParams,
+            "tracking: {arm_frequency_hz: 0}\n",
+            "controller.tracking.arm_frequency_hz",
+            "(0, inf)",
+        ),
+        (
+            ControllerParams,
+            "tracking: {wheel_frequency_hz: 200}\n",
+            "controller.tracking.wheel_frequency_hz",
+            "(0, 79.58]",
+        ),
+        (
+            ControllerParams,
+            "tracking: {damping_ratio: -1}\n",
+            "controller.tracking.damping_ratio",
+            "(0, inf)",
+        ),
+        (
+            ControllerParams,
+            "tracking: {arm_integral_time_s: -0.1}\n",
+            "controller.tracking.arm_integral_time_s",
+            "[0, inf)",
+        ),
+        (
+            ControllerParams,
+            "tracking: {velocity_filter_s: .inf}\n",
+            "controller.tracking.velocity_filter_s",
+            "finite",
+        ),
+        (ControllerParams, "tracking: {gain: 1}\n", "gain", "unknown"),
         (RobotParams, "m_arm: [1, 2, 3]\n", "robot.m_arm", "exactly 4"),
         (RobotParams, "r: 0\n", "robot.r", "(0, inf)"),
         (RobotParams, "q_arm_lower: [3, -1, -1, -1]\n", "robot.q_arm_lower[0]", "below"),
@@ -66,3 +106,10 @@ def test_bad_yaml_names_the_field_and_range(schema, data, field, words) -> None:
         load_params(schema, data=data)
     assert field in str(info.value)
     assert words in str(info.value)
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.yaml")))
+def test_example_scenarios_load_and_validate(path: Path) -> None:
+    scenario = load_scenario(path)
+    if path.name == "payload_tracking.yaml":
+        assert scenario.controller.tracking.enabled and scenario.plant.tip_payload_mass == 0.5

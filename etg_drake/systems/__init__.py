@@ -17,12 +17,20 @@ DP (Eq. 18)                ``dynamic_parameters.py``   ``dynamic_parameters_proj
 VCC (Eqs. 19–22)           ``virtual_control.py``      ``model.virtual_control``
 TS (Eq. 17)                ``trajectory_scaling.py``   q̈ = −E⁻¹v₁ − u E⁻¹v₂
 DM (Eq. 15)                ``dynamic_model.py``        ``model.dynamics.controls_projected``
+reference model x_r        ``reference_model.py``      ``model.tracking.reference_step``
+tracking PID (ν̈_fb)        ``joint_tracking.py``       ``model.tracking``
 =========================  ==========================  ==============================
+
+The last two are not in the paper: with ``controller.tracking.enabled`` the
+generator runs on its own reference model and the robot tracks it
+(docs/controller.md, "Tracking the reference").
 """
 
 from etg_drake.systems.dynamic_model import DynamicModel
 from etg_drake.systems.dynamic_parameters import DynamicParameters
 from etg_drake.systems.error_block import ErrorBlock
+from etg_drake.systems.joint_tracking import JointTracking
+from etg_drake.systems.reference_model import ReferenceModel
 from etg_drake.systems.rigid_dynamics import RigidDynamics
 from etg_drake.systems.state_projection import StateProjection
 from etg_drake.systems.trajectory_generator import TrajectoryGenerator
@@ -33,6 +41,8 @@ __all__ = [
     "DynamicModel",
     "DynamicParameters",
     "ErrorBlock",
+    "JointTracking",
+    "ReferenceModel",
     "RigidDynamics",
     "StateProjection",
     "TrajectoryGenerator",

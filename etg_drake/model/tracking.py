@@ -1,0 +1,100 @@
+"""Tracking the generator's reference model (an addition to the paper; docs/controller.md).
+
+The paper closes the generator on the measured state: e of Eq. (10) is taken at
+the robot's q, q̇, and DM (Eq. 15) turns the generated q̈ into τ with the model's
+M and c.  Nothing else holds the arm, so the arm's stiffness against a torque the
+model does not know (a payload, a wrong link mass) is only M Λ_P, about
+0.1 N·m/rad at q₄, and such an arm sags until the loop diverges.
+
+With tracking, the generator runs on a reference model x_r = [q_r; q̇_r] that
+integrates the generator's own output (:func:`reference_step`), so the
+reference is the ideal-model trajectory of Eq. (17) whatever the robot does.
+A computed-torque PID on the driven coordinates ν = (φ₁, φ₂, q₁…q₄), whose
+feedback acceleration (:func:`feedback_acceleration`)
+
+    ν̈_fb = K_P (ν_r − ν) + K_D w + K_I ∫ (ν_r − ν) dt,   w = low-passed (ν̇_r − ν̇)
+
+is added to the trajectory as the admissible acceleration N(q) ν̈_fb
+(:func:`shifted_directions`), makes the robot follow.  DM turns it into
+τ_fb = Nᵀ M N ν̈_fb, and because it enters E⁻¹v₁'s slot it is part of b in
+τ = a u + b (Eq. 18): VCC keeps the torque *with* the feedback inside the
+limits, and slows the reference down (smaller u) when the feedback needs room.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q
+from etg_drake.params import TrackingParams
+
+FloatArray = NDArray[np.float64]
+
+_DRIVEN = np.array(DRIVEN)
+N_WHEELS = 2
+"""The first two driven coordinates are the wheel angles; the other four the arm joints."""
+
+
+class TrackingGains(NamedTuple):
+    """Per driven coordinate (φ₁, φ₂, q₁…q₄), in acceleration units (1/s², 1/s, 1/s³)."""
+
+    kp: FloatArray
+    kd: FloatArray
+    ki: FloatArray
+    alpha: float
+    """Coefficient of the velocity-error low-pass, w ← w + α (ν̇_r − ν̇ − w), α = h / (T_f + h)."""
+
+
+def tracking_gains(params: TrackingParams, period: float) -> TrackingGains:
+    """K_P = ω², K_D = 2ζω, K_I = K_P / T_I (0 if T_I = 0) with ω = 2πf per coordinate group."""
+    freq = np.array(
+        [params.wheel_frequency_hz] * N_WHEELS + [params.arm_frequency_hz] * (N_CONTROLS - N_WHEELS)
+    )
+    t_i = np.array(
+        [params.wheel_integral_time_s] * N_WHEELS + [params.arm_integral_time_s] * (N_CONTROLS - N_WHEELS)
+    )
+    omega = 2.0 * math.pi * freq
+    kp = omega**2
+    kd = 2.0 * params.damping_ratio * omega
+    ki = np.divide(kp, t_i, out=np.zeros(N_CONTROLS), where=t_i > 0.0)
+    alpha = period / (params.velocity_filter_s + period)
+    return TrackingGains(kp, kd, ki, alpha)
+
+
+def reference_step(
+    x_r: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray, u: float, h: float
+) -> FloatArray:
+    """The reference model one period on: q̈_r = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17, at x_r), semi-implicit Euler."""
+    x_r = np.asarray(x_r, dtype=float)
+    qddot = -(np.asarray(e_inv_v1, dtype=float) + u * np.asarray(e_inv_v2, dtype=float))
+    qdot = x_r[N_Q:] + h * qddot
+    return np.concatenate([x_r[:N_Q] + h * qdot, qdot])
+
+
+def tracking_errors(x_r: FloatArray, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(ν_r − ν, ν̇_r − ν̇) on the driven coordinates, from [q; q̇] of the reference and of the robot."""
+    x_r = np.asarray(x_r, dtype=float)
+    x = np.asarray(x, dtype=float)
+    return x_r[_DRIVEN] - x[_DRIVEN], x_r[N_Q + _DRIVEN] - x[N_Q + _DRIVEN]
+
+
+def filtered_velocity_error(w_prev: FloatArray, velocity_error: FloatArray, alpha: float) -> FloatArray:
+    """This period's low-passed velocity error w = w_prev + α (ν̇_r − ν̇ − w_prev)."""
+    return w_prev + alpha * (velocity_error - w_prev)
+
+
+def feedback_acceleration(
+    gains: TrackingGains, position_error: FloatArray, filtered_velocity: FloatArray, integral: FloatArray
+) -> FloatArray:
+    """ν̈_fb = K_P (ν_r − ν) + K_D w + K_I ∫(ν_r − ν) dt, shape (6,)."""
+    return gains.kp * position_error + gains.kd * filtered_velocity + gains.ki * integral
+
+
+def shifted_directions(e_inv_v1: FloatArray, n: FloatArray, nu_ddot: FloatArray) -> FloatArray:
+    """E⁻¹v₁ − N(q) ν̈_fb: with it, −(E⁻¹v₁' + u E⁻¹v₂) = q̈(u) of Eq. (17) + N ν̈_fb, so the feedback
+    is part of b in τ = a u + b (Eq. 18)."""
+    return np.asarray(e_inv_v1, dtype=float) - np.asarray(n, dtype=float) @ np.asarray(nu_ddot, dtype=float)

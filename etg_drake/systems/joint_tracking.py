@@ -1,0 +1,70 @@
+"""Joint-space tracking of the reference model (not in the paper): a computed-torque PID on ν."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
+
+from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.model.tracking import (
+    feedback_acceleration,
+    filtered_velocity_error,
+    shifted_directions,
+    tracking_errors,
+    tracking_gains,
+)
+from etg_drake.params import TrackingParams
+from etg_drake.systems._ports import discrete, set_discrete, set_vector, value, vector
+from etg_drake.systems.rigid_dynamics import DynamicsTerms
+
+
+class JointTracking(LeafSystem):
+    """Inputs ``reference`` (18, x_r), ``state`` (18, the robot's [q; q̇]), ``dynamics`` (for N(q)) and
+    ``directions`` (18, from TG); outputs
+
+    * ``directions`` (18): [E⁻¹v₁ − N ν̈_fb, E⁻¹v₂], what DP and TS read instead of TG's, so that
+      the feedback is part of b (Eq. 18) and VCC limits the torque with it;
+    * ``nu_ddot`` (6): the feedback acceleration ν̈_fb on (φ₁, φ₂, q₁…q₄).
+
+    State: [∫(ν_r − ν) dt (6), the low-passed velocity error w (6)], updated every ``period``.
+    """
+
+    def __init__(self, params: TrackingParams, period: float) -> None:
+        super().__init__()
+        self._gains = tracking_gains(params, period)
+        self._h = period
+        self._ref = self.DeclareVectorInputPort("reference", 2 * N_Q)
+        self._x = self.DeclareVectorInputPort("state", 2 * N_Q)
+        self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
+        self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
+        self._state = self.DeclareDiscreteState(2 * N_CONTROLS)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedDiscreteUpdateEvent(self._update)
+        deps = {self.all_input_ports_ticket(), self.xd_ticket()}
+        self._fb = self.DeclareVectorOutputPort(
+            "nu_ddot", N_CONTROLS, self._calc_fb, prerequisites_of_calc=deps
+        )
+        self.DeclareVectorOutputPort("directions", 2 * N_Q, self._calc_directions, prerequisites_of_calc=deps)
+
+    def _terms(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(ν̈_fb, ν_r − ν, w) for this step."""
+        ep, ev = tracking_errors(vector(self._ref, context), vector(self._x, context))
+        s = discrete(context, self._state)
+        w = filtered_velocity_error(s[N_CONTROLS:], ev, self._gains.alpha)
+        return feedback_acceleration(self._gains, ep, w, s[:N_CONTROLS]), ep, w
+
+    def _calc_fb(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, self._terms(context)[0])
+
+    def _calc_directions(self, context: Context, output: BasicVector) -> None:
+        dyn: DynamicsTerms = value(self._dyn, context)
+        d = vector(self._dirs, context)
+        shifted = shifted_directions(d[:N_Q], dyn.n, vector(self._fb, context))
+        set_vector(output, np.concatenate([shifted, d[N_Q:]]))
+
+    def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
+        _, ep, w = self._terms(context)
+        integral = discrete(context, self._state)[:N_CONTROLS] + self._h * ep
+        set_discrete(state, self._state, np.concatenate([integral, w]))
+        return EventStatus.Succeeded()

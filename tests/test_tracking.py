@@ -1,0 +1,175 @@
+"""Tracking the generator's reference model: the pure functions, the two blocks, the gains, the loop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q
+from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.model.dynamics import control_projection, controls
+from etg_drake.model.generator import scaled_acceleration
+from etg_drake.model.tracking import (
+    feedback_acceleration,
+    filtered_velocity_error,
+    reference_step,
+    shifted_directions,
+    tracking_errors,
+    tracking_gains,
+)
+from etg_drake.params import ControllerParams, RobotParams, TrackingParams
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.scenario import paper_scenario
+from etg_drake.simulate import run
+from etg_drake.systems import JointTracking, ReferenceModel
+from etg_drake.systems.rigid_dynamics import DynamicsTerms
+
+ROBOT = RobotParams()
+PARAMS = TrackingParams(enabled=True)
+H = 1e-3
+RNG = np.random.default_rng(7)
+Q = np.array([0.3, -0.2, 0.4, 1.0, 2.0, 0.1, -0.5, 0.6, 0.3])
+
+
+def test_gains_follow_frequency_damping_and_integral_time() -> None:
+    g = tracking_gains(TrackingParams(wheel_frequency_hz=1.0, arm_frequency_hz=3.0, damping_ratio=0.7), H)
+    w = 2 * math.pi * np.array([1.0, 1.0, 3.0, 3.0, 3.0, 3.0])
+    np.testing.assert_allclose(g.kp, w**2)
+    np.testing.assert_allclose(g.kd, 1.4 * w)
+    np.testing.assert_allclose(g.ki, [0.0, 0.0, *(w[2:] ** 2 / 0.5)])  # wheels: T_I = 0 is off
+    assert g.alpha == pytest.approx(H / (0.01 + H))
+    assert tracking_gains(TrackingParams(velocity_filter_s=0.0), H).alpha == 1.0
+
+
+def test_reference_step_integrates_eq17_semi_implicitly() -> None:
+    x = RNG.normal(size=2 * N_Q)
+    d1, d2, u = RNG.normal(size=N_Q), RNG.normal(size=N_Q), 0.3
+    nxt = reference_step(x, d1, d2, u, H)
+    qdd = scaled_acceleration(d1, d2, u)
+    np.testing.assert_allclose(nxt[N_Q:], x[N_Q:] + H * qdd)
+    np.testing.assert_allclose(nxt[:N_Q], x[:N_Q] + H * nxt[N_Q:])
+
+
+def test_errors_and_feedback_are_on_the_driven_coordinates() -> None:
+    x_r, x = RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q)
+    ep, ev = tracking_errors(x_r, x)
+    idx = np.array(DRIVEN)
+    np.testing.assert_allclose(ep, x_r[idx] - x[idx])
+    np.testing.assert_allclose(ev, x_r[N_Q + idx] - x[N_Q + idx])
+    g = tracking_gains(PARAMS, H)
+    w_prev, integral = RNG.normal(size=N_CONTROLS), RNG.normal(size=N_CONTROLS)
+    w = filtered_velocity_error(w_prev, ev, g.alpha)
+    np.testing.assert_allclose(w, (1 - g.alpha) * w_prev + g.alpha * ev)
+    np.testing.assert_allclose(
+        feedback_acceleration(g, ep, w, integral), g.kp * ep + g.kd * w + g.ki * integral
+    )
+
+
+def test_shifted_directions_add_the_feedback_torque_nt_m_n() -> None:
+    """DM of the shifted trajectory = DM of the generator's + Nᵀ M N ν̈_fb, for every u (so it sits in b)."""
+    rigid = RigidModel(ROBOT)
+    qd = RNG.normal(size=N_Q)
+    n, b = null_space_basis(Q, ROBOT), actuation_matrix()
+    m, c, p = rigid.mass_matrix(Q), rigid.bias(Q, qd), control_projection(n, b)
+    d1, d2, fb = RNG.normal(size=N_Q), RNG.normal(size=N_Q), RNG.normal(size=N_CONTROLS)
+    shifted = shifted_directions(d1, n, fb)
+    for u in (0.0, 0.4, 1.0):
+        tau = controls(m, c, p, scaled_acceleration(shifted, d2, u))
+        tau_ff = controls(m, c, p, scaled_acceleration(d1, d2, u))
+        np.testing.assert_allclose(tau, tau_ff + n.T @ m @ n @ fb, atol=1e-10)
+
+
+def _closed_loop_radius(params: TrackingParams, inertia_ratio: float) -> float:
+    """Spectral radius of one driven coordinate under the tracking PID, sampled at H with the diagram's
+    one period of delay, on a plant whose inertia is the model's divided by ``inertia_ratio``.
+
+    State z = [p, v, ∫, w, a_held]; the plant steps like SAP: v += h a_held, p += h v.
+    """
+    g = tracking_gains(params, H)
+    kp, kd, ki = g.kp[-1], g.kd[-1], g.ki[-1]
+    alpha = g.alpha
+    a = np.zeros((5, 5))
+    # controller on the state at k (reference 0): w' = (1-α) w − α v, a' = −kp p + kd w' + ki ∫, ∫' = ∫ − h p
+    a[3] = [0.0, -alpha, 0.0, 1 - alpha, 0.0]
+    a[4] = [-kp, 0.0, ki, 0.0, 0.0] + kd * a[3]
+    a[2] = [-H, 0.0, 1.0, 0.0, 0.0]
+    # plant with the held (previous) acceleration, scaled by the model/true inertia ratio
+    a[1] = [0.0, 1.0, 0.0, 0.0, H * inertia_ratio]
+    a[0] = [1.0, 0.0, 0.0, 0.0, 0.0] + H * a[1]
+    return float(np.max(np.abs(np.linalg.eigvals(a))))
+
+
+@pytest.mark.parametrize("ratio", [1.0 / 3.0, 0.8, 1.0, 1.25])
+def test_default_gains_are_stable_for_the_mismatch_inertia_ratios(ratio: float) -> None:
+    """q₄ with a 0.5 kg payload has ≈ 3× the model's inertia; masses ×0.8 make the model 1.25× heavier."""
+    assert _closed_loop_radius(PARAMS, ratio) < 1.0
+
+
+def test_an_unfiltered_velocity_gain_diverges_on_the_compliant_robot() -> None:
+    """Why velocity_filter_s exists.  The arm torques react on the compliant mount's light bodies;
+    the one-coordinate model above does not have them (there, the filter's lag even narrows the
+    stable range, 29× vs 37× inertia ratio), but on the plant the raw velocity gain diverges at once."""
+    raw = TrackingParams(enabled=True, velocity_filter_s=0.0)
+    outcome = run(paper_scenario("etg", duration=0.2, controller=ControllerParams(tracking=raw)))
+    assert outcome.status == "diverged", outcome.detail
+
+
+def test_reference_model_block_steps_by_reference_step() -> None:
+    x0 = RNG.normal(size=2 * N_Q)
+    blk = ReferenceModel(x0, H)
+    ctx = blk.CreateDefaultContext()
+    np.testing.assert_allclose(blk.GetOutputPort("state").Eval(ctx), x0)
+    d = RNG.normal(size=2 * N_Q)
+    blk.GetInputPort("directions").FixValue(ctx, d)
+    blk.GetInputPort("u").FixValue(ctx, [0.6])
+    state = blk.AllocateDiscreteVariables()
+    blk.CalcForcedDiscreteVariableUpdate(ctx, state)
+    np.testing.assert_allclose(
+        state.get_vector(0).CopyToVector(), reference_step(x0, d[:N_Q], d[N_Q:], 0.6, H)
+    )
+    with pytest.raises(ValueError, match="18 entries"):
+        ReferenceModel(np.zeros(9), H)
+
+
+def test_joint_tracking_block_equals_the_pure_functions_and_integrates() -> None:
+    blk = JointTracking(PARAMS, H)
+    ctx = blk.CreateDefaultContext()
+    x_r, x, d = RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q)
+    n = null_space_basis(Q, ROBOT)
+    z9, z6 = np.zeros((N_Q, N_Q)), np.zeros((N_CONTROLS, N_Q))
+    blk.GetInputPort("reference").FixValue(ctx, x_r)
+    blk.GetInputPort("state").FixValue(ctx, x)
+    blk.GetInputPort("dynamics").FixValue(ctx, DynamicsTerms(z9, np.zeros(N_Q), n, n, z6, z6, np.zeros(6)))
+    blk.GetInputPort("directions").FixValue(ctx, d)
+    s0 = RNG.normal(size=2 * N_CONTROLS)
+    ctx.SetDiscreteState(s0)
+    g = tracking_gains(PARAMS, H)
+    ep, ev = tracking_errors(x_r, x)
+    w = filtered_velocity_error(s0[N_CONTROLS:], ev, g.alpha)
+    fb = feedback_acceleration(g, ep, w, s0[:N_CONTROLS])
+    np.testing.assert_allclose(blk.GetOutputPort("nu_ddot").Eval(ctx), fb)
+    out = blk.GetOutputPort("directions").Eval(ctx)
+    np.testing.assert_allclose(out[:N_Q], shifted_directions(d[:N_Q], n, fb))
+    np.testing.assert_allclose(out[N_Q:], d[N_Q:])
+    state = blk.AllocateDiscreteVariables()
+    blk.CalcForcedDiscreteVariableUpdate(ctx, state)
+    np.testing.assert_allclose(state.get_vector(0).CopyToVector(), [*(s0[:N_CONTROLS] + H * ep), *w])
+
+
+def test_tracking_loop_follows_its_reference_on_the_nominal_robot() -> None:
+    """The robot stays on the generator's reference; the reference's generator sees no robot at all."""
+    sc = paper_scenario("etg", duration=1.5, controller=ControllerParams(tracking=PARAMS))
+    outcome = run(sc)
+    assert outcome.status == "ok", outcome.detail
+    assert set(outcome.built.blocks) >= {"reference", "tracking", "ts"}
+    ref, q = outcome.log["reference"], outcome.log["q"]
+    k = min(len(ref), len(q))
+    gap = np.max(np.abs(ref[:k, :N_Q] - q[:k]), axis=0)
+    assert np.all(gap[[0, 1, 2]] < 2e-3), gap  # platform, m and rad
+    assert np.all(gap[5:] < 2e-3), gap  # arm joints, rad
+    assert np.all(gap[3:5] < 5e-2), gap  # wheel angles (compliant mount, contact), rad
+    assert outcome.log["nu_ddot"].shape[1] == N_CONTROLS
+    # the reference moves: this is not a robot standing still
+    assert np.linalg.norm(ref[k - 1, :2] - ref[0, :2]) > 0.01
