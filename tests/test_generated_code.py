@@ -44,6 +44,28 @@ def test_compiled_kernels_equal_the_interpreted_generated_code(name: str) -> Non
         np.testing.assert_allclose(compiled(*args), reference(*args), rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("name", _kernels.ARRAY_KERNELS)
+def test_array_kernels_equal_the_tuple_kernel(name: str) -> None:
+    """tg_terms_into (state and constant arrays in, output array written) is tg_terms, compiled and
+    interpreted, at random arguments."""
+    from etg_drake.model._generated import TG_CONSTANTS
+
+    assert name == "tg_terms_into"
+    reference = _kernels.interpreted("tg_terms")
+    state_index = [0, 1, 2, 5, 6, 7, 8, 11, 14, 15, 16, 17]  # tg_terms' q, q̇ arguments in [q; q̇]
+    rng = np.random.default_rng(8)
+    for fn in (_kernels.compiled(name), _kernels.interpreted(name)):
+        for _ in range(20):
+            args = _random_arguments("tg_terms", rng)
+            x = rng.uniform(0.2, 1.2, size=18)
+            x[state_index] = args[:12]
+            p = np.array(args[12:])
+            assert p.size == len(TG_CONSTANTS)
+            out = np.full(39, np.nan)
+            fn(x, p, out)
+            np.testing.assert_allclose(out, reference(*args), rtol=1e-12, atol=1e-12)
+
+
 def test_a_compiled_division_by_zero_raises_as_in_python() -> None:
     """The callers rely on ZeroDivisionError to report a singular 𝒥_R (numba's error_model="python")."""
     args = _random_arguments("tg_terms", np.random.default_rng(0))

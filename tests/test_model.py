@@ -205,3 +205,61 @@ def test_error_of_eq10_is_the_same_on_both_paths(ctrl: ControllerParams) -> None
     np.testing.assert_allclose(error(q, qd, TARGET, ROBOT, ctrl), dense, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(dense[6:], pfaffian(q, ROBOT) @ qd, rtol=1e-12)
     np.testing.assert_allclose(dense[:3], end_effector_position(q, ROBOT) - TARGET, rtol=1e-12)
+
+
+@pytest.mark.parametrize("ctrl", [CTRL, OTHER_SPLIT], ids=["default-split", "other-split"])
+def test_error_model_gives_the_terms_of_error_terms(ctrl: ControllerParams) -> None:
+    """The error block's per-step path (constants prepared once, tg_terms_into) is error_terms."""
+    from etg_drake.model.generator import ErrorModel, error_terms
+
+    model = ErrorModel(TARGET, ROBOT, ctrl)
+    for q, qd in random_states(6, seed=11):
+        fast = model(np.concatenate([q, qd]))
+        ref = error_terms(q, qd, TARGET, ROBOT, ctrl)
+        for name in ("error", "q", "qdot", "raw", "rhs"):
+            a, b = getattr(fast, name), getattr(ref, name)
+            if b is None:
+                assert a is None
+            else:
+                np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12, err_msg=name)
+        np.testing.assert_allclose(fast.platform, ref.platform, rtol=1e-12, atol=1e-12)
+        if ref.dense is not None:
+            assert fast.dense is not None
+            for a, b in zip(fast.dense, ref.dense, strict=True):
+                np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+def test_error_model_reports_a_singular_configuration() -> None:
+    from etg_drake.model.generator import ErrorModel
+
+    stretched = Q0.copy()
+    stretched[Q3] = stretched[Q4] = 0.0  # elbow straight: a division by zero in the generated terms
+    model = ErrorModel(TARGET, ROBOT, CTRL)
+    with pytest.raises(SingularConfigurationError, match="singular"):
+        model(np.concatenate([stretched, np.zeros(N_Q)]))
+
+
+@pytest.mark.parametrize(("q", "qd"), random_states(4, seed=12))
+def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray, qd: np.ndarray) -> None:
+    """directions_into / scaled_acceleration_into (what TG and TS run) against the plain functions."""
+    from etg_drake.model.generator import (
+        directions_from_terms,
+        directions_into,
+        error_terms,
+        scaled_acceleration,
+        scaled_acceleration_into,
+    )
+
+    terms = error_terms(q, qd, TARGET, ROBOT, CTRL)
+    x1, x2 = directions_from_terms(terms, TARGET, ROBOT, CTRL)
+    out = np.full(2 * N_Q, np.nan)
+    assert directions_into(terms, out)
+    np.testing.assert_allclose(out, np.concatenate([x1, x2]), rtol=1e-12, atol=1e-12)
+    for u in (1.0, 0.3, 0.0):
+        qdd = np.empty(N_Q)
+        scaled_acceleration_into(out, u, qdd)
+        np.testing.assert_allclose(qdd, scaled_acceleration(x1, x2, u), rtol=1e-12, atol=1e-12)
+    other = error_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT)
+    untouched = np.full(2 * N_Q, np.nan)
+    assert not directions_into(other, untouched)  # other splits solve densely
+    assert np.all(np.isnan(untouched))

@@ -233,6 +233,16 @@ def build() -> str:
     )
     args = "x_c, y_c, th, a1, a2, a3, a4, thd, v1, v2, v3, v4, r, d, x_r, y_r, z_base, l1, l2, l3, l4, "
     args += "w1, w2, w3, w4, lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4"
+    # tg_terms_into: the same body, reading q, q̇ from the state x = [q; q̇] (18) and the constants
+    # from one array p (in tg_terms' order after q̇), writing the outputs into ``out`` (no tuple).
+    state_names = args.split(", ")[:12]
+    state_index = (0, 1, 2, 5, 6, 7, 8, 11, 14, 15, 16, 17)  # x_c y_c θ q1..q4, θ̇ q̇1..q̇4 in [q; q̇]
+    const_names = args.split(", ")[12:]
+    into_unpack = [
+        "    " + ", ".join(state_names) + " = " + ", ".join(f"x[{i}]" for i in state_index),
+        "    " + ", ".join(const_names) + " = " + ", ".join(f"p[{i}]" for i in range(len(const_names))),
+    ]
+    into_body = [*into_unpack, *body, *[f"    out[{i}] = {name}" for i, name in enumerate(outs)]]
 
     zsig = "a1, a2, a3, a4, v1, v2, v3, v4, r, d, x_r, y_r, l1, l2, l3, l4"
     zbody = [*zlines, "    return (" + ", ".join(zout) + ")"]
@@ -259,6 +269,16 @@ def build() -> str:
         '    T (3), DT on q1..q4 (3x4 row-major), D²T[v,v] (3)."""',
         *body,
         "    return (" + ", ".join(outs) + ")",
+        "",
+        "",
+        f"TG_CONSTANTS = {tuple(const_names)!r}",
+        '"""The entries of ``tg_terms_into``\'s constant array ``p``, in order."""',
+        "",
+        "",
+        "def tg_terms_into(x, p, out):  # type: ignore[no-untyped-def]",
+        '    """``tg_terms`` at x = [q; q̇] (18) with the constants p (TG_CONSTANTS), written into',
+        '    ``out`` (39, the same order as tg_terms\' tuple): no argument or result tuples."""',
+        *into_body,
         "",
         "",
         f"def null_space_terms({_typed(zsig)}) -> tuple[float, ...]:",

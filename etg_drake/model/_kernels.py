@@ -28,17 +28,19 @@ from typing import Any
 from etg_drake._jit import JIT_ENV, LazyKernel, compile_function, jit_enabled
 from etg_drake.model import _generated
 
-__all__ = ["JIT_ENV", "KERNELS", "compiled", "interpreted", "jit_enabled"]
+__all__ = ["ARRAY_KERNELS", "JIT_ENV", "KERNELS", "compiled", "interpreted", "jit_enabled"]
 
 KERNELS = ("tg_terms", "null_space_terms", "objective_terms")
+"""The kernels of scalar arguments that return a tuple of floats."""
+ARRAY_KERNELS = ("tg_terms_into",)
+"""The kernels that read arrays and write into an output array (the error block's per-step path)."""
 
 Kernel = Callable[..., tuple[float, ...]]
 
 
-def interpreted(name: str) -> Kernel:
+def interpreted(name: str) -> Any:
     """The plain-Python generated function ``name``."""
-    fn: Kernel = getattr(_generated, name)
-    return fn
+    return getattr(_generated, name)
 
 
 class _Lazy:
@@ -48,7 +50,7 @@ class _Lazy:
     def __init__(self, name: str) -> None:
         self.name = name
 
-    def __call__(self, *args: float) -> tuple[float, ...]:
+    def __call__(self, *args: Any) -> Any:
         fn = LazyKernel(interpreted(self.name)).impl  # compiled, or interpreted under ETG_DRAKE_JIT=0
         globals()[self.name] = fn
         return fn(*args)
@@ -65,3 +67,6 @@ null_space_terms: Kernel = _Lazy("null_space_terms")
 """See :func:`etg_drake.model._generated.null_space_terms`."""
 objective_terms: Kernel = _Lazy("objective_terms")
 """See :func:`etg_drake.model._generated.objective_terms`."""
+tg_terms_into: Callable[..., None] = _Lazy("tg_terms_into")
+"""See :func:`etg_drake.model._generated.tg_terms_into`: ``tg_terms`` from x = [q; q̇] and a constant
+array, written into an output array (what :class:`~etg_drake.model.generator.ErrorModel` calls)."""

@@ -20,11 +20,21 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.coordinates import N_Q, Q1, Q4, THETA, X_C, Y_C
+from etg_drake.model import _kernels
 from etg_drake.model.constraints import pfaffian, pfaffian_rate_times_qdot
-from etg_drake.model.transversality import _call_generated, is_default_split, terms_for_split
+from etg_drake.model.transversality import (
+    _call_generated,
+    default_split_singular,
+    generated_constants,
+    is_default_split,
+    terms_for_split,
+)
 from etg_drake.params import ControllerParams, RobotParams
 
 FloatArray = NDArray[np.float64]
+
+N_RAW = 39
+"""Length of the generated ``tg_terms`` output (k, J, D²k, T, ∂T/∂q, D²T)."""
 
 
 class GeneratorTerms(NamedTuple):
@@ -93,7 +103,8 @@ def _dense_directions(
 def block_solve(
     raw: FloatArray, cos_th: float, sin_th: float, w: float, rhs: FloatArray, out: FloatArray
 ) -> bool:
-    """x = E⁻¹ b for each row b of ``rhs`` (k × 9) into ``out`` (k × 9), default split; False if singular.
+    """x = E⁻¹ b for each row b of ``rhs`` (k × 9) into ``out`` (9 k, row after row), default split;
+    False if singular (``out`` then untouched).
 
     E is block-structured: the A rows (Eq. 25) give the platform accelerations
     from σ = φ̈₁ + φ̈₂ and δ = φ̈₁ − φ̈₂; the k_z row and the three transversality
@@ -155,15 +166,16 @@ def block_solve(
         r1 = b1 - b8 - j1t * b6 - (j11 * qa1 + j12 * qa2 + j13 * qa3 + j14 * qa4)
         sigma = (r0 * j1t - r1 * j0t) / det2
         delta = (c * r1 - s * r0) / (w * det2)
-        out[k, 0] = b7 + c * sigma
-        out[k, 1] = b8 + s * sigma
-        out[k, 2] = b6 + w * delta
-        out[k, 3] = 0.5 * (sigma + delta)
-        out[k, 4] = 0.5 * (sigma - delta)
-        out[k, 5] = qa1
-        out[k, 6] = qa2
-        out[k, 7] = qa3
-        out[k, 8] = qa4
+        o = 9 * k
+        out[o] = b7 + c * sigma
+        out[o + 1] = b8 + s * sigma
+        out[o + 2] = b6 + w * delta
+        out[o + 3] = 0.5 * (sigma + delta)
+        out[o + 4] = 0.5 * (sigma - delta)
+        out[o + 5] = qa1
+        out[o + 6] = qa2
+        out[o + 7] = qa3
+        out[o + 8] = qa4
     return True
 
 
@@ -206,6 +218,43 @@ def error_terms(
     lp, lv, lii = controller.lambda_p, controller.lambda_v, controller.lambda_ii
     assemble_error(raw, qdot, target, c, s, w, lp, lv, lii, e, rhs)
     return ErrorTerms(e, q, qdot, raw, rhs, (c, s, w), None)
+
+
+class ErrorModel:
+    """:func:`error_terms` with its constants prepared once (what the error block calls every step).
+
+    Reads the state x = [q; q̇] (18) as it comes from the projection; for the default split the
+    generated terms are written by ``tg_terms_into`` straight into an array (no argument or result
+    tuples).  Gives the same :class:`ErrorTerms` as :func:`error_terms` (tests/test_model.py).
+    """
+
+    def __init__(self, target: FloatArray, robot: RobotParams, controller: ControllerParams) -> None:
+        self.target = np.array(target, dtype=float)
+        self.robot = robot
+        self.controller = controller
+        self.default_split = is_default_split(controller)
+        self.constants = np.array(generated_constants(robot, controller.penalty_weights), dtype=float)
+        self.half_r = 0.5 * robot.r
+        self.w = self.half_r / robot.d
+        self.gains = (controller.lambda_p, controller.lambda_v, controller.lambda_ii)
+
+    def __call__(self, x: FloatArray) -> ErrorTerms:
+        """The terms at the state x = [q; q̇] (a float64 array of 18; its halves are kept as q, q̇)."""
+        q, qdot = x[:N_Q], x[N_Q:]
+        if not self.default_split:
+            return error_terms(q, qdot, self.target, self.robot, self.controller)
+        raw = np.empty(N_RAW)
+        try:
+            _kernels.tg_terms_into(x, self.constants, raw)
+        except ZeroDivisionError:
+            raise default_split_singular(q.tolist()) from None
+        th = float(x[THETA])
+        c, s = self.half_r * math.cos(th), self.half_r * math.sin(th)
+        e = np.empty(N_Q)
+        rhs = np.empty((2, N_Q))
+        lp, lv, lii = self.gains
+        assemble_error(raw, qdot, self.target, c, s, self.w, lp, lv, lii, e, rhs)
+        return ErrorTerms(e, q, qdot, raw, rhs, (c, s, self.w), None)
 
 
 @kernel
@@ -271,9 +320,19 @@ def _structured(terms: ErrorTerms, rhs: FloatArray) -> FloatArray | None:
     """E⁻¹ b for the rows b of ``rhs`` by :func:`block_solve` (default split); None if a block is singular."""
     if terms.raw is None:
         return None
-    out = np.empty_like(rhs)
+    out = np.empty(rhs.size)
     c, s, w = terms.platform
-    return out if block_solve(terms.raw, c, s, w, rhs, out) else None
+    return out.reshape(rhs.shape) if block_solve(terms.raw, c, s, w, rhs, out) else None
+
+
+def directions_into(terms: ErrorTerms, out: FloatArray) -> bool:
+    """[E⁻¹v₁; E⁻¹v₂] (18) into ``out`` by :func:`block_solve` (the TG block's per-step path);
+    False, with ``out`` untouched, for another split or a singular block (then use
+    :func:`directions_from_terms`, which solves densely)."""
+    if terms.raw is None or terms.rhs is None:
+        return False
+    c, s, w = terms.platform
+    return bool(block_solve(terms.raw, c, s, w, terms.rhs, out))
 
 
 def directions_from_terms(
@@ -290,6 +349,15 @@ def directions_from_terms(
 def scaled_acceleration(e_inv_v1: FloatArray, e_inv_v2: FloatArray, u: float) -> FloatArray:
     """q̈ = −E⁻¹v₁ − u E⁻¹v₂: the scaled trajectory of Eq. (17) (TS block of Fig. 2)."""
     return -(e_inv_v1 + u * e_inv_v2)
+
+
+@kernel
+def scaled_acceleration_into(directions: FloatArray, u: float, out: FloatArray) -> None:
+    """q̈ = −(E⁻¹v₁ + u E⁻¹v₂) of Eq. (17) into ``out`` from ``directions`` = [E⁻¹v₁; E⁻¹v₂] (18):
+    :func:`scaled_acceleration` elementwise (what TS runs, and TG with u = 1 for Eq. 12)."""
+    n = out.shape[0]
+    for i in range(n):
+        out[i] = -(directions[i] + u * directions[n + i])
 
 
 def tg_directions(

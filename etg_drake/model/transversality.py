@@ -100,6 +100,11 @@ def generated_arguments(
     )  # fmt: skip
 
 
+def generated_constants(robot: RobotParams, weights: list[float]) -> tuple[float, ...]:
+    """The constant arguments of ``tg_terms`` (those after q̇), in order: ``tg_terms_into``'s array p."""
+    return generated_arguments([0.0] * N_Q, [0.0] * N_Q, robot, weights)[12:]
+
+
 def _call_generated(
     ql: list[float], vl: list[float], robot: RobotParams, weights: list[float]
 ) -> tuple[float, ...]:
@@ -107,10 +112,15 @@ def _call_generated(
     try:
         return _kernels.tg_terms(*generated_arguments(ql, vl, robot, weights))
     except ZeroDivisionError:
-        raise SingularConfigurationError(
-            f"the default 𝒥_R is singular at q = {np.round(ql, 4).tolist()} "
-            "(arm reach ρ = 0 or q₃-elbow stretched: l₃ sin q₃ + l₄ sin(q₃+q₄) = 0)"
-        ) from None
+        raise default_split_singular(ql) from None
+
+
+def default_split_singular(ql: list[float] | FloatArray) -> SingularConfigurationError:
+    """The error for a division by zero in the generated terms at q = ``ql`` (default split)."""
+    return SingularConfigurationError(
+        f"the default 𝒥_R is singular at q = {np.round(ql, 4).tolist()} "
+        "(arm reach ρ = 0 or q₃-elbow stretched: l₃ sin q₃ + l₄ sin(q₃+q₄) = 0)"
+    )
 
 
 def _default_terms(out: tuple[float, ...]) -> TransversalityTerms:

@@ -25,6 +25,13 @@ def value(port: Any, context: Any) -> Any:
     return port.Eval(context)
 
 
+def storage(output: Any) -> NDArray[np.float64]:
+    """The writable float64 view of a ``BasicVector`` output's own storage (a kernel writes into it;
+    an ``Eval`` of the port hands out a copy, so nothing outside sees it change)."""
+    x: NDArray[np.float64] = output.get_mutable_value()
+    return x
+
+
 def set_vector(output: Any, x: NDArray[np.float64]) -> None:
     """Write the float64 array ``x`` into a ``BasicVector`` output."""
     output.SetFromVector(x)

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.model.dynamics import affine_controls_into
-from etg_drake.systems._ports import set_vector, value, vector
+from etg_drake.systems._ports import set_vector, storage, value, vector
 from etg_drake.systems.rigid_dynamics import DynamicsTerms
 
 
@@ -32,9 +31,8 @@ class DynamicParameters(LeafSystem):
 
     def _calc_ab(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
-        ab = np.empty(2 * N_CONTROLS)
-        affine_controls_into(dyn.pm, dyn.pc, vector(self._dirs, context), ab)  # Eq. (18)
-        set_vector(output, ab)
+        # Eq. (18), written into the output's own storage
+        affine_controls_into(dyn.pm, dyn.pc, vector(self._dirs, context), storage(output))
 
     def _calc_a(self, context: Context, output: BasicVector) -> None:
         set_vector(output, vector(self._ab, context)[:N_CONTROLS])

@@ -9,9 +9,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import ErrorTerms, error_terms
+from etg_drake.model.generator import ErrorModel, ErrorTerms, error_terms
 from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.systems._ports import set_vector, state, value
+from etg_drake.systems._ports import set_vector, value, vector
 
 
 class ErrorBlock(LeafSystem):
@@ -26,6 +26,7 @@ class ErrorBlock(LeafSystem):
         self._target = np.asarray(target, dtype=float)
         self._robot = robot
         self._controller = controller
+        self._model = ErrorModel(self._target, robot, controller)  # the constants, prepared once
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         model = error_terms(np.zeros(N_Q) + 0.1, np.zeros(N_Q), self._target, robot, controller)
         self._terms = self.DeclareAbstractOutputPort(
@@ -39,8 +40,8 @@ class ErrorBlock(LeafSystem):
         )
 
     def _calc_terms(self, context: Any, output: Any) -> None:
-        q, qdot = state(self._state, context, N_Q)
-        output.set_value(error_terms(q, qdot, self._target, self._robot, self._controller))
+        # error_terms(q, q̇, target, robot, controller), its constants prepared once
+        output.set_value(self._model(vector(self._state, context)))
 
     def _calc_e(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)

@@ -7,9 +7,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import ErrorTerms, directions_from_terms
+from etg_drake.model.generator import (
+    ErrorTerms,
+    directions_from_terms,
+    directions_into,
+    scaled_acceleration_into,
+)
 from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.systems._ports import set_vector, value, vector
+from etg_drake.systems._ports import set_vector, storage, value, vector
 
 
 class TrajectoryGenerator(LeafSystem):
@@ -37,9 +42,11 @@ class TrajectoryGenerator(LeafSystem):
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)
-        x1, x2 = directions_from_terms(terms, self._target, self._robot, self._controller)
-        set_vector(output, np.concatenate([x1, x2]))
+        # the block solve writes into the output's own storage; the dense solve where it cannot
+        if not directions_into(terms, storage(output)):
+            x1, x2 = directions_from_terms(terms, self._target, self._robot, self._controller)
+            set_vector(output, np.concatenate([x1, x2]))
 
     def _calc_qddot(self, context: Context, output: BasicVector) -> None:
-        d = vector(self._dirs, context)
-        set_vector(output, -(d[:N_Q] + d[N_Q:]))
+        # −(E⁻¹v₁ + E⁻¹v₂): Eq. (17) at u = 1
+        scaled_acceleration_into(vector(self._dirs, context), 1.0, storage(output))

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import scaled_acceleration
-from etg_drake.systems._ports import set_vector, vector
+from etg_drake.model.generator import scaled_acceleration_into
+from etg_drake.systems._ports import storage, vector
 
 
 class TrajectoryScaling(LeafSystem):
@@ -21,5 +21,5 @@ class TrajectoryScaling(LeafSystem):
         )
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        d = vector(self._dirs, context)
-        set_vector(output, scaled_acceleration(d[:N_Q], d[N_Q:], float(vector(self._u, context)[0])))
+        u = float(vector(self._u, context)[0])
+        scaled_acceleration_into(vector(self._dirs, context), u, storage(output))
