@@ -40,20 +40,27 @@ def compile_function(fn: Callable[P, R]) -> Callable[P, R]:
 
 
 class LazyKernel(Generic[P, R]):
-    """Calls ``fn`` compiled on first use (or interpreted under ``ETG_DRAKE_JIT=0``)."""
+    """Calls ``fn`` compiled on first use (or interpreted under ``ETG_DRAKE_JIT=0``).
+
+    Per-step callers call ``kernel.impl(...)``: after the first use ``impl`` is a plain attribute,
+    which saves the ``__call__`` frame and its argument repacking (≈ 0.4 µs a call).
+    """
+
+    impl: Callable[P, R]
+    """The function calls go to (compiled or loaded on the first access, then kept)."""
 
     def __init__(self, fn: Callable[P, R]) -> None:
         self.interpreted = fn
-        self._impl: Callable[P, R] | None = None
         self.__doc__ = fn.__doc__
         self.__name__ = getattr(fn, "__name__", "kernel")
 
-    @property
-    def impl(self) -> Callable[P, R]:
-        """The function calls go to (compiling or loading it now if needed)."""
-        if self._impl is None:
-            self._impl = compile_function(self.interpreted) if jit_enabled() else self.interpreted
-        return self._impl
+    def __getattr__(self, name: str) -> Callable[P, R]:
+        # only reached while ``impl`` is not yet an instance attribute
+        if name != "impl":
+            raise AttributeError(name)
+        impl = compile_function(self.interpreted) if jit_enabled() else self.interpreted
+        self.impl = impl
+        return impl
 
     def __call__(self, *args: P.args, **kwargs: P.kwargs) -> R:
         return self.impl(*args, **kwargs)

@@ -96,6 +96,7 @@ class RigidModel:
         self._generated = _generated_kernel(self.fingerprint)
         r = self.robot.r
         self._fric = (r * self.robot.mu_c, r / self.v_s, r * r * self.robot.mu_v)
+        self._rd = (r, self.robot.d)
         plant = MultibodyPlant(0.0)
         Parser(plant).AddModelsFromString(render_sdf(self.robot, params), "sdf")
         platform = plant.GetBodyByName(PLATFORM_BODY)
@@ -201,20 +202,11 @@ class RigidModel:
         pm = np.empty((6, N_Q))
         pc = np.empty(6)
         coulomb, gain, viscous = self._fric
-        self._generated(
-            np.asarray(q, dtype=np.float64),
-            np.asarray(qdot, dtype=np.float64),
-            self.robot.r,
-            self.robot.d,
-            coulomb,
-            gain,
-            viscous,
-            m,
-            c,
-            n,
-            pm,
-            pc,
-        )
+        r, d = self._rd
+        self._generated.impl(
+            np.asarray(q, dtype=np.float64), np.asarray(qdot, dtype=np.float64), r, d, coulomb, gain, viscous,
+            m, c, n, pm, pc,
+        )  # fmt: skip
         return m, c, n, pm, pc
 
     def mass_matrix_and_bias(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
