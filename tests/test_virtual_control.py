@@ -107,3 +107,36 @@ def test_random_a_b_keep_limited_controls_inside_margins_or_minimise_violation(s
 def test_least_violating_prefers_larger_u_on_ties() -> None:
     a, b = np.array([0.0]), np.array([0.5])
     assert least_violating(a, b, LO[:1], HI[:1]) == 1.0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_virtual_control_step_is_the_plain_chain_of_eqs20_to_22(seed: int) -> None:
+    """The VCC's compiled step (ρ, u_rec, Eq. 20 selection) against the plain functions it mirrors."""
+    from etg_drake.model.virtual_control import (
+        growth_coefficient,
+        recover,
+        safety_margins,
+        select_virtual_control,
+        virtual_control_step,
+    )
+
+    rng = np.random.default_rng(seed)
+    lo, hi = safety_margins(np.array([-0.2, -0.2, -1.0]), np.array([0.2, 0.2, 1.0]), 0.1)
+    idx = np.array([0, 1, 4], dtype=np.int64)
+    empty = 0
+    for trial in range(300):
+        ab = rng.normal(scale=0.3, size=12)
+        if trial % 7 == 0:
+            ab[idx[trial % 3]] = 0.0  # a zero slope: feasible or empty depending on b
+        e = rng.normal(size=9)
+        u_prev = float(rng.uniform(0.0, 1.0))
+        u, found = virtual_control_step(ab, e, u_prev, idx, lo, hi, 0.5, 2.0, 0.01)
+        rho = growth_coefficient(math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2), 0.5, 2.0)
+        ref = select_virtual_control(ab[idx], ab[6 + idx], lo, hi, recover(u_prev, rho, 0.01))
+        if found:
+            assert ref.feasible
+            assert u == pytest.approx(ref.u, rel=1e-12, abs=1e-12)
+        else:
+            assert not ref.feasible and math.isnan(u)
+            empty += 1
+    assert 0 < empty < 300  # both branches were exercised

@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from etg_drake._jit import kernel
+
 FloatArray = NDArray[np.float64]
 
 U_MIN = 0.0
@@ -125,3 +127,51 @@ def select_virtual_control(
     if u_rec < u_lo:
         return VirtualControl(u_lo, True)
     return VirtualControl(u_rec, True)
+
+
+@kernel
+def virtual_control_step(
+    ab: FloatArray,
+    e: FloatArray,
+    u_prev: float,
+    idx: NDArray[np.int64],
+    lo_eps: FloatArray,
+    hi_eps: FloatArray,
+    rho_min: float,
+    rho_max: float,
+    dt: float,
+) -> tuple[float, bool]:
+    """(u, True) for this step from ``ab`` = [a; b] (Eq. 18), e (Eq. 10) and the last u — what VCC
+    runs: ‖k − p_f‖ = ‖e[0:3]‖, ρ (Eq. 22), u_rec (Eq. 21), then :func:`select_virtual_control`
+    for the limited controls ``idx`` (Eq. 20), the same operations in the same order.
+
+    Returns (nan, False) when the intersection of Eq. (20) is empty: the caller then takes the
+    least-violating u by :func:`select_virtual_control`.  Compiled by numba (:mod:`etg_drake._jit`).
+    """
+    ex, ey, ez = e[0], e[1], e[2]
+    dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+    rho = rho_max - (rho_max - rho_min) * math.exp(-dist)  # growth_coefficient
+    u_rec = 1.0 - (1.0 - u_prev) * math.exp(-dt / rho)  # recover
+    n_c = ab.shape[0] // 2
+    u_lo, u_hi = U_MIN, U_MAX
+    for k in range(idx.shape[0]):  # feasible_interval (Python's max/min: keep the first unless exceeded)
+        ai, bi, li, hi_k = ab[idx[k]], ab[n_c + idx[k]], lo_eps[k], hi_eps[k]
+        if ai > 0.0:
+            lo_k, up_k = (li - bi) / ai, (hi_k - bi) / ai
+        elif ai < 0.0:
+            lo_k, up_k = (hi_k - bi) / ai, (li - bi) / ai
+        elif not li <= bi <= hi_k:
+            return math.nan, False
+        else:
+            continue
+        if lo_k > u_lo:
+            u_lo = lo_k
+        if up_k < u_hi:
+            u_hi = up_k
+    if u_lo > u_hi:
+        return math.nan, False
+    if u_rec > u_hi:
+        return u_hi, True
+    if u_rec < u_lo:
+        return u_lo, True
+    return u_rec, True

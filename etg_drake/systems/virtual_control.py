@@ -9,11 +9,13 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Even
 
 from etg_drake.coordinates import CONTROL_NAMES, N_CONTROLS, N_Q
 from etg_drake.model.virtual_control import (
+    FloatArray,
     VirtualControl,
     growth_coefficient,
     recover,
     safety_margins,
     select_virtual_control,
+    virtual_control_step,
 )
 from etg_drake.params import ControllerParams
 from etg_drake.systems._ports import as_drake, discrete, set_discrete, vector
@@ -33,7 +35,7 @@ class VirtualControlCalculator(LeafSystem):
     def __init__(self, controller: ControllerParams) -> None:
         super().__init__()
         self._c = controller
-        self._idx = np.array([CONTROL_NAMES.index(n) for n in controller.limited_controls], dtype=int)
+        self._idx = np.array([CONTROL_NAMES.index(n) for n in controller.limited_controls], dtype=np.int64)
         self._lo, self._hi = safety_margins(
             np.array(controller.tau_min), np.array(controller.tau_max), controller.eps_tau
         )
@@ -56,11 +58,22 @@ class VirtualControlCalculator(LeafSystem):
 
     def _select(self, context: Context) -> VirtualControl:
         u_prev = float(context.get_discrete_state(self._state_i).GetAtIndex(0))
-        ex, ey, ez = vector(self._e, context)[:3].tolist()
+        ab, e = vector(self._ab, context), vector(self._e, context)
+        u, found = virtual_control_step.impl(
+            ab, e, u_prev, self._idx, self._lo, self._hi, self._rho_min, self._rho_max, self._period
+        )
+        if found:
+            return VirtualControl(u, True)
+        return self._select_plain(u_prev, ab, e)  # empty intersection: least violation
+
+    def _select_plain(self, u_prev: float, ab_arr: FloatArray, e: FloatArray) -> VirtualControl:
+        """What :func:`virtual_control_step` computes, by the plain functions (and for an empty
+        intersection of Eq. (20), which it leaves to them)."""
+        ex, ey, ez = e[:3].tolist()
         dist = math.sqrt(ex * ex + ey * ey + ez * ez)  # ‖k − p_f‖
         rho = growth_coefficient(dist, self._rho_min, self._rho_max)
         u_rec = recover(u_prev, rho, self._period)
-        ab = vector(self._ab, context).tolist()
+        ab = ab_arr.tolist()
         a = [ab[i] for i in self._idx_list]
         b = [ab[i] for i in self._b_list]
         return select_virtual_control(a, b, self._lo_list, self._hi_list, u_rec)
