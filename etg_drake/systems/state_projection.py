@@ -26,6 +26,7 @@ class StateProjection(LeafSystem):
         n_x = state_map.num_positions + state_map.num_velocities
         self._x = self.DeclareVectorInputPort("plant_state", n_x)
         self._theta = self.DeclareDiscreteState(1)
+        self._theta_i = int(self._theta)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         # q and qdot read this one cached projection, computed once per step
         self._both = self.DeclareVectorOutputPort(
@@ -45,7 +46,7 @@ class StateProjection(LeafSystem):
         )
 
     def _project(self, context: Context) -> NDArray[np.float64]:
-        theta_ref = float(context.get_discrete_state(int(self._theta)).GetAtIndex(0))
+        theta_ref = float(context.get_discrete_state(self._theta_i).GetAtIndex(0))
         return self._map.to_paper_state(vector(self._x, context), theta_ref)
 
     def _calc_both(self, context: Context, output: BasicVector) -> None:
