@@ -10,7 +10,7 @@ reused by the loggers that sample it, instead of being computed again.
 block (paper)              file                        function
 =========================  ==========================  ==============================
 state → (q, q̇)             ``state_projection.py``     plant ``StateMap.to_paper_state``
-error e, k/HC/AC (Eq. 10)  ``error_block.py``          ``model.generator.error_terms``
+error e, k/HC/AC (Eq. 10)  ``error_block.py``          ``model.generator.ErrorModel``
 TG (Eq. 12)                ``trajectory_generator.py`` ``model.generator.directions_from_terms``
 M(q), c(q, q̇) (Eq. 13)     ``rigid_dynamics.py``       ``RigidModel.controller_terms``
 DP (Eq. 18)                ``dynamic_parameters.py``   ``dynamic_parameters_projected``
