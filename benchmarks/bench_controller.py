@@ -5,7 +5,9 @@
 Each update moves the plant state a little (so that every cached port value
 is invalid) and evaluates the DM's τ output, which pulls the whole chain of
 Fig. 2.  Prints the median over batches, the cost of the state change alone,
-and the difference (budget 150 µs).
+and the difference (budget 150 µs, for the paper's loop).  The ``+ tracking``
+lines are the same with ``controller.tracking`` on (not in the paper; the
+reference model's state is moved too, so the generator on it recomputes).
 """
 
 from __future__ import annotations
@@ -18,12 +20,14 @@ import numpy as np
 from _reference import reference_ns
 
 from etg_drake.diagram import build_diagram
+from etg_drake.params import ControllerParams, TrackingParams
 from etg_drake.scenario import paper_scenario
 
 
-def measure(generator: str, updates: int, batches: int) -> tuple[float, float]:
+def measure(generator: str, updates: int, batches: int, tracking: bool = False) -> tuple[float, float]:
     """(median µs of state change + full update, median µs of the state change alone)."""
-    built = build_diagram(paper_scenario(generator))
+    ctrl = ControllerParams(tracking=TrackingParams(enabled=tracking))
+    built = build_diagram(paper_scenario(generator, controller=ctrl))
     ctx = built.diagram.CreateDefaultContext()
     plant = built.youbot.plant
     pctx = plant.GetMyMutableContextFromRoot(ctx)
@@ -34,11 +38,17 @@ def measure(generator: str, updates: int, batches: int) -> tuple[float, float]:
     dm_ctx = dm.GetMyContextFromRoot(ctx)
     tau_port = dm.GetOutputPort("tau")
     states = [x0 + 1e-6 * np.random.default_rng(i).normal(size=x0.size) for i in range(64)]
+    ref = built.blocks.get("reference")
+    rctx = ref.GetMyMutableContextFromRoot(ctx) if ref is not None else None
+    x_ref = np.concatenate([built.scenario.q0_array, qd])
+    refs = [x_ref + 1e-6 * np.random.default_rng(100 + i).normal(size=x_ref.size) for i in range(64)]
 
     def batch(evaluate: bool) -> float:
         t0 = time.perf_counter()
         for k in range(updates):
             plant.SetPositionsAndVelocities(pctx, states[k % 64])
+            if rctx is not None:
+                rctx.SetDiscreteState(refs[k % 64])
             if evaluate:
                 tau_port.Eval(dm_ctx)
         return (time.perf_counter() - t0) / updates * 1e6
@@ -55,11 +65,13 @@ def main() -> None:
     parser.add_argument("--batches", type=int, default=7)
     args = parser.parse_args()
     before = reference_ns()
-    for generator in ("etg", "tg"):
-        full, setting = measure(generator, args.updates, args.batches)
+    for generator, tracking in (("etg", False), ("tg", False), ("etg", True), ("tg", True)):
+        full, setting = measure(generator, args.updates, args.batches, tracking)
+        label = f"{generator} + tracking" if tracking else generator
+        budget = "not budgeted" if tracking else "budget 150 us"
         print(
-            f"{generator}: full controller update {full - setting:7.1f} us "
-            f"(with state change {full:7.1f} us; state change alone {setting:5.1f} us; budget 150 us)"
+            f"{label}: full controller update {full - setting:7.1f} us "
+            f"(with state change {full:7.1f} us; state change alone {setting:5.1f} us; {budget})"
         )
     print(f"reference loop: {before:.1f} ns/iteration before, {reference_ns():.1f} after (machine speed)")
 
