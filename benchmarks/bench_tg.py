@@ -29,7 +29,7 @@ from _reference import reference_ns
 from etg_drake.model import _kernels
 from etg_drake.model.generator import generator_terms, tg_acceleration
 from etg_drake.model.objective import objective_derivatives
-from etg_drake.model.transversality import _call_generated, generated_arguments
+from etg_drake.model.transversality import N_GENERATED, _call_generated, generated_constants
 from etg_drake.params import ControllerParams, RobotParams
 
 
@@ -77,13 +77,16 @@ def main() -> None:
     q = np.array([0.3, -0.2, 0.4, 1.0, 2.0, 0.05, -math.pi / 8 - 0.1, math.pi / 8 + 0.1, 0.1])
     qd = np.random.default_rng(0).normal(size=9)
     target = np.array([2.0, 1.0, 0.3])
-    ql, vl = q.tolist(), qd.tolist()
     start = time.perf_counter()
     terms = generator_terms(q, qd, target, robot, ctrl)
     first_ms = (time.perf_counter() - start) * 1e3
     print(f"first call (numba {'on' if _kernels.jit_enabled() else 'off'}): {first_ms:.0f} ms")
-    interpreted = _kernels.interpreted("tg_terms")
-    flat = generated_arguments(ql, vl, robot, ctrl.penalty_weights)
+    interpreted = _kernels.interpreted("tg_terms_into")
+    x, p, out = (
+        np.concatenate([q, qd]),
+        np.array(generated_constants(robot, ctrl.penalty_weights)),
+        np.empty(N_GENERATED),
+    )
     n = args.calls
     rows = [
         (
@@ -92,9 +95,9 @@ def main() -> None:
         ),
         (
             "  generated terms alone",
-            median_us(lambda: _call_generated(ql, vl, robot, ctrl.penalty_weights), n),
+            median_us(lambda: _call_generated(q, qd, robot, ctrl.penalty_weights), n),
         ),
-        ("  generated terms alone, interpreted", median_us(lambda: interpreted(*flat), n // 4)),
+        ("  generated terms alone, interpreted", median_us(lambda: interpreted(x, p, out), n // 4)),
         ("  numpy dense 9x9 solve (avoided)", median_us(lambda: np.linalg.solve(terms.E, terms.v1), n)),
         (
             "tg_acceleration, other split (dense path)",

@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 
 from etg_drake.model import _kernels
+from etg_drake.model.transversality import N_GENERATED, generated_constants
+from etg_drake.params import ControllerParams, RobotParams
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,37 +46,55 @@ def test_compiled_kernels_equal_the_interpreted_generated_code(name: str) -> Non
         np.testing.assert_allclose(compiled(*args), reference(*args), rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", _kernels.ARRAY_KERNELS)
-def test_array_kernels_equal_the_tuple_kernel(name: str) -> None:
-    """tg_terms_into (state and constant arrays in, output array written) is tg_terms, compiled and
-    interpreted, at random arguments."""
+def _tg_arrays(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """A random state x = [q; q̇] and constant array p for ``tg_terms_into``."""
     from etg_drake.model._generated import TG_CONSTANTS
 
+    return rng.uniform(0.2, 1.2, size=18), rng.uniform(0.2, 1.2, size=len(TG_CONSTANTS))
+
+
+@pytest.mark.parametrize("name", _kernels.ARRAY_KERNELS)
+def test_compiled_array_kernels_equal_the_interpreted_generated_code(name: str) -> None:
+    """The same for the kernels that read arrays and write into one: every output entry written."""
     assert name == "tg_terms_into"
-    reference = _kernels.interpreted("tg_terms")
-    state_index = [0, 1, 2, 5, 6, 7, 8, 11, 14, 15, 16, 17]  # tg_terms' q, q̇ arguments in [q; q̇]
+    compiled, reference = _kernels.compiled(name), _kernels.interpreted(name)
     rng = np.random.default_rng(8)
-    for fn in (_kernels.compiled(name), _kernels.interpreted(name)):
-        for _ in range(20):
-            args = _random_arguments("tg_terms", rng)
-            x = rng.uniform(0.2, 1.2, size=18)
-            x[state_index] = args[:12]
-            p = np.array(args[12:])
-            assert p.size == len(TG_CONSTANTS)
-            out = np.full(39, np.nan)
-            fn(x, p, out)
-            np.testing.assert_allclose(out, reference(*args), rtol=1e-12, atol=1e-12)
+    for _ in range(20):
+        x, p = _tg_arrays(rng)
+        got, want = np.full(N_GENERATED, np.nan), np.full(N_GENERATED, np.nan)
+        compiled(x, p, got)
+        reference(x, p, want)
+        assert np.all(np.isfinite(want))
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+
+
+def test_generated_constants_follow_the_generated_order() -> None:
+    from etg_drake.model._generated import TG_CONSTANTS
+
+    robot, weights = RobotParams(), ControllerParams().penalty_weights
+    named = dict(zip(TG_CONSTANTS, generated_constants(robot, weights), strict=True))
+    assert (named["r"], named["d"], named["l4"], named["z_base"]) == (
+        robot.r,
+        robot.d,
+        robot.l4,
+        robot.z_c + robot.z_r,
+    )
+    assert [named[f"w{i}"] for i in range(1, 5)] == weights
+    assert [named[f"hi{i}"] for i in range(1, 5)] == robot.q_arm_upper
 
 
 def test_a_compiled_division_by_zero_raises_as_in_python() -> None:
     """The callers rely on ZeroDivisionError to report a singular 𝒥_R (numba's error_model="python")."""
-    args = _random_arguments("tg_terms", np.random.default_rng(0))
-    # l2 = l3 = l4 = 0 (arguments 19..21 of tg_terms) makes the arm reach and the elbow term zero
-    args[18:21] = [0.0, 0.0, 0.0]
+    from etg_drake.model._generated import TG_CONSTANTS
+
+    x, p = _tg_arrays(np.random.default_rng(0))
+    # l2 = l3 = l4 = 0 makes the arm reach and the elbow term zero
+    p[[TG_CONSTANTS.index(name) for name in ("l2", "l3", "l4")]] = 0.0
+    out = np.empty(N_GENERATED)
     with pytest.raises(ZeroDivisionError):
-        _kernels.interpreted("tg_terms")(*args)
+        _kernels.interpreted("tg_terms_into")(x, p, out)
     with pytest.raises(ZeroDivisionError):
-        _kernels.compiled("tg_terms")(*args)
+        _kernels.compiled("tg_terms_into")(x, p, out)
 
 
 def test_jit_switch_selects_the_interpreted_code() -> None:
@@ -85,7 +105,7 @@ def test_jit_switch_selects_the_interpreted_code() -> None:
         "from etg_drake.params import RobotParams, ControllerParams\n"
         "q = np.array([0.1, 0.2, 0.3, 0, 0, 0.1, -0.4, 0.5, 0.2]); v = np.linspace(-1, 1, 9)\n"
         "a = tg_acceleration(q, v, np.array([2.0, 1.0, 0.3]), RobotParams(), ControllerParams())\n"
-        "print(repr(a.tolist())); print('numba' in sys.modules, type(_kernels.tg_terms).__name__)\n"
+        "print(repr(a.tolist())); print('numba' in sys.modules, type(_kernels.tg_terms_into).__name__)\n"
     )
     outs = {}
     for flag in ("0", "1"):

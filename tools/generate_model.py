@@ -233,8 +233,8 @@ def build() -> str:
     )
     args = "x_c, y_c, th, a1, a2, a3, a4, thd, v1, v2, v3, v4, r, d, x_r, y_r, z_base, l1, l2, l3, l4, "
     args += "w1, w2, w3, w4, lo1, lo2, lo3, lo4, hi1, hi2, hi3, hi4"
-    # tg_terms_into: the same body, reading q, q̇ from the state x = [q; q̇] (18) and the constants
-    # from one array p (in tg_terms' order after q̇), writing the outputs into ``out`` (no tuple).
+    # tg_terms_into reads q, q̇ from the state x = [q; q̇] (18) and the constants from one array p,
+    # and writes the outputs into ``out``: one call with three arrays, no argument or result tuples
     state_names = args.split(", ")[:12]
     state_index = (0, 1, 2, 5, 6, 7, 8, 11, 14, 15, 16, 17)  # x_c y_c θ q1..q4, θ̇ q̇1..q̇4 in [q; q̇]
     const_names = args.split(", ")[12:]
@@ -264,20 +264,18 @@ def build() -> str:
         f"N_Z_ENTRIES = {len(z_entries)}",
         "",
         "",
-        f"def tg_terms({_typed(args)}) -> tuple[float, ...]:",
-        '    """k (3), J columns θ,q1..q4 (3x5 row-major), D²k[q̇,q̇] (3),',
-        '    T (3), DT on q1..q4 (3x4 row-major), D²T[v,v] (3)."""',
-        *body,
-        "    return (" + ", ".join(outs) + ")",
-        "",
+        f"TG_STATE = {tuple(state_names)!r}",
+        '"""The entries of [q; q̇] that ``tg_terms_into`` reads, by name, at TG_STATE_INDEX."""',
+        f"TG_STATE_INDEX = {state_index!r}",
         "",
         f"TG_CONSTANTS = {tuple(const_names)!r}",
         '"""The entries of ``tg_terms_into``\'s constant array ``p``, in order."""',
         "",
         "",
         "def tg_terms_into(x, p, out):  # type: ignore[no-untyped-def]",
-        '    """``tg_terms`` at x = [q; q̇] (18) with the constants p (TG_CONSTANTS), written into',
-        '    ``out`` (39, the same order as tg_terms\' tuple): no argument or result tuples."""',
+        '    """At x = [q; q̇] (18) with the constants p (TG_CONSTANTS), write into ``out`` (39):',
+        "    k (3), J columns θ,q1..q4 (3x5 row-major), D²k[q̇,q̇] (3),",
+        '    T (3), DT on q1..q4 (3x4 row-major), D²T[v,v] (3)."""',
         *into_body,
         "",
         "",

@@ -1,7 +1,7 @@
 """The generated scalar kernels of :mod:`etg_drake.model._generated`, compiled with numba.
 
 ``_generated.py`` is plain straight-line Python (about 2,500 float
-operations for ``tg_terms``), written by ``tools/generate_model.py``.  Run by
+operations for ``tg_terms_into``), written by ``tools/generate_model.py``.  Run by
 the interpreter it costs 35–60 µs per call on the project's 2-core machine,
 which is most of the TG's 50 µs budget; compiled by numba it costs about
 3.5 µs (``benchmarks/bench_tg.py`` prints both).  Neither Drake nor numpy can
@@ -30,10 +30,10 @@ from etg_drake.model import _generated
 
 __all__ = ["ARRAY_KERNELS", "JIT_ENV", "KERNELS", "compiled", "interpreted", "jit_enabled"]
 
-KERNELS = ("tg_terms", "null_space_terms", "objective_terms")
+KERNELS = ("null_space_terms", "objective_terms")
 """The kernels of scalar arguments that return a tuple of floats."""
 ARRAY_KERNELS = ("tg_terms_into",)
-"""The kernels that read arrays and write into an output array (the error block's per-step path)."""
+"""The kernels that read arrays and write into an output array (the TG's terms, every step)."""
 
 Kernel = Callable[..., tuple[float, ...]]
 
@@ -61,12 +61,10 @@ def compiled(name: str) -> Any:
     return compile_function(interpreted(name))
 
 
-tg_terms: Kernel = _Lazy("tg_terms")
-"""See :func:`etg_drake.model._generated.tg_terms`."""
 null_space_terms: Kernel = _Lazy("null_space_terms")
 """See :func:`etg_drake.model._generated.null_space_terms`."""
 objective_terms: Kernel = _Lazy("objective_terms")
 """See :func:`etg_drake.model._generated.objective_terms`."""
 tg_terms_into: Callable[..., None] = _Lazy("tg_terms_into")
-"""See :func:`etg_drake.model._generated.tg_terms_into`: ``tg_terms`` from x = [q; q̇] and a constant
-array, written into an output array (what :class:`~etg_drake.model.generator.ErrorModel` calls)."""
+"""See :func:`etg_drake.model._generated.tg_terms_into`: the TG's generated terms from x = [q; q̇]
+and a constant array, written into an output array."""

@@ -23,6 +23,7 @@ from etg_drake.coordinates import N_Q, Q1, Q4, THETA, X_C, Y_C
 from etg_drake.model import _kernels
 from etg_drake.model.constraints import pfaffian, pfaffian_rate_times_qdot
 from etg_drake.model.transversality import (
+    N_GENERATED,
     _call_generated,
     default_split_singular,
     generated_constants,
@@ -32,9 +33,6 @@ from etg_drake.model.transversality import (
 from etg_drake.params import ControllerParams, RobotParams
 
 FloatArray = NDArray[np.float64]
-
-N_RAW = 39
-"""Length of the generated ``tg_terms`` output (k, J, D²k, T, ∂T/∂q, D²T)."""
 
 
 class GeneratorTerms(NamedTuple):
@@ -67,7 +65,7 @@ def generator_terms(
     """e, E, v₁ and v₂ of Eqs. (10)–(12) at (q, q̇) for the goal p_f = ``target``."""
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
-    out = _call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weights)
+    out = _call_generated(q, qdot, robot, controller.penalty_weights)
     tt = terms_for_split(out, q, qdot, robot, controller)
     a_mat = pfaffian(q, robot)
     jac = np.array(out[3:18]).reshape(3, 5)  # J's θ, q₁…q₄ columns; x_c, y_c give the identity
@@ -111,7 +109,7 @@ def block_solve(
     rows involve q̈₁…q̈₄ only (a 4×4 system, inverted from the 2×2 minors of its
     top and bottom row pairs); the k_x, k_y rows then fix (σ, δ) (a 2×2 system).
     Same solution as a dense solve, at a fraction of the cost.  ``raw`` is the
-    generated ``tg_terms`` output; ``cos_th``, ``sin_th`` are (r/2) cos θ, (r/2) sin θ
+    generated ``tg_terms_into`` output; ``cos_th``, ``sin_th`` are (r/2) cos θ, (r/2) sin θ
     and ``w`` = r / (2d).  Compiled by numba (:mod:`etg_drake._jit`).
     """
     j0t, j01, j02, j03, j04 = raw[3], raw[4], raw[5], raw[6], raw[7]
@@ -208,7 +206,7 @@ def error_terms(
         dense = generator_terms(q, qdot, target, robot, controller)
         return ErrorTerms(dense.error, q, qdot, None, None, (0.0, 0.0, 0.0), dense)
     ql = q.tolist()
-    raw = np.array(_call_generated(ql, qdot.tolist(), robot, controller.penalty_weights))
+    raw = _call_generated(q, qdot, robot, controller.penalty_weights)
     th = ql[THETA]
     half_r = 0.5 * robot.r
     c, s = half_r * math.cos(th), half_r * math.sin(th)
@@ -243,7 +241,7 @@ class ErrorModel:
         q, qdot = x[:N_Q], x[N_Q:]
         if not self.default_split:
             return error_terms(q, qdot, self.target, self.robot, self.controller)
-        raw = np.empty(N_RAW)
+        raw = np.empty(N_GENERATED)
         try:
             _kernels.tg_terms_into(x, self.constants, raw)
         except ZeroDivisionError:
@@ -273,7 +271,7 @@ def assemble_error(
 ) -> None:
     """e of Eq. (10) into ``e`` and [v₁; v₂] of Eq. (12) into ``rhs`` (2 × 9), from the generated terms.
 
-    ``raw`` is ``tg_terms``' output: k, the J columns θ, q₁…q₄, D²k[q̇,q̇], T,
+    ``raw`` is ``tg_terms_into``' output: k, the J columns θ, q₁…q₄, D²k[q̇,q̇], T,
     ∂T/∂q₁…q₄ and D²T[q̇,q̇]; the A rows (Eq. 25) are written out with
     c, s = (r/2) cos θ, (r/2) sin θ and w = r/(2d).  Compiled by numba.
     """

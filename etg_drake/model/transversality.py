@@ -29,6 +29,9 @@ from etg_drake.params import DEFAULT_R_COLUMNS, ControllerParams, RobotParams
 
 FloatArray = NDArray[np.float64]
 
+N_GENERATED = 39
+"""Length of the generated ``tg_terms_into`` output (k, J's θ, q₁…q₄ columns, D²k, T, ∂T/∂q, D²T)."""
+
 DEFAULT_FREE = (PHI1, PHI2, Q4)
 """F of the default split: the columns of 𝒥 left out of 𝒥_R."""
 
@@ -87,32 +90,24 @@ def transversality_direct(q: FloatArray, robot: RobotParams, controller: Control
     return np.asarray(hq[f] - w.T @ hq[r])
 
 
-def generated_arguments(
-    ql: list[float], vl: list[float], robot: RobotParams, weights: list[float]
-) -> tuple[float, ...]:
-    """The arguments of the generated ``tg_terms`` at q = ``ql``, q̇ = ``vl``, in its order."""
+def generated_constants(robot: RobotParams, weights: list[float]) -> tuple[float, ...]:
+    """The constant array p of the generated ``tg_terms_into``, in its order (``TG_CONSTANTS``)."""
     return (
-        ql[0], ql[1], ql[2], ql[5], ql[6], ql[7], ql[8],
-        vl[2], vl[5], vl[6], vl[7], vl[8],
         robot.r, robot.d, robot.x_r, robot.y_r, robot.z_c + robot.z_r,
         robot.l1, robot.l2, robot.l3, robot.l4, *weights,
         *robot.q_arm_lower, *robot.q_arm_upper,
     )  # fmt: skip
 
 
-def generated_constants(robot: RobotParams, weights: list[float]) -> tuple[float, ...]:
-    """The constant arguments of ``tg_terms`` (those after q̇), in order: ``tg_terms_into``'s array p."""
-    return generated_arguments([0.0] * N_Q, [0.0] * N_Q, robot, weights)[12:]
-
-
-def _call_generated(
-    ql: list[float], vl: list[float], robot: RobotParams, weights: list[float]
-) -> tuple[float, ...]:
-    """The generated terms at q = ``ql``, q̇ = ``vl`` (plain lists, for speed)."""
+def _call_generated(q: FloatArray, qdot: FloatArray, robot: RobotParams, weights: list[float]) -> FloatArray:
+    """The generated terms (39: k, J's θ, q₁…q₄ columns, D²k[q̇,q̇], T, ∂T/∂q₁…q₄, D²T[q̇,q̇]) at (q, q̇)."""
+    out = np.empty(N_GENERATED)
+    x = np.concatenate([np.asarray(q, dtype=float), np.asarray(qdot, dtype=float)])
     try:
-        return _kernels.tg_terms(*generated_arguments(ql, vl, robot, weights))
+        _kernels.tg_terms_into(x, np.array(generated_constants(robot, weights)), out)
     except ZeroDivisionError:
-        raise default_split_singular(ql) from None
+        raise default_split_singular(x[:N_Q]) from None
+    return out
 
 
 def default_split_singular(ql: list[float] | FloatArray) -> SingularConfigurationError:
@@ -123,7 +118,7 @@ def default_split_singular(ql: list[float] | FloatArray) -> SingularConfiguratio
     )
 
 
-def _default_terms(out: tuple[float, ...]) -> TransversalityTerms:
+def _default_terms(out: FloatArray) -> TransversalityTerms:
     t = np.array(out[21:24])
     dt = np.zeros((3, N_Q))
     dt[:, Q1 : Q4 + 1] = np.array(out[24:36]).reshape(3, 4)
@@ -196,7 +191,7 @@ def _resplit(
 
 
 def terms_for_split(
-    out: tuple[float, ...], q: FloatArray, qdot: FloatArray, robot: RobotParams, controller: ControllerParams
+    out: FloatArray, q: FloatArray, qdot: FloatArray, robot: RobotParams, controller: ControllerParams
 ) -> TransversalityTerms:
     """The transversality terms of the chosen split from the generated (default-split) outputs."""
     base = _default_terms(out)
@@ -211,7 +206,7 @@ def transversality_terms(
     """T(q) (Eq. 9), ∂T/∂q and D²T[q̇, q̇] for the split chosen in ``controller.r_columns``."""
     q = np.asarray(q, dtype=float)
     qdot = np.asarray(qdot, dtype=float)
-    out = _call_generated(q.tolist(), qdot.tolist(), robot, controller.penalty_weights)
+    out = _call_generated(q, qdot, robot, controller.penalty_weights)
     return terms_for_split(out, q, qdot, robot, controller)
 
 
