@@ -24,7 +24,7 @@ from etg_drake.analysis import (
     task_time,
     tip_accel_figures,
 )
-from etg_drake.coordinates import ARM, N_CONTROLS, Q2, Q4
+from etg_drake.coordinates import ARM, DRIVEN, N_CONTROLS, Q2, Q4
 from etg_drake.io import to_jsonable
 from etg_drake.model.constraints import pfaffian
 from etg_drake.model.kinematics import end_effector_position, manipulability
@@ -135,7 +135,10 @@ def compute_metrics(
     still gets a metrics file).  Extra keys: ``task_time_first_reach_s``,
     ``tip_accel_peak``, ``nonholonomic_residual_max_rows``,
     ``tau_limited_index``, ``eps_tau``, ``gravity_removal``,
-    ``n_samples``, ``accel_rate_hz``.
+    ``n_samples``, ``accel_rate_hz``; with tracking (a ``reference`` signal in the log)
+    ``tracking_error_max`` (max |ν_r − ν| per driven coordinate φ₁, φ₂, q₁…q₄, rad) and
+    ``reference_final_position_error_m`` (‖k(q_r) − p_f‖ at the end: where the generator thinks
+    the tip is).
     """
     q_t, q = signal(log, "q", 9)
     _, qdot = signal(log, "qdot", 9)
@@ -196,6 +199,18 @@ def compute_metrics(
     if sim_time_s is None:
         sim_time_s = float(q_t[-1]) if q_t.size else NAN
 
+    # Tracking (not in the paper): how far the robot was from the generator's reference model.
+    tracking: dict[str, Any] = {}
+    if "reference" in log:
+        _, ref = signal(log, "reference", 18)
+        k = min(ref.shape[0], q.shape[0])
+        if k:
+            driven = np.array(DRIVEN)
+            tracking["tracking_error_max"] = np.max(np.abs(ref[:k, driven] - q[:k, driven]), axis=0).tolist()
+            tracking["reference_final_position_error_m"] = float(
+                np.linalg.norm(end_effector_position(ref[k - 1, :9], robot) - target)
+            )
+
     metrics: dict[str, Any] = {
         "status": str(status),
         "generator": generator_name(log),
@@ -227,6 +242,7 @@ def compute_metrics(
         "gravity_removal": removal,
         "n_samples": int(q.shape[0]),
         "accel_rate_hz": rate,
+        **tracking,
     }
     out = to_jsonable(metrics)
     assert isinstance(out, dict)
