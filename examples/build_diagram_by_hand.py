@@ -3,10 +3,12 @@
 `etg_drake.diagram.build_diagram` does the same in one call; this script spells out every
 connection so that a block can be swapped (here: a larger safety margin ε_τ for VCC).
 
-    python examples/build_diagram_by_hand.py
+    python examples/build_diagram_by_hand.py [--duration 9]
 """
 
 from __future__ import annotations
+
+import argparse
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -32,6 +34,9 @@ from etg_drake.systems import (
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=9.0, help="simulated seconds")
+    duration = parser.parse_args().duration
     robot, plant_params = RobotParams(), PlantParams()
     controller = ControllerParams(eps_tau=0.3)  # wider safety margins than Table 1's 0.1
     target = np.array([2.0, 1.0, 0.3])
@@ -54,14 +59,13 @@ def main() -> None:
         system.set_name(name)
     b = blocks
     builder.Connect(youbot.plant.get_state_output_port(), b["projection"].GetInputPort("plant_state"))
-    for port in ("q", "qdot"):
-        builder.Connect(b["projection"].GetOutputPort(port), b["error"].GetInputPort(port))
-        builder.Connect(b["projection"].GetOutputPort(port), b["dynamics"].GetInputPort(port))
+    # [q; q̇] feeds the error block and the rigid dynamics (M, c, N at the measured state)
+    builder.Connect(b["projection"].GetOutputPort("state"), b["error"].GetInputPort("state"))
+    builder.Connect(b["projection"].GetOutputPort("state"), b["dynamics"].GetInputPort("state"))
     builder.Connect(b["error"].GetOutputPort("terms"), b["TG"].GetInputPort("terms"))
     builder.Connect(b["TG"].GetOutputPort("directions"), b["DP"].GetInputPort("directions"))
     builder.Connect(b["dynamics"].GetOutputPort("dynamics"), b["DP"].GetInputPort("dynamics"))
-    builder.Connect(b["DP"].GetOutputPort("a"), b["VCC"].GetInputPort("a"))
-    builder.Connect(b["DP"].GetOutputPort("b"), b["VCC"].GetInputPort("b"))
+    builder.Connect(b["DP"].GetOutputPort("ab"), b["VCC"].GetInputPort("ab"))  # [a; b] of Eq. (18)
     builder.Connect(b["error"].GetOutputPort("e"), b["VCC"].GetInputPort("e"))
     builder.Connect(b["TG"].GetOutputPort("directions"), b["TS"].GetInputPort("directions"))
     builder.Connect(b["VCC"].GetOutputPort("u"), b["TS"].GetInputPort("u"))
@@ -81,14 +85,14 @@ def main() -> None:
     context = simulator.get_mutable_context()
     plant_context = youbot.plant.GetMyMutableContextFromRoot(context)
     youbot.plant.SetPositionsAndVelocities(plant_context, settled_plant_state(paper_scenario("etg")))
-    simulator.AdvanceTo(9.0)
+    simulator.AdvanceTo(duration)
 
     tau = tau_log.FindLog(context).data()
     u = u_log.FindLog(context).data()[0]
     q, _ = youbot.to_paper(youbot.plant.GetPositionsAndVelocities(plant_context))
     print(f"ε_τ = {controller.eps_tau}: margins ±{0.2 * (1 - controller.eps_tau):.3f} N·m")
     print(f"peak wheel torques {np.abs(tau[:2]).max(axis=1).round(4)} N·m, u(0) = {u[1]:.3f}")
-    print(f"platform at t = 9 s: x_c = {q[0]:.3f} m, y_c = {q[1]:.3f} m, θ = {q[2]:.3f} rad")
+    print(f"platform at t = {duration:g} s: x_c = {q[0]:.3f} m, y_c = {q[1]:.3f} m, θ = {q[2]:.3f} rad")
 
 
 if __name__ == "__main__":
