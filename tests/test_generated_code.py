@@ -124,7 +124,12 @@ def test_jit_switch_selects_the_interpreted_code() -> None:
 def test_the_model_and_block_tests_also_pass_interpreted() -> None:
     """Every kernel (generated or hand-written) runs interpreted too: the same tests, ETG_DRAKE_JIT=0."""
     env = {**os.environ, _kernels.JIT_ENV: "0"}
-    files = ["tests/test_model.py", "tests/test_systems.py", "tests/test_virtual_control.py"]
+    files = [
+        "tests/test_model.py",
+        "tests/test_systems.py",
+        "tests/test_virtual_control.py",
+        "tests/test_tracking.py",
+    ]
     proc = subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *files],
         cwd=ROOT,

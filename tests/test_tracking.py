@@ -7,15 +7,18 @@ import math
 import numpy as np
 import pytest
 
+from etg_drake._jit import compile_function
 from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.model.dynamics import control_projection, controls
 from etg_drake.model.generator import scaled_acceleration
 from etg_drake.model.tracking import (
     feedback_acceleration,
+    feedback_into,
     filtered_velocity_error,
     reference_step,
     shifted_directions,
+    shifted_directions_into,
     tracking_errors,
     tracking_gains,
 )
@@ -79,6 +82,32 @@ def test_shifted_directions_add_the_feedback_torque_nt_m_n() -> None:
         tau = controls(m, c, p, scaled_acceleration(shifted, d2, u))
         tau_ff = controls(m, c, p, scaled_acceleration(d1, d2, u))
         np.testing.assert_allclose(tau, tau_ff + n.T @ m @ n @ fb, atol=1e-10)
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "interpreted"])
+def test_the_tracking_kernels_equal_the_pure_functions(compiled: bool) -> None:
+    """What the block runs every step (one loop each) is the chain of the plain functions above."""
+    fb_k = compile_function(feedback_into.interpreted) if compiled else feedback_into.interpreted
+    shift_k = (
+        compile_function(shifted_directions_into.interpreted)
+        if compiled
+        else shifted_directions_into.interpreted
+    )
+    g = tracking_gains(PARAMS, H)
+    for _ in range(10):
+        x_r, x, s = RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_CONTROLS)
+        fb, w, ep = np.full(N_CONTROLS, np.nan), np.full(N_CONTROLS, np.nan), np.full(N_CONTROLS, np.nan)
+        fb_k(x_r, x, s, g.kp, g.kd, g.ki, g.alpha, fb, w, ep)
+        ep_ref, ev_ref = tracking_errors(x_r, x)
+        w_ref = filtered_velocity_error(s[N_CONTROLS:], ev_ref, g.alpha)
+        np.testing.assert_allclose(ep, ep_ref, rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(w, w_ref, rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(fb, feedback_acceleration(g, ep_ref, w_ref, s[:N_CONTROLS]), rtol=1e-13)
+        d, n = RNG.normal(size=2 * N_Q), null_space_basis(RNG.normal(size=N_Q), ROBOT)
+        out = np.full(2 * N_Q, np.nan)
+        shift_k(d, n, fb, out)
+        np.testing.assert_allclose(out[:N_Q], shifted_directions(d[:N_Q], n, fb), rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(out[N_Q:], d[N_Q:])
 
 
 def _closed_loop_radius(params: TrackingParams, inertia_ratio: float) -> float:

@@ -29,12 +29,15 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q
+from etg_drake._jit import kernel
+from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q, PHI1
 from etg_drake.params import TrackingParams
 
 FloatArray = NDArray[np.float64]
 
 _DRIVEN = np.array(DRIVEN)
+_FIRST_DRIVEN = PHI1
+assert DRIVEN == tuple(range(_FIRST_DRIVEN, _FIRST_DRIVEN + N_CONTROLS))  # the compiled loops rely on it
 N_WHEELS = 2
 """The first two driven coordinates are the wheel angles; the other four the arm joints."""
 
@@ -98,3 +101,45 @@ def shifted_directions(e_inv_v1: FloatArray, n: FloatArray, nu_ddot: FloatArray)
     """E⁻¹v₁ − N(q) ν̈_fb: with it, −(E⁻¹v₁' + u E⁻¹v₂) = q̈(u) of Eq. (17) + N ν̈_fb, so the feedback
     is part of b in τ = a u + b (Eq. 18)."""
     return np.asarray(e_inv_v1, dtype=float) - np.asarray(n, dtype=float) @ np.asarray(nu_ddot, dtype=float)
+
+
+@kernel
+def feedback_into(
+    x_r: FloatArray,
+    x: FloatArray,
+    state: FloatArray,
+    kp: FloatArray,
+    kd: FloatArray,
+    ki: FloatArray,
+    alpha: float,
+    nu_ddot: FloatArray,
+    w: FloatArray,
+    position_error: FloatArray,
+) -> None:
+    """:func:`tracking_errors`, :func:`filtered_velocity_error` and :func:`feedback_acceleration` in
+    one compiled loop (what the tracking block runs every step); ``state`` = [∫(ν_r − ν) dt; w_prev].
+    Writes ν̈_fb, this period's w and ν_r − ν."""
+    n = kp.shape[0]
+    nq = x.shape[0] // 2
+    for j in range(n):
+        i = _FIRST_DRIVEN + j  # the driven coordinates φ₁, φ₂, q₁…q₄ are q[3:9]
+        ep = x_r[i] - x[i]
+        wj = state[n + j] + alpha * ((x_r[nq + i] - x[nq + i]) - state[n + j])
+        position_error[j] = ep
+        w[j] = wj
+        nu_ddot[j] = kp[j] * ep + kd[j] * wj + ki[j] * state[j]
+
+
+@kernel
+def shifted_directions_into(
+    directions: FloatArray, n: FloatArray, nu_ddot: FloatArray, out: FloatArray
+) -> None:
+    """[E⁻¹v₁ − N ν̈_fb; E⁻¹v₂] (:func:`shifted_directions`) into ``out`` from ``directions`` =
+    [E⁻¹v₁; E⁻¹v₂]; compiled."""
+    nq, nc = n.shape
+    for i in range(nq):
+        acc = 0.0
+        for j in range(nc):
+            acc += n[i, j] * nu_ddot[j]
+        out[i] = directions[i] - acc
+        out[nq + i] = directions[nq + i]

@@ -42,6 +42,12 @@ def discrete(context: Any, index: Any) -> NDArray[np.float64]:
     return np.asarray(context.get_discrete_state(int(index)).CopyToVector(), dtype=np.float64)
 
 
+def discrete_view(context: Any, index: int) -> NDArray[np.float64]:
+    """Discrete-state group ``index`` without a copy (to read in this calc only)."""
+    x: NDArray[np.float64] = context.get_discrete_state(index).get_value()
+    return x
+
+
 def set_discrete(state: Any, index: Any, x: ArrayLike) -> None:
     """Write discrete-state group ``index`` in an update's output ``state``."""
     state.get_mutable_vector(int(index)).SetFromVector(np.asarray(x, dtype=np.float64))

@@ -7,15 +7,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
-from etg_drake.model.tracking import (
-    feedback_acceleration,
-    filtered_velocity_error,
-    shifted_directions,
-    tracking_errors,
-    tracking_gains,
-)
+from etg_drake.model.tracking import feedback_into, shifted_directions_into, tracking_gains
 from etg_drake.params import TrackingParams
-from etg_drake.systems._ports import discrete, set_discrete, set_vector, value, vector
+from etg_drake.systems._ports import discrete, discrete_view, set_discrete, set_vector, storage, value, vector
 from etg_drake.systems.rigid_dynamics import DynamicsTerms
 
 
@@ -39,6 +33,7 @@ class JointTracking(LeafSystem):
         self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
         self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
         self._state = self.DeclareDiscreteState(2 * N_CONTROLS)
+        self._state_i = int(self._state)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         deps = {self.all_input_ports_ticket(), self.xd_ticket()}
@@ -48,23 +43,34 @@ class JointTracking(LeafSystem):
         self.DeclareVectorOutputPort("directions", 2 * N_Q, self._calc_directions, prerequisites_of_calc=deps)
 
     def _terms(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(ν̈_fb, ν_r − ν, w) for this step."""
-        ep, ev = tracking_errors(vector(self._ref, context), vector(self._x, context))
-        s = discrete(context, self._state)
-        w = filtered_velocity_error(s[N_CONTROLS:], ev, self._gains.alpha)
-        return feedback_acceleration(self._gains, ep, w, s[:N_CONTROLS]), ep, w
+        """(ν̈_fb, w, ν_r − ν) for this step: feedback_acceleration of filtered_velocity_error of
+        tracking_errors, in one compiled loop (``feedback_into``)."""
+        fb, w, ep = np.empty(N_CONTROLS), np.empty(N_CONTROLS), np.empty(N_CONTROLS)
+        g = self._gains
+        feedback_into.impl(
+            vector(self._ref, context),
+            vector(self._x, context),
+            discrete_view(context, self._state_i),
+            g.kp,
+            g.kd,
+            g.ki,
+            g.alpha,
+            fb,
+            w,
+            ep,
+        )
+        return fb, w, ep
 
     def _calc_fb(self, context: Context, output: BasicVector) -> None:
         set_vector(output, self._terms(context)[0])
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
-        d = vector(self._dirs, context)
-        shifted = shifted_directions(d[:N_Q], dyn.n, vector(self._fb, context))
-        set_vector(output, np.concatenate([shifted, d[N_Q:]]))
+        fb = vector(self._fb, context)
+        shifted_directions_into.impl(vector(self._dirs, context), dyn.n, fb, storage(output))
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        _, ep, w = self._terms(context)
+        _, w, ep = self._terms(context)
         integral = discrete(context, self._state)[:N_CONTROLS] + self._h * ep
         set_discrete(state, self._state, np.concatenate([integral, w]))
         return EventStatus.Succeeded()
