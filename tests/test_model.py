@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from etg_drake.coordinates import ARM, N_Q, Q3, Q4
+from etg_drake.coordinates import ARM, N_Q, Q3, Q4, THETA
 from etg_drake.errors import SingularConfigurationError
 from etg_drake.model import (
     actuation_matrix,
@@ -208,25 +208,29 @@ def test_error_of_eq10_is_the_same_on_both_paths(ctrl: ControllerParams) -> None
 
 
 @pytest.mark.parametrize("ctrl", [CTRL, OTHER_SPLIT], ids=["default-split", "other-split"])
-def test_error_model_gives_the_terms_of_error_terms(ctrl: ControllerParams) -> None:
-    """The error block's per-step path (constants prepared once, tg_terms_into) is error_terms."""
-    from etg_drake.model.generator import ErrorModel, error_terms
+def test_error_model_terms_equal_the_dense_assembly_of_eqs10_to_12(ctrl: ControllerParams) -> None:
+    """The error block's per-step path (constants prepared once, tg_terms_into, the compiled
+    assembly) gives the e, v₁ and v₂ that generator_terms assembles densely."""
+    from etg_drake.model.generator import ErrorModel
 
     model = ErrorModel(TARGET, ROBOT, ctrl)
     for q, qd in random_states(6, seed=11):
         fast = model(np.concatenate([q, qd]))
-        ref = error_terms(q, qd, TARGET, ROBOT, ctrl)
-        for name in ("error", "q", "qdot", "raw", "rhs"):
-            a, b = getattr(fast, name), getattr(ref, name)
-            if b is None:
-                assert a is None
-            else:
-                np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12, err_msg=name)
-        np.testing.assert_allclose(fast.platform, ref.platform, rtol=1e-12, atol=1e-12)
-        if ref.dense is not None:
-            assert fast.dense is not None
-            for a, b in zip(fast.dense, ref.dense, strict=True):
+        dense = generator_terms(q, qd, TARGET, ROBOT, ctrl)
+        np.testing.assert_allclose(fast.q, q, rtol=0, atol=0)
+        np.testing.assert_allclose(fast.qdot, qd, rtol=0, atol=0)
+        np.testing.assert_allclose(fast.error, dense.error, rtol=1e-12, atol=1e-12)
+        if fast.rhs is None:  # another split: the dense terms themselves
+            assert fast.raw is None and fast.dense is not None
+            for a, b in zip(fast.dense, dense, strict=True):
                 np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+            continue
+        assert fast.dense is None
+        np.testing.assert_allclose(fast.rhs[0], dense.v1, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(fast.rhs[1], dense.v2, rtol=1e-12, atol=1e-12)
+        half_r = 0.5 * ROBOT.r
+        expected = (half_r * np.cos(q[THETA]), half_r * np.sin(q[THETA]), half_r / ROBOT.d)
+        np.testing.assert_allclose(fast.platform, expected, rtol=1e-12, atol=1e-15)
 
 
 def test_error_model_reports_a_singular_configuration() -> None:

@@ -199,23 +199,8 @@ def error_terms(
     q: FloatArray, qdot: FloatArray, target: FloatArray, robot: RobotParams, controller: ControllerParams
 ) -> ErrorTerms:
     """e(q, q̇) of Eq. (10) with everything TG needs to solve Eq. (12) at (q, q̇)."""
-    q = np.asarray(q, dtype=float)
-    qdot = np.asarray(qdot, dtype=float)
-    target = np.asarray(target, dtype=float)
-    if not is_default_split(controller):
-        dense = generator_terms(q, qdot, target, robot, controller)
-        return ErrorTerms(dense.error, q, qdot, None, None, (0.0, 0.0, 0.0), dense)
-    ql = q.tolist()
-    raw = _call_generated(q, qdot, robot, controller.penalty_weights)
-    th = ql[THETA]
-    half_r = 0.5 * robot.r
-    c, s = half_r * math.cos(th), half_r * math.sin(th)
-    w = half_r / robot.d
-    e = np.empty(N_Q)
-    rhs = np.empty((2, N_Q))
-    lp, lv, lii = controller.lambda_p, controller.lambda_v, controller.lambda_ii
-    assemble_error(raw, qdot, target, c, s, w, lp, lv, lii, e, rhs)
-    return ErrorTerms(e, q, qdot, raw, rhs, (c, s, w), None)
+    x = np.concatenate([np.asarray(q, dtype=float), np.asarray(qdot, dtype=float)])
+    return ErrorModel(target, robot, controller)(x)
 
 
 class ErrorModel:
@@ -223,7 +208,7 @@ class ErrorModel:
 
     Reads the state x = [q; q̇] (18) as it comes from the projection; for the default split the
     generated terms are written by ``tg_terms_into`` straight into an array (no argument or result
-    tuples).  Gives the same :class:`ErrorTerms` as :func:`error_terms` (tests/test_model.py).
+    tuples), for other splits E, v₁ and v₂ are assembled densely (:func:`generator_terms`).
     """
 
     def __init__(self, target: FloatArray, robot: RobotParams, controller: ControllerParams) -> None:
@@ -240,7 +225,8 @@ class ErrorModel:
         """The terms at the state x = [q; q̇] (a float64 array of 18; its halves are kept as q, q̇)."""
         q, qdot = x[:N_Q], x[N_Q:]
         if not self.default_split:
-            return error_terms(q, qdot, self.target, self.robot, self.controller)
+            dense = generator_terms(q, qdot, self.target, self.robot, self.controller)
+            return ErrorTerms(dense.error, q, qdot, None, None, (0.0, 0.0, 0.0), dense)
         raw = np.empty(N_GENERATED)
         try:
             _kernels.tg_terms_into(x, self.constants, raw)

@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import ErrorModel, ErrorTerms, error_terms
+from etg_drake.model.generator import ErrorModel, ErrorTerms
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.systems._ports import set_vector, value, vector
 
@@ -23,12 +23,9 @@ class ErrorBlock(LeafSystem):
 
     def __init__(self, target: np.ndarray, robot: RobotParams, controller: ControllerParams) -> None:
         super().__init__()
-        self._target = np.asarray(target, dtype=float)
-        self._robot = robot
-        self._controller = controller
-        self._model = ErrorModel(self._target, robot, controller)  # the constants, prepared once
+        self._model = ErrorModel(target, robot, controller)  # the constants, prepared once
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
-        model = error_terms(np.zeros(N_Q) + 0.1, np.zeros(N_Q), self._target, robot, controller)
+        model = self._model(np.concatenate([np.full(N_Q, 0.1), np.zeros(N_Q)]))
         self._terms = self.DeclareAbstractOutputPort(
             "terms",
             lambda: AbstractValue.Make(model),
@@ -40,7 +37,6 @@ class ErrorBlock(LeafSystem):
         )
 
     def _calc_terms(self, context: Any, output: Any) -> None:
-        # error_terms(q, q̇, target, robot, controller), its constants prepared once
         output.set_value(self._model(vector(self._state, context)))
 
     def _calc_e(self, context: Context, output: BasicVector) -> None:
