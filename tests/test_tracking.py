@@ -13,13 +13,10 @@ from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.model.dynamics import control_projection, controls
 from etg_drake.model.generator import scaled_acceleration
 from etg_drake.model.tracking import (
-    feedback_acceleration,
+    TrackingGains,
     feedback_into,
-    filtered_velocity_error,
     reference_step,
-    shifted_directions,
     shifted_directions_into,
-    tracking_errors,
     tracking_gains,
 )
 from etg_drake.params import ControllerParams, RobotParams, TrackingParams
@@ -55,38 +52,25 @@ def test_reference_step_integrates_eq17_semi_implicitly() -> None:
     np.testing.assert_allclose(nxt[:N_Q], x[:N_Q] + H * nxt[N_Q:])
 
 
-def test_errors_and_feedback_are_on_the_driven_coordinates() -> None:
-    x_r, x = RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q)
-    ep, ev = tracking_errors(x_r, x)
+def _expected_feedback(
+    g: TrackingGains, x_r: np.ndarray, x: np.ndarray, s: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """(ν̈_fb, w, ν_r − ν) written out: errors on the driven coordinates, the low-pass, the PID."""
     idx = np.array(DRIVEN)
-    np.testing.assert_allclose(ep, x_r[idx] - x[idx])
-    np.testing.assert_allclose(ev, x_r[N_Q + idx] - x[N_Q + idx])
-    g = tracking_gains(PARAMS, H)
-    w_prev, integral = RNG.normal(size=N_CONTROLS), RNG.normal(size=N_CONTROLS)
-    w = filtered_velocity_error(w_prev, ev, g.alpha)
-    np.testing.assert_allclose(w, (1 - g.alpha) * w_prev + g.alpha * ev)
-    np.testing.assert_allclose(
-        feedback_acceleration(g, ep, w, integral), g.kp * ep + g.kd * w + g.ki * integral
-    )
+    ep, ev = x_r[idx] - x[idx], x_r[N_Q + idx] - x[N_Q + idx]
+    w = (1 - g.alpha) * s[N_CONTROLS:] + g.alpha * ev
+    return g.kp * ep + g.kd * w + g.ki * s[:N_CONTROLS], w, ep
 
 
-def test_shifted_directions_add_the_feedback_torque_nt_m_n() -> None:
-    """DM of the shifted trajectory = DM of the generator's + Nᵀ M N ν̈_fb, for every u (so it sits in b)."""
-    rigid = RigidModel(ROBOT)
-    qd = RNG.normal(size=N_Q)
-    n, b = null_space_basis(Q, ROBOT), actuation_matrix()
-    m, c, p = rigid.mass_matrix(Q), rigid.bias(Q, qd), control_projection(n, b)
-    d1, d2, fb = RNG.normal(size=N_Q), RNG.normal(size=N_Q), RNG.normal(size=N_CONTROLS)
-    shifted = shifted_directions(d1, n, fb)
-    for u in (0.0, 0.4, 1.0):
-        tau = controls(m, c, p, scaled_acceleration(shifted, d2, u))
-        tau_ff = controls(m, c, p, scaled_acceleration(d1, d2, u))
-        np.testing.assert_allclose(tau, tau_ff + n.T @ m @ n @ fb, atol=1e-10)
+def _shifted(d: np.ndarray, n: np.ndarray, fb: np.ndarray) -> np.ndarray:
+    out = np.full(2 * N_Q, np.nan)
+    shifted_directions_into(d, n, fb, out)
+    return out
 
 
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "interpreted"])
-def test_the_tracking_kernels_equal_the_pure_functions(compiled: bool) -> None:
-    """What the block runs every step (one loop each) is the chain of the plain functions above."""
+def test_the_tracking_kernels_are_the_pid_on_the_driven_coordinates(compiled: bool) -> None:
+    """What the block runs every step (one loop each), compiled and interpreted."""
     fb_k = compile_function(feedback_into.interpreted) if compiled else feedback_into.interpreted
     shift_k = (
         compile_function(shifted_directions_into.interpreted)
@@ -98,16 +82,29 @@ def test_the_tracking_kernels_equal_the_pure_functions(compiled: bool) -> None:
         x_r, x, s = RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_CONTROLS)
         fb, w, ep = np.full(N_CONTROLS, np.nan), np.full(N_CONTROLS, np.nan), np.full(N_CONTROLS, np.nan)
         fb_k(x_r, x, s, g.kp, g.kd, g.ki, g.alpha, fb, w, ep)
-        ep_ref, ev_ref = tracking_errors(x_r, x)
-        w_ref = filtered_velocity_error(s[N_CONTROLS:], ev_ref, g.alpha)
+        fb_ref, w_ref, ep_ref = _expected_feedback(g, x_r, x, s)
         np.testing.assert_allclose(ep, ep_ref, rtol=1e-14, atol=1e-14)
         np.testing.assert_allclose(w, w_ref, rtol=1e-14, atol=1e-14)
-        np.testing.assert_allclose(fb, feedback_acceleration(g, ep_ref, w_ref, s[:N_CONTROLS]), rtol=1e-13)
+        np.testing.assert_allclose(fb, fb_ref, rtol=1e-13)
         d, n = RNG.normal(size=2 * N_Q), null_space_basis(RNG.normal(size=N_Q), ROBOT)
         out = np.full(2 * N_Q, np.nan)
         shift_k(d, n, fb, out)
-        np.testing.assert_allclose(out[:N_Q], shifted_directions(d[:N_Q], n, fb), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(out[:N_Q], d[:N_Q] - n @ fb, rtol=1e-12, atol=1e-12)
         np.testing.assert_array_equal(out[N_Q:], d[N_Q:])
+
+
+def test_shifted_directions_add_the_feedback_torque_nt_m_n() -> None:
+    """DM of the shifted trajectory = DM of the generator's + Nᵀ M N ν̈_fb, for every u (so it sits in b)."""
+    rigid = RigidModel(ROBOT)
+    qd = RNG.normal(size=N_Q)
+    n, b = null_space_basis(Q, ROBOT), actuation_matrix()
+    m, c, p = rigid.mass_matrix(Q), rigid.bias(Q, qd), control_projection(n, b)
+    d, fb = RNG.normal(size=2 * N_Q), RNG.normal(size=N_CONTROLS)
+    shifted = _shifted(d, n, fb)
+    for u in (0.0, 0.4, 1.0):
+        tau = controls(m, c, p, scaled_acceleration(shifted[:N_Q], shifted[N_Q:], u))
+        tau_ff = controls(m, c, p, scaled_acceleration(d[:N_Q], d[N_Q:], u))
+        np.testing.assert_allclose(tau, tau_ff + n.T @ m @ n @ fb, atol=1e-10)
 
 
 def _closed_loop_radius(params: TrackingParams, inertia_ratio: float) -> float:
@@ -162,7 +159,7 @@ def test_reference_model_block_steps_by_reference_step() -> None:
         ReferenceModel(np.zeros(9), H)
 
 
-def test_joint_tracking_block_equals_the_pure_functions_and_integrates() -> None:
+def test_joint_tracking_block_equals_the_kernels_and_integrates() -> None:
     blk = JointTracking(PARAMS, H)
     ctx = blk.CreateDefaultContext()
     x_r, x, d = RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q), RNG.normal(size=2 * N_Q)
@@ -174,13 +171,10 @@ def test_joint_tracking_block_equals_the_pure_functions_and_integrates() -> None
     blk.GetInputPort("directions").FixValue(ctx, d)
     s0 = RNG.normal(size=2 * N_CONTROLS)
     ctx.SetDiscreteState(s0)
-    g = tracking_gains(PARAMS, H)
-    ep, ev = tracking_errors(x_r, x)
-    w = filtered_velocity_error(s0[N_CONTROLS:], ev, g.alpha)
-    fb = feedback_acceleration(g, ep, w, s0[:N_CONTROLS])
+    fb, w, ep = _expected_feedback(tracking_gains(PARAMS, H), x_r, x, s0)
     np.testing.assert_allclose(blk.GetOutputPort("nu_ddot").Eval(ctx), fb)
     out = blk.GetOutputPort("directions").Eval(ctx)
-    np.testing.assert_allclose(out[:N_Q], shifted_directions(d[:N_Q], n, fb))
+    np.testing.assert_allclose(out[:N_Q], _shifted(d, n, fb)[:N_Q])
     np.testing.assert_allclose(out[N_Q:], d[N_Q:])
     state = blk.AllocateDiscreteVariables()
     blk.CalcForcedDiscreteVariableUpdate(ctx, state)

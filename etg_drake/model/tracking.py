@@ -10,12 +10,12 @@ With tracking, the generator runs on a reference model x_r = [q_r; q̇_r] that
 integrates the generator's own output (:func:`reference_step`), so the
 reference is the ideal-model trajectory of Eq. (17) whatever the robot does.
 A computed-torque PID on the driven coordinates ν = (φ₁, φ₂, q₁…q₄), whose
-feedback acceleration (:func:`feedback_acceleration`)
+feedback acceleration (:func:`feedback_into`)
 
     ν̈_fb = K_P (ν_r − ν) + K_D w + K_I ∫ (ν_r − ν) dt,   w = low-passed (ν̇_r − ν̇)
 
 is added to the trajectory as the admissible acceleration N(q) ν̈_fb
-(:func:`shifted_directions`), makes the robot follow.  DM turns it into
+(:func:`shifted_directions_into`), makes the robot follow.  DM turns it into
 τ_fb = Nᵀ M N ν̈_fb, and because it enters E⁻¹v₁'s slot it is part of b in
 τ = a u + b (Eq. 18): VCC keeps the torque *with* the feedback inside the
 limits, and slows the reference down (smaller u) when the feedback needs room.
@@ -35,7 +35,6 @@ from etg_drake.params import TrackingParams
 
 FloatArray = NDArray[np.float64]
 
-_DRIVEN = np.array(DRIVEN)
 _FIRST_DRIVEN = PHI1
 assert DRIVEN == tuple(range(_FIRST_DRIVEN, _FIRST_DRIVEN + N_CONTROLS))  # the compiled loops rely on it
 N_WHEELS = 2
@@ -78,31 +77,6 @@ def reference_step(
     return np.concatenate([x_r[:N_Q] + h * qdot, qdot])
 
 
-def tracking_errors(x_r: FloatArray, x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """(ν_r − ν, ν̇_r − ν̇) on the driven coordinates, from [q; q̇] of the reference and of the robot."""
-    x_r = np.asarray(x_r, dtype=float)
-    x = np.asarray(x, dtype=float)
-    return x_r[_DRIVEN] - x[_DRIVEN], x_r[N_Q + _DRIVEN] - x[N_Q + _DRIVEN]
-
-
-def filtered_velocity_error(w_prev: FloatArray, velocity_error: FloatArray, alpha: float) -> FloatArray:
-    """This period's low-passed velocity error w = w_prev + α (ν̇_r − ν̇ − w_prev)."""
-    return w_prev + alpha * (velocity_error - w_prev)
-
-
-def feedback_acceleration(
-    gains: TrackingGains, position_error: FloatArray, filtered_velocity: FloatArray, integral: FloatArray
-) -> FloatArray:
-    """ν̈_fb = K_P (ν_r − ν) + K_D w + K_I ∫(ν_r − ν) dt, shape (6,)."""
-    return gains.kp * position_error + gains.kd * filtered_velocity + gains.ki * integral
-
-
-def shifted_directions(e_inv_v1: FloatArray, n: FloatArray, nu_ddot: FloatArray) -> FloatArray:
-    """E⁻¹v₁ − N(q) ν̈_fb: with it, −(E⁻¹v₁' + u E⁻¹v₂) = q̈(u) of Eq. (17) + N ν̈_fb, so the feedback
-    is part of b in τ = a u + b (Eq. 18)."""
-    return np.asarray(e_inv_v1, dtype=float) - np.asarray(n, dtype=float) @ np.asarray(nu_ddot, dtype=float)
-
-
 @kernel
 def feedback_into(
     x_r: FloatArray,
@@ -116,9 +90,10 @@ def feedback_into(
     w: FloatArray,
     position_error: FloatArray,
 ) -> None:
-    """:func:`tracking_errors`, :func:`filtered_velocity_error` and :func:`feedback_acceleration` in
-    one compiled loop (what the tracking block runs every step); ``state`` = [∫(ν_r − ν) dt; w_prev].
-    Writes ν̈_fb, this period's w and ν_r − ν."""
+    """ν̈_fb = K_P (ν_r − ν) + K_D w + K_I ∫(ν_r − ν) dt into ``nu_ddot``, with this period's
+    low-passed velocity error w = w_prev + α (ν̇_r − ν̇ − w_prev) into ``w`` and ν_r − ν into
+    ``position_error``; x_r, x are [q; q̇] of the reference and of the robot, ``state`` =
+    [∫(ν_r − ν) dt; w_prev] (6 + 6).  Compiled by numba (:mod:`etg_drake._jit`)."""
     n = kp.shape[0]
     nq = x.shape[0] // 2
     for j in range(n):
@@ -134,8 +109,9 @@ def feedback_into(
 def shifted_directions_into(
     directions: FloatArray, n: FloatArray, nu_ddot: FloatArray, out: FloatArray
 ) -> None:
-    """[E⁻¹v₁ − N ν̈_fb; E⁻¹v₂] (:func:`shifted_directions`) into ``out`` from ``directions`` =
-    [E⁻¹v₁; E⁻¹v₂]; compiled."""
+    """[E⁻¹v₁ − N(q) ν̈_fb; E⁻¹v₂] into ``out`` from ``directions`` = [E⁻¹v₁; E⁻¹v₂]: with it,
+    −(E⁻¹v₁' + u E⁻¹v₂) = q̈(u) of Eq. (17) + N ν̈_fb, so the feedback is part of b in
+    τ = a u + b (Eq. 18).  Compiled by numba."""
     nq, nc = n.shape
     for i in range(nq):
         acc = 0.0

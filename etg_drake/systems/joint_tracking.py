@@ -9,7 +9,7 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Even
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.model.tracking import feedback_into, shifted_directions_into, tracking_gains
 from etg_drake.params import TrackingParams
-from etg_drake.systems._ports import discrete, discrete_view, set_discrete, set_vector, storage, value, vector
+from etg_drake.systems._ports import discrete, discrete_view, set_discrete, storage, value, vector
 from etg_drake.systems.rigid_dynamics import DynamicsTerms
 
 
@@ -42,10 +42,9 @@ class JointTracking(LeafSystem):
         )
         self.DeclareVectorOutputPort("directions", 2 * N_Q, self._calc_directions, prerequisites_of_calc=deps)
 
-    def _terms(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(ν̈_fb, w, ν_r − ν) for this step: feedback_acceleration of filtered_velocity_error of
-        tracking_errors, in one compiled loop (``feedback_into``)."""
-        fb, w, ep = np.empty(N_CONTROLS), np.empty(N_CONTROLS), np.empty(N_CONTROLS)
+    def _feedback(self, context: Context, nu_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """ν̈_fb for this step into ``nu_ddot`` (``feedback_into``); returns (w, ν_r − ν)."""
+        w, ep = np.empty(N_CONTROLS), np.empty(N_CONTROLS)
         g = self._gains
         feedback_into.impl(
             vector(self._ref, context),
@@ -55,14 +54,14 @@ class JointTracking(LeafSystem):
             g.kd,
             g.ki,
             g.alpha,
-            fb,
+            nu_ddot,
             w,
             ep,
         )
-        return fb, w, ep
+        return w, ep
 
     def _calc_fb(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, self._terms(context)[0])
+        self._feedback(context, storage(output))
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
@@ -70,7 +69,7 @@ class JointTracking(LeafSystem):
         shifted_directions_into.impl(vector(self._dirs, context), dyn.n, fb, storage(output))
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        _, w, ep = self._terms(context)
+        w, ep = self._feedback(context, np.empty(N_CONTROLS))
         integral = discrete(context, self._state)[:N_CONTROLS] + self._h * ep
         set_discrete(state, self._state, np.concatenate([integral, w]))
         return EventStatus.Succeeded()
