@@ -70,12 +70,8 @@ def main() -> None:
             print(f"| {name} | {status} | — | — | — | — | — | — | — | {wall:.0f} |")
             continue
         m = compute_metrics(outcome.log, sc.robot, tolerance_m=sc.tolerance_m)
-        gap = "—"
-        if "reference" in outcome.log:
-            ref, q = outcome.log["reference"], outcome.log["q"]
-            k = min(len(ref), len(q))
-            g = np.max(np.abs(ref[:k, :9] - q[:k]), axis=0)
-            gap = fmt([g[8], g[3]], 2)
+        gap = m.get("tracking_error_max")  # φ₁, φ₂, q₁…q₄; present with tracking
+        gap = "—" if gap is None else fmt([gap[5], gap[0]], 2)
         print(
             f"| {name} | {status} | {fmt(m['task_time_s'])} | {fmt(m['final_position_error_m'], 2)} | "
             f"{fmt(m['tau_peak'][:2], 3)} | {fmt([m['tau_limit_excess'], m['tau_margin_excess']], 2)} | "
