@@ -2,8 +2,8 @@
 
 ``_generated.py`` is plain straight-line Python (about 2,500 float
 operations for ``tg_terms_into``), written by ``tools/generate_model.py``.  Run by
-the interpreter it costs 35–60 µs per call on the project's 2-core machine,
-which is most of the TG's 50 µs budget; compiled by numba it costs about
+the interpreter it costs 35–60 µs per call with scalar arguments (142–147 µs reading arrays),
+on the project's 2-core machine, more than the TG's 50 µs budget; compiled by numba it costs about
 3.5 µs (``benchmarks/bench_tg.py`` prints both).  Neither Drake nor numpy can
 compile scalar code (``pydrake.symbolic`` evaluation of the same derivatives
 takes ~1.2 ms), which is why numba is a dependency (docs/paper-notes.md).
