@@ -15,10 +15,10 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+import browser
 import numpy as np
 import pytest
 
-from etg_drake import browser
 from etg_drake.plant.sdf import ARM_JOINTS, DEFAULT_SDF_PATH
 
 Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])

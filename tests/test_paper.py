@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import browser
 import numpy as np
 import pytest
 
-from etg_drake import browser
 from etg_drake.paper import PaperResult, run_paper, summary_table
 from etg_drake.scenario import paper_scenario
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser import non_background_fraction, read_png
 from synthetic_log import make_synthetic_log
 
-from etg_drake.browser import non_background_fraction, read_png
 from etg_drake.params import RobotParams
 from etg_drake.plots import DPI, FIG_SIZE_IN, write_paper_figures
 
