@@ -1,4 +1,4 @@
-"""What a run pays per plant step: the closed loop (controller, loggers, fault checks) against the plant alone.
+"""What a run pays per plant step: the closed loop (controller, loggers, checks) against the plant alone.
 
 For each round, interleaved in one process so that the machine's drift hits
 both alike:
@@ -42,7 +42,9 @@ def closed_loop_wall_per_sim_second(generator: str, sim_seconds: float) -> tuple
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--sim-seconds", type=float, default=2.0)
     args = parser.parse_args()
@@ -65,7 +67,8 @@ def main() -> None:
         runs = ", ".join(f"{w * step * 1e6:.0f}" for w in walls[name])
         print(f"{label}: median {per_step[name]:.0f} µs per {step * 1e3:g} ms step (runs: {runs})")
     for name in ("etg", "tg"):
-        print(f"controller and logging overhead, {name.upper()}: {per_step[name] - per_step['plant']:.0f} µs per step")
+        overhead = per_step[name] - per_step["plant"]
+        print(f"controller and logging overhead, {name.upper()}: {overhead:.0f} µs per step")
     print(f"ratio closed_loop/plant_alone = {per_step['etg'] / per_step['plant']:.2f}")
 
 
