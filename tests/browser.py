@@ -21,9 +21,12 @@ import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
+from playwright.sync_api import Error as PlaywrightError
+from playwright.sync_api import Page
 
 CHROMIUM = "/usr/bin/chromium"
 """Debian's Chromium; install with ``apt-get update && apt-get install -y chromium``."""
@@ -106,58 +109,114 @@ def screenshot(
     ``timeout_s`` bounds each attempt; after ``retries`` more attempts (each
     in a fresh browser) :class:`BrowserError` is raised with the reason.
     """
-    exe = _require_chromium()  # a missing browser is not worth retrying
-    url = _target_url(html_path_or_url)
     out = Path(png_path).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
-    problem: Exception | None = None
-    for _ in range(retries + 1):
+
+    def capture(page: Page, deadline: float) -> Path:
+        while True:
+            _capture_png(page, out, deadline)
+            if ready is None or ready(out) or time.monotonic() + POLL_S > deadline:
+                return out
+            time.sleep(POLL_S)
+
+    for attempt in range(retries + 1):
         out.unlink(missing_ok=True)
-        start = time.monotonic()
         try:
-            _capture(exe, url, out, width, height, settle_s, start + float(timeout_s), ready)
-        except Exception as exc:  # Playwright's errors, timeouts, a browser that died
-            problem = exc
+            return _on_page(html_path_or_url, width, height, settle_s, timeout_s, capture, "screenshot")
+        except BrowserError:
             out.unlink(missing_ok=True)
-            continue
-        if png_complete(out):
-            return out
-        problem = BrowserError("no PNG written")
-    raise BrowserError(f"chromium produced no screenshot of {url} ({problem})")
+            if attempt == retries:
+                raise
+    raise AssertionError("unreachable")
 
 
-def _capture(
-    exe: str,
+def page_value(
     url: str,
-    out: Path,
+    expression: str,
+    *,
+    until: Callable[[Any], bool] = bool,
+    png_path: str | os.PathLike[str] | None = None,
+    width: int = 1280,
+    height: int = 800,
+    settle_s: float = 1.0,
+    timeout_s: float = 60.0,
+) -> Any:
+    """The value of the JavaScript ``expression`` on the page at ``url``, once ``until(value)`` holds.
+
+    The expression is evaluated (it must give JSON; an exception gives None)
+    every :data:`POLL_S` seconds after the load event and ``settle_s``; the
+    last value is returned at the deadline if ``until`` never held, for the
+    caller to judge.  With ``png_path`` the viewport is also captured when
+    the value is taken.  E.g. the frames of a live Meshcat's published
+    recording: ``viewer.animator.duration``.
+    """
+    out = Path(png_path).resolve() if png_path is not None else None
+
+    def evaluate(page: Page, deadline: float) -> Any:
+        while True:
+            try:
+                value = page.evaluate(expression)
+            except PlaywrightError:  # the expression threw on the page
+                value = None
+            if until(value) or time.monotonic() + POLL_S > deadline:
+                if out is not None:
+                    _capture_png(page, out, deadline)
+                return value
+            time.sleep(POLL_S)
+
+    return _on_page(url, width, height, settle_s, timeout_s, evaluate, "value")
+
+
+_T = TypeVar("_T")
+
+
+def _left_ms(deadline: float) -> float:
+    return max(1.0, (deadline - time.monotonic()) * 1000.0)
+
+
+def _on_page(
+    html_path_or_url: str | os.PathLike[str],
     width: int,
     height: int,
     settle_s: float,
-    deadline: float,
-    ready: Callable[[Path], bool] | None,
-) -> None:
+    timeout_s: float,
+    act: Callable[[Page, float], _T],
+    what: str,
+) -> _T:
+    """Open the page in a fresh headless Chromium, wait for load and ``settle_s``; return ``act``'s result.
+
+    ``act(page, deadline)`` does the work; any failure before the deadline
+    of ``timeout_s`` raises :class:`BrowserError` naming ``what``.
+    """
     from playwright.sync_api import sync_playwright
 
-    def left_ms() -> float:
-        return max(1.0, (deadline - time.monotonic()) * 1000.0)
+    exe = _require_chromium()
+    url = _target_url(html_path_or_url)
+    start = time.monotonic()
+    deadline = start + float(timeout_s)
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(
+                executable_path=exe, headless=True, args=list(CHROMIUM_ARGS), timeout=_left_ms(deadline)
+            )
+            try:
+                page = browser.new_page(viewport={"width": int(width), "height": int(height)})
+                page.goto(url, wait_until="load", timeout=_left_ms(deadline))
+                time.sleep(max(0.0, min(settle_s, deadline - time.monotonic())))
+                return act(page, deadline)
+            finally:
+                browser.close()
+    except (PlaywrightError, OSError, ValueError) as exc:
+        raise BrowserError(
+            f"chromium produced no {what} of {url} after {time.monotonic() - start:.1f} s ({exc})"
+        ) from exc
 
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(
-            executable_path=exe, headless=True, args=list(CHROMIUM_ARGS), timeout=left_ms()
-        )
-        try:
-            page = browser.new_page(viewport={"width": int(width), "height": int(height)})
-            page.goto(url, wait_until="load", timeout=left_ms())
-            time.sleep(max(0.0, min(settle_s, deadline - time.monotonic())))
-            while True:
-                tmp = out.with_name(out.name + ".part")
-                page.screenshot(path=str(tmp), type="png", timeout=left_ms())
-                tmp.replace(out)
-                if ready is None or ready(out) or time.monotonic() + POLL_S > deadline:
-                    return
-                time.sleep(POLL_S)
-        finally:
-            browser.close()
+
+def _capture_png(page: Page, out: Path, deadline: float) -> None:
+    """The viewport as a PNG at ``out``, written whole or not at all."""
+    part = out.with_name(out.name + ".part")
+    page.screenshot(path=str(part), type="png", timeout=_left_ms(deadline))
+    part.replace(out)
 
 
 # ---------------------------------------------------------------- PNG reading

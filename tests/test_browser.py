@@ -197,3 +197,20 @@ def test_a_page_that_never_loads_ends_in_a_browser_error_by_the_deadline(tmp_pat
         elapsed = time.monotonic() - start
     assert elapsed < 4.0 + 15.0, elapsed  # the deadline, plus ending the browser (3 s TERM, 5 s KILL)
     assert not (tmp_path / "never.png").exists()
+
+
+def test_page_value_waits_for_the_value_and_reports_a_throwing_expression_as_none(tmp_path: Path) -> None:
+    _require_chromium()
+    page = tmp_path / "late.html"
+    page.write_text(
+        "<html><body><script>setTimeout(() => { window.late = 42; }, 1500);</script></body></html>"
+    )
+    start = time.monotonic()
+    assert browser.page_value(page.as_uri(), "window.late", settle_s=0.0, timeout_s=30.0) == 42
+    assert time.monotonic() - start >= 1.5  # it waited for the page's timer, not the first evaluation
+    png = tmp_path / "late.png"
+    value = browser.page_value(
+        page.as_uri(), "no_such_name.x", settle_s=0.0, timeout_s=10.0, png_path=png, width=320, height=200
+    )
+    assert value is None  # the expression threw on the page, until the deadline
+    assert browser.read_png(png).shape[:2] == (200, 320)
