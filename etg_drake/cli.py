@@ -81,6 +81,58 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0 if metrics["status"] == "ok" else 1
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from etg_drake.simulate import StopRequest, stop_on_signals
+    from etg_drake.sweep import MissingExtraError, SweepDirError, require_distributed, run_sweep
+    from etg_drake.sweep_spec import expand_runs, load_sweep, random_suite
+
+    try:
+        require_distributed()
+    except MissingExtraError as err:
+        raise _BadInput(str(err)) from None
+    if args.workers < 1:
+        raise _BadInput(f"--workers: must be >= 1, got {args.workers}")
+    if args.sweep is None and args.random is None:
+        raise _BadInput("give SWEEP.yaml, or --random N for the built-in random suite")
+    if args.random is not None and args.random < 1:
+        raise _BadInput(f"--random: must be >= 1, got {args.random}")
+    if args.sweep is not None:
+        spec = load_sweep(filename=args.sweep)
+        if args.random is not None:
+            if spec.random is None:
+                raise _BadInput(f"--random: {args.sweep} has no random: section to draw")
+            spec.random.n, spec.random.seed = args.random, args.seed
+        name = Path(args.sweep).stem
+    else:
+        spec = random_suite(args.random, args.seed)
+        name = f"random-{args.random}-seed{args.seed}"
+    spec.save_logs = spec.save_logs or args.save_logs
+    runs = expand_runs(spec)
+    out = Path(args.out or f"out/sweep-{name}")
+    with stop_on_signals(StopRequest()) as stop:
+        try:
+            report = run_sweep(
+                runs,
+                out,
+                save_logs=spec.save_logs,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                stop=stop,
+            )
+        except SweepDirError as err:
+            raise _BadInput(str(err)) from None
+    print((out / "summary.md").read_text(), end="")
+    print(
+        f"{report.n_done} runs done here, {report.n_skipped} already complete, {report.n_failed} not ok, "
+        f"{report.wall_s:.1f} s; wrote {out / 'results.csv'}, {out / 'summary.md'}, {out / 'summary.json'}"
+    )
+    if report.interrupted:
+        print(f"interrupted: finish with  etg-drake sweep ... --out {out} --resume", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_paper(args: argparse.Namespace) -> int:
     from etg_drake.paper import run_paper, run_variants, summary_table, variants_table
     from etg_drake.simulate import StopRequest, stop_on_signals
@@ -177,6 +229,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     paper.set_defaults(func=_cmd_paper)
+
+    sweep = sub.add_parser(
+        "sweep",
+        help="run many scenarios (a grid, a zip, random draws) in parallel on Dask; results.csv, summary",
+        description=(
+            "Run every scenario of SWEEP.yaml (a base scenario and axes: lists, grids and random draws of "
+            "any scenario field; see docs/sweep.md) as Dask tasks, on a LocalCluster of worker processes on "
+            "127.0.0.1 or on a cluster by --scheduler. Writes runs/<id>/metrics.json (and log.npz with "
+            "--save-logs) as runs finish, then results.csv, summary.md/summary.json and figures into --out. "
+            "Ctrl-C stops cleanly; --resume runs only what is missing. Needs the 'sweep' extra."
+        ),
+    )
+    sweep.add_argument("sweep", metavar="SWEEP.yaml", nargs="?", help="the sweep file (examples/*.yaml)")
+    sweep.add_argument("--out", metavar="DIR", help="output directory (default out/sweep-<name>)")
+    sweep.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    sweep.add_argument(
+        "--scheduler", metavar="ADDRESS", help="connect to a running Dask scheduler (tcp://host:8786)"
+    )
+    sweep.add_argument("--resume", action="store_true", help="finish an earlier sweep in --out")
+    sweep.add_argument(
+        "--random",
+        type=int,
+        metavar="N",
+        help="built-in random suite: N point-to-point tasks, each with tg and etg (or N draws of the file)",
+    )
+    sweep.add_argument("--seed", type=int, default=0, help="seed of the random draws (default 0)")
+    sweep.add_argument("--save-logs", action="store_true", help="also keep every run's log.npz")
+    sweep.set_defaults(func=_cmd_sweep)
     return parser
 
 

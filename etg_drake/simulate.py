@@ -225,8 +225,8 @@ def outcome_metrics(outcome: RunOutcome) -> dict[str, Any]:
     return metrics
 
 
-def write_outputs(outcome: RunOutcome, out_dir: Path) -> dict[str, Any]:
-    """Write ``log.npz`` and then ``metrics.json`` (each atomically) and return the metrics.
+def write_outputs(outcome: RunOutcome, out_dir: Path, *, save_log: bool = True) -> dict[str, Any]:
+    """Write ``log.npz`` (if ``save_log``), then ``metrics.json`` (each atomically); return the metrics.
 
     The log is written first, so that it survives a failure while computing
     the metrics; such a failure still writes a metrics file saying so.
@@ -234,7 +234,8 @@ def write_outputs(outcome: RunOutcome, out_dir: Path) -> dict[str, Any]:
     from etg_drake.io import save_npz_atomic, write_json_atomic
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    save_npz_atomic(out_dir / "log.npz", outcome.log)
+    if save_log:
+        save_npz_atomic(out_dir / "log.npz", outcome.log)
     try:
         metrics = outcome_metrics(outcome)
     except Exception as err:  # the run's record must not be lost

@@ -1,0 +1,492 @@
+"""Run a sweep's scenarios in parallel on Dask: a LocalCluster on loopback, or a cluster by address.
+
+Each run is one Dask task (:func:`run_task`): the worker loads the scenario
+from its JSON text, builds its own diagram, runs it with
+:func:`etg_drake.simulate.run` and writes ``runs/<id>/metrics.json`` (and
+``log.npz`` when asked) with :func:`etg_drake.simulate.write_outputs`, the
+code path of ``etg-drake simulate``.  Every worker loads the compiled numba
+kernels once, when it starts (:class:`WarmUpPlugin`).
+
+Nothing is lost, nothing repeated: a run's files are written (atomically) as
+it finishes; ``resume`` skips the runs whose metrics are complete; a stop
+request (Ctrl-C) lets the running tasks end as ``interrupted`` with their
+files and drops the queued ones; a run that raises is recorded as ``error``
+and a worker that dies has its task retried once (the scheduler's
+``allowed-failures``), then recorded as ``worker_lost``.  Why Dask and not
+Ray, and why CSV: docs/sweep.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import math
+import os
+import signal
+import sys
+import time
+import uuid
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from etg_drake.io import write_json_atomic
+from etg_drake.simulate import StopRequest
+from etg_drake.sweep_spec import RunSpec
+
+EXTRA_HINT = "etg-drake sweep needs the 'sweep' extra (dask[distributed]): pip install 'etg-drake[sweep]'"
+
+COMPLETE_STATUSES = ("ok", "not_reached", "diverged", "ill_conditioned")
+"""A run whose metrics.json has one of these is done: ``--resume`` skips it.  ``interrupted``, ``error``
+and ``worker_lost`` runs are run again."""
+
+ALLOWED_FAILURES = 1
+"""Times a task may be on a worker that dies and still be retried (the scheduler's allowed-failures)."""
+
+STOP_POLL_S = 0.5
+"""Wall time between two looks of a running task at the sweep's stop event."""
+
+STOP_GRACE_S = 60.0
+"""How long a stopped sweep waits for its running tasks to write their ``interrupted`` files."""
+
+
+class MissingExtraError(RuntimeError):
+    """dask[distributed] is not installed."""
+
+
+def require_distributed() -> None:
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise MissingExtraError(EXTRA_HINT) from None
+
+
+# ---------------------------------------------------------------- on the worker
+
+
+class _EventStop(StopRequest):
+    """A :class:`StopRequest` that also looks, at most every :data:`STOP_POLL_S`, at a Dask Event."""
+
+    def __init__(self, event_name: str | None) -> None:
+        self._event = None
+        self._flag = False
+        self._next_poll = 0.0
+        if event_name:
+            from distributed import Event
+
+            self._event = Event(event_name)
+        super().__init__()
+
+    @property
+    def requested(self) -> bool:
+        if not self._flag and self._event is not None and time.monotonic() >= self._next_poll:
+            self._next_poll = time.monotonic() + STOP_POLL_S
+            try:
+                if self._event.is_set():
+                    self._flag = True
+                    self.signal_name = "the sweep's stop request"
+            except Exception:  # the client went away: keep running, the files are written at the end
+                self._event = None
+        return self._flag
+
+    @requested.setter
+    def requested(self, value: bool) -> None:
+        self._flag = value
+
+
+def warm_up() -> float:
+    """Load every compiled kernel a run uses (TG, ETG, tracking) with two short runs; return the seconds."""
+    from etg_drake.params import ControllerParams, TrackingParams
+    from etg_drake.scenario import paper_scenario
+    from etg_drake.simulate import run
+
+    start = time.perf_counter()
+    run(paper_scenario("tg", duration=0.002))
+    run(
+        paper_scenario(
+            "etg", duration=0.002, controller=ControllerParams(tracking=TrackingParams(enabled=True))
+        )
+    )
+    return time.perf_counter() - start
+
+
+try:
+    from distributed.diagnostics.plugin import WorkerPlugin as _WorkerPluginBase
+except ImportError:  # without the extra, the module still imports (the CLI then names the extra)
+    _WorkerPluginBase = object  # type: ignore[assignment,misc]
+
+
+class WarmUpPlugin(_WorkerPluginBase):
+    """Runs :func:`warm_up` once in each worker process, when it joins (and again if it is restarted)."""
+
+    name = "etg-drake-warm-up"
+
+    def setup(self, worker: Any) -> None:
+        os.environ.setdefault("OMP_NUM_THREADS", "1")
+        worker.etg_drake_warm_up_s = warm_up()
+
+
+def run_task(
+    run_id: str, scenario_json: str, out_dir: str, save_log: bool, stop_event: str | None = None
+) -> dict[str, Any]:
+    """One run on a worker: load, simulate, write ``out_dir/runs/<run_id>/``; return its row.
+
+    Never raises for a fault of the run: an exception is written as status ``error`` with its message.
+    Returns ``{"id", "status": "skipped"}`` without writing anything if the sweep was already stopped.
+    """
+    start = time.perf_counter()
+    run_dir = Path(out_dir) / "runs" / run_id
+    stop = _EventStop(stop_event)
+    info: dict[str, Any] = {"id": run_id, "pid": os.getpid(), "host": os.uname().nodename}
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+        info["worker"] = worker.address
+        info["warm_up_s"] = getattr(worker, "etg_drake_warm_up_s", None)
+    except (ImportError, ValueError):
+        info["worker"] = ""
+    if stop.requested:
+        return {**info, "status": "skipped"}
+    try:
+        from etg_drake.scenario import load_scenario
+        from etg_drake.simulate import run, write_outputs
+
+        scenario = load_scenario(data=scenario_json)
+        outcome = run(scenario, stop=stop)
+        metrics = write_outputs(outcome, run_dir, save_log=save_log)
+    except Exception as err:  # the run's record must not be lost
+        metrics = {"status": "error", "status_detail": f"{type(err).__name__}: {err}", "generator": ""}
+        write_json_atomic(run_dir / "metrics.json", metrics)
+    info["task_wall_s"] = time.perf_counter() - start
+    write_json_atomic(run_dir / "task.json", info)
+    return {**info, "status": metrics["status"], "metrics": metrics}
+
+
+# ---------------------------------------------------------------- on the client
+
+
+def run_is_complete(run_dir: Path) -> bool:
+    """True if ``run_dir/metrics.json`` is readable and its status is one of :data:`COMPLETE_STATUSES`."""
+    try:
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(metrics, dict) and metrics.get("status") in COMPLETE_STATUSES
+
+
+def manifest(runs: list[RunSpec]) -> dict[str, Any]:
+    """What ``DIR/sweep.json`` holds: every run's id, label, axis values and scenario."""
+    return {
+        "runs": [
+            {"id": r.id, "label": r.label, "values": r.values, "scenario": json.loads(r.scenario_json)}
+            for r in runs
+        ]
+    }
+
+
+class SweepDirError(ValueError):
+    """The output directory holds another sweep (or files) and cannot be used as asked."""
+
+
+def prepare_out_dir(out: Path, runs: list[RunSpec], resume: bool) -> list[RunSpec]:
+    """Check or create ``out`` and write ``sweep.json``; return the runs still to do."""
+    wanted = json.loads(json.dumps(manifest(runs)))
+    existing = out / "sweep.json"
+    if resume and existing.exists():
+        try:
+            old = json.loads(existing.read_text())
+        except ValueError:
+            old = None
+        if old != wanted:
+            raise SweepDirError(
+                f"--resume: {existing} lists other runs than this sweep (another SWEEP.yaml, seed or N); "
+                "resume with the same file, or choose another --out"
+            )
+    elif out.exists() and any(out.iterdir()):
+        hint = "pass --resume to finish it" if existing.exists() else "choose another directory"
+        raise SweepDirError(f"--out: {out} already holds files; {hint}")
+    out.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(existing, wanted)
+    return [r for r in runs if not run_is_complete(out / "runs" / r.id)]
+
+
+@contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Worker processes started here inherit SIG_IGN for SIGINT: Ctrl-C reaches only this process."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def local_cluster(workers: int) -> Any:
+    """A LocalCluster of ``workers`` single-threaded worker processes, on 127.0.0.1 only.
+
+    The dashboard is served (on loopback) only when bokeh is installed.
+    """
+    require_distributed()
+    import dask
+    from distributed import LocalCluster
+
+    try:
+        import bokeh  # noqa: F401
+
+        dashboard: str | None = "127.0.0.1:0"
+    except ImportError:
+        dashboard = None
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}),
+        _sigint_ignored(),
+    ):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=dashboard,
+            scheduler_kwargs={"dashboard": dashboard is not None},
+            silence_logs=logging.ERROR,
+        )
+
+
+def dashboard_link(client: Any) -> str:
+    """The cluster's dashboard URL, or "" when it has none."""
+    try:
+        services = client.scheduler_info().get("services", {})
+    except Exception:
+        return ""
+    return str(client.dashboard_link) if "dashboard" in services else ""
+
+
+@dataclasses.dataclass
+class SweepReport:
+    out: Path
+    n_runs: int
+    n_skipped: int
+    """Runs already complete in ``out`` (``resume``), not run again."""
+    n_done: int
+    """Runs finished here, whatever their status."""
+    n_failed: int
+    """Of those, runs with a status other than ok (``not_reached``, ``diverged``, ``error``…)."""
+    interrupted: bool
+    wall_s: float
+    dashboard: str
+    rows: list[dict[str, Any]]
+    """What each finished task returned (plus ``latency_s``, submit to result on the client)."""
+
+
+class Progress:
+    """One line on stderr: runs done, failures, running, estimated time left."""
+
+    def __init__(self, total: int, enabled: bool = True) -> None:
+        self.total = total
+        self.enabled = enabled
+        self.start = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+        self.last = -math.inf
+
+    def show(self, done: int, failed: int, running: int, final: bool = False) -> None:
+        now = time.perf_counter()
+        if not self.enabled or (not final and now - self.last < (0.5 if self.tty else 10.0)):
+            return
+        self.last = now
+        elapsed = now - self.start
+        left = self.total - done
+        eta = f"{_duration(elapsed / done * left)} left" if done else "time left unknown"
+        msg = (
+            f"sweep: {done}/{self.total} done, {failed} not ok, {running} running, "
+            f"{_duration(elapsed)} elapsed, {eta}"
+        )
+        end = "\n" if final or not self.tty else ""
+        print(("\r" + msg + "\033[K") if self.tty else msg, end=end, file=sys.stderr, flush=True)
+
+
+def _duration(seconds: float) -> str:
+    s = round(seconds)
+    return f"{s // 60}m{s % 60:02d}s" if s >= 60 else f"{s}s"
+
+
+def _record_failure(out: Path, run: RunSpec, exc: BaseException) -> dict[str, Any]:
+    """The metrics of a task that raised on Dask's side (its worker died twice, or it did not unpickle)."""
+    from distributed import KilledWorker
+
+    status = "worker_lost" if isinstance(exc, KilledWorker) else "error"
+    metrics = {
+        "status": status,
+        "status_detail": f"{type(exc).__name__}: {exc}",
+        "generator": json.loads(run.scenario_json).get("generator", ""),
+    }
+    write_json_atomic(out / "runs" / run.id / "metrics.json", metrics)
+    return {"id": run.id, "status": status, "metrics": metrics}
+
+
+def execute(
+    runs: list[RunSpec],
+    out: Path,
+    client: Any,
+    *,
+    save_logs: bool = False,
+    stop: StopRequest | None = None,
+    progress: Progress | None = None,
+    on_result: Callable[[dict[str, Any]], None] | None = None,
+) -> tuple[list[dict[str, Any]], bool]:
+    """Submit one task per run and collect the rows as they finish; return ``(rows, interrupted)``."""
+    from distributed import Event, as_completed
+
+    stop = stop or StopRequest()
+    token = uuid.uuid4().hex[:8]
+    event_name = f"etg-drake-stop-{token}"
+    event = Event(event_name, client=client)
+    submitted = time.perf_counter()
+    futures = {
+        client.submit(
+            run_task,
+            r.id,
+            r.scenario_json,
+            str(out),
+            save_logs,
+            event_name,
+            key=f"etg-drake-{r.id}-{token}",
+            pure=False,
+        ): r
+        for r in runs
+    }
+    pending = set(futures)
+    queue = as_completed(list(futures))
+    rows: list[dict[str, Any]] = []
+    failed = 0
+    stopped_at: float | None = None
+    while pending:
+        batch = queue.next_batch(block=False) if queue.count() else []
+        for fut in batch:
+            pending.discard(fut)
+            run = futures[fut]
+            if fut.status == "cancelled":
+                continue
+            if fut.status == "error":
+                row = _record_failure(out, run, fut.exception())
+            else:
+                row = fut.result()
+                if row["status"] == "skipped":
+                    continue
+                metrics_file = out / "runs" / run.id / "metrics.json"
+                if not metrics_file.exists():  # a worker on another machine: keep the record here too
+                    write_json_atomic(metrics_file, row["metrics"])
+            row["latency_s"] = time.perf_counter() - submitted
+            rows.append(row)
+            failed += row["status"] != "ok"
+            if on_result is not None:
+                on_result(row)
+        if stop.requested and stopped_at is None:
+            stopped_at = time.perf_counter()
+            event.set()  # running tasks end as "interrupted" (files written), queued ones return at once
+            print("\nsweep: stopping; the running tasks write their files first", file=sys.stderr, flush=True)
+        if stopped_at is not None and time.perf_counter() - stopped_at > STOP_GRACE_S:
+            client.cancel(list(pending))
+            break
+        if progress is not None:
+            progress.show(len(rows), failed, _running(client, pending))
+        if not batch:
+            time.sleep(0.1)
+    if progress is not None:
+        progress.show(len(rows), failed, 0, final=True)
+    return rows, stopped_at is not None
+
+
+def _running(client: Any, pending: set[Any]) -> int:
+    try:
+        keys = {f.key for f in pending}
+        return sum(len(keys.intersection(ks)) for ks in client.processing().values())
+    except Exception:
+        return 0
+
+
+def run_sweep(
+    runs: list[RunSpec],
+    out: Path,
+    *,
+    save_logs: bool = False,
+    client: Any = None,
+    workers: int = 2,
+    scheduler: str | None = None,
+    resume: bool = False,
+    stop: StopRequest | None = None,
+    show_progress: bool = True,
+    on_result: Callable[[dict[str, Any]], None] | None = None,
+) -> SweepReport:
+    """Run ``runs`` into ``out`` on ``client`` (or on a cluster at ``scheduler``, or on a new LocalCluster).
+
+    Writes ``sweep.json`` first, each run's files as it finishes, and then ``results.csv``,
+    ``summary.json``, ``summary.md`` and the figures (also when stopped).
+    """
+    from etg_drake.sweep_results import write_results
+
+    require_distributed()
+    from distributed import Client
+
+    start = time.perf_counter()
+    todo = prepare_out_dir(out, runs, resume)
+    skipped = len(runs) - len(todo)
+    rows: list[dict[str, Any]] = []
+    interrupted = False
+    link = ""
+    own_cluster = None
+    own_client = None
+    try:
+        if todo:
+            if client is None:
+                if scheduler:
+                    own_client = client = Client(scheduler, timeout="30s")
+                else:
+                    own_cluster = local_cluster(workers)
+                    own_client = client = Client(own_cluster)
+            client.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
+            link = dashboard_link(client)
+            if show_progress:
+                n_workers = len(client.scheduler_info().get("workers", {}))
+                where = f"scheduler {scheduler}" if scheduler else f"{n_workers} local worker processes"
+                print(
+                    f"sweep: {len(todo)} runs to do ({skipped} already complete) on {where}"
+                    + (f"; dashboard {link}" if link else ""),
+                    file=sys.stderr,
+                    flush=True,
+                )
+            progress = Progress(len(todo), enabled=show_progress)
+            rows, interrupted = execute(
+                todo, out, client, save_logs=save_logs, stop=stop, progress=progress, on_result=on_result
+            )
+    finally:
+        if own_client is not None:
+            own_client.close()
+        if own_cluster is not None:
+            own_cluster.close()
+        write_results(out, runs)
+    failed = sum(r["status"] != "ok" for r in rows)
+    return SweepReport(
+        out, len(runs), skipped, len(rows), failed, interrupted, time.perf_counter() - start, link, rows
+    )
+
+
+__all__ = [
+    "COMPLETE_STATUSES",
+    "MissingExtraError",
+    "SweepReport",
+    "WarmUpPlugin",
+    "execute",
+    "local_cluster",
+    "prepare_out_dir",
+    "require_distributed",
+    "run_is_complete",
+    "run_sweep",
+    "run_task",
+    "warm_up",
+]
