@@ -124,7 +124,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             raise _BadInput(str(err)) from None
     print((out / "summary.md").read_text(), end="")
     print(
-        f"{report.n_done} runs done here, {report.n_skipped} already complete, {report.n_failed} not ok, "
+        f"{report.n_done} runs done here, {report.n_skipped} already complete, {report.n_failed} failed, "
         f"{report.wall_s:.1f} s; wrote {out / 'results.csv'}, {out / 'summary.md'}, {out / 'summary.json'}"
     )
     if report.interrupted:

@@ -276,7 +276,7 @@ class SweepReport:
     n_done: int
     """Runs finished here, whatever their status."""
     n_failed: int
-    """Of those, runs with a status other than ok (``not_reached``, ``diverged``, ``error``…)."""
+    """Of those, runs that did not end ``ok`` or ``not_reached`` (diverged, ill_conditioned, error…)."""
     interrupted: bool
     wall_s: float
     dashboard: str
@@ -295,6 +295,7 @@ class Progress:
         self.last = -math.inf
 
     def show(self, done: int, failed: int, running: int, final: bool = False) -> None:
+        """``failed``: runs that diverged, raised or lost their worker (not_reached is an outcome)."""
         now = time.perf_counter()
         if not self.enabled or (not final and now - self.last < (0.5 if self.tty else 10.0)):
             return
@@ -303,7 +304,7 @@ class Progress:
         left = self.total - done
         eta = f"{_duration(elapsed / done * left)} left" if done else "time left unknown"
         msg = (
-            f"sweep: {done}/{self.total} done, {failed} not ok, {running} running, "
+            f"sweep: {done}/{self.total} done, {failed} failed, {running} on workers, "
             f"{_duration(elapsed)} elapsed, {eta}"
         )
         end = "\n" if final or not self.tty else ""
@@ -383,7 +384,7 @@ def execute(
                     write_json_atomic(metrics_file, row["metrics"])
             row["latency_s"] = time.perf_counter() - submitted
             rows.append(row)
-            failed += row["status"] != "ok"
+            failed += row["status"] not in ("ok", "not_reached")
             if on_result is not None:
                 on_result(row)
         if stop.requested and stopped_at is None:
@@ -470,7 +471,7 @@ def run_sweep(
         if own_cluster is not None:
             own_cluster.close()
         write_results(out, runs)
-    failed = sum(r["status"] != "ok" for r in rows)
+    failed = sum(r["status"] not in ("ok", "not_reached") for r in rows)
     return SweepReport(
         out, len(runs), skipped, len(rows), failed, interrupted, time.perf_counter() - start, link, rows
     )

@@ -1,0 +1,264 @@
+"""`etg-drake sweep`: grids and draws expanded into valid scenarios, run on a 2-worker loopback LocalCluster.
+
+One cluster serves the module (starting it and warming its workers is most of the cost); the runs are
+short (0.1-1.0 s simulated), so the figures are not the point: the bookkeeping is.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import signal
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+
+from distributed import Client
+
+from etg_drake.cli import main
+from etg_drake.scenario import load_scenario
+from etg_drake.simulate import StopRequest, outcome_metrics, run
+from etg_drake.sweep import (
+    SweepDirError,
+    WarmUpPlugin,
+    local_cluster,
+    run_is_complete,
+    run_sweep,
+    run_task,
+)
+from etg_drake.sweep_spec import (
+    draw_tasks,
+    expand_runs,
+    load_sweep,
+    random_suite,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+VOLATILE = {"wall_time_s", "status_detail"}
+"""Metrics that may differ between two runs of the same scenario (wall time; the detail quotes it)."""
+
+
+@pytest.fixture(scope="module")
+def client() -> Iterator[Client]:
+    cluster = local_cluster(2)
+    with Client(cluster) as c:
+        c.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
+        yield c
+    cluster.close()
+
+
+def _metrics(out: Path, run_id: str) -> dict[str, Any]:
+    data = json.loads((out / "runs" / run_id / "metrics.json").read_text())
+    assert isinstance(data, dict)
+    return data
+
+
+GRID = """
+base: {duration: 0.1}
+axes:
+  - {field: generator, values: [tg, etg]}
+  - {field: plant.friction_scale, values: [1.0, 2.0]}
+"""
+
+
+def test_cluster_is_on_loopback_with_two_single_threaded_workers(client: Client) -> None:
+    info = client.scheduler_info()
+    assert info["address"].startswith("tcp://127.0.0.1:")
+    assert len(info["workers"]) == 2
+    for addr, worker in info["workers"].items():
+        assert addr.startswith("tcp://127.0.0.1:") and worker["nthreads"] == 1
+    warm = client.run(lambda dask_worker: dask_worker.etg_drake_warm_up_s)
+    assert all(t > 0 for t in warm.values())  # the plugin ran once in each worker
+
+
+def test_a_grid_sweep_gives_the_metrics_of_the_same_scenarios_run_one_by_one(
+    client: Client, tmp_path: Path
+) -> None:
+    runs = expand_runs(load_sweep(data=GRID))
+    assert [r.values for r in runs] == [
+        {"generator": g, "plant.friction_scale": f} for g in ("tg", "etg") for f in (1.0, 2.0)
+    ]
+    out = tmp_path / "grid"
+    report = run_sweep(runs, out, client=client, show_progress=False)
+    assert (report.n_runs, report.n_done, report.n_skipped, report.interrupted) == (4, 4, 0, False)
+    assert len({r["pid"] for r in report.rows}) == 2  # both workers took runs
+    for r in runs:
+        outcome = run(load_scenario(data=r.scenario_json))
+        alone = outcome_metrics(outcome)
+        swept = _metrics(out, r.id)
+        assert swept["status"] == alone["status"] == "not_reached"
+        assert {k: v for k, v in swept.items() if k not in VOLATILE} == {
+            k: v for k, v in alone.items() if k not in VOLATILE
+        }
+        assert not (out / "runs" / r.id / "log.npz").exists()  # save_logs is off
+    # the friction axis changes the outcome (the comparison above is not between identical runs)
+    assert _metrics(out, runs[0].id)["tip_accel_rms"] != _metrics(out, runs[1].id)["tip_accel_rms"]
+    rows = (out / "results.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    assert header[:4] == ["id", "label", "generator", "plant.friction_scale"]
+    assert {"status", "task_time_s", "tau_limit_excess", "tip_accel_rms[1]", "task_wall_s"} <= set(header)
+    assert len(rows) == 5
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["generators"]) == {"tg", "etg"}
+    tg, etg = summary["generators"]["tg"], summary["generators"]["etg"]
+    assert tg["fraction_limit_excess"] == 1.0 and etg["fraction_limit_excess"] == 0.0
+    assert tg["fraction_reached"] == etg["fraction_reached"] == 0.0
+    assert "| tg | 2 |" in (out / "summary.md").read_text()
+    assert (out / "task_time.png").stat().st_size > 0 and (out / "axes_outcome.png").stat().st_size > 0
+
+
+def test_the_random_suite_is_reproducible_and_follows_its_distribution() -> None:
+    a, b = expand_runs(random_suite(20, seed=7)), expand_runs(random_suite(20, seed=7))
+    assert [r.scenario_json for r in a] == [r.scenario_json for r in b]
+    assert [r.scenario_json for r in a] != [r.scenario_json for r in expand_runs(random_suite(20, seed=8))]
+    assert len(a) == 40 and [r.values["generator"] for r in a[:4]] == ["tg", "etg", "tg", "etg"]
+    tasks = draw_tasks(20, 7)
+    assert tasks == draw_tasks(20, 7)
+    for k, (theta, rho, alpha, z) in enumerate(tasks):
+        assert -math.pi <= theta < math.pi and 0.8 <= rho < 2.8 and 0.0 <= alpha < 2 * math.pi and z == 0.3
+        sc = load_scenario(data=a[2 * k].scenario_json)
+        assert sc.q0[:3] == [0.0, 0.0, theta] and sc.q0[3:] == load_scenario(data="{}").q0[3:]
+        assert sc.target == pytest.approx([rho * math.cos(alpha), rho * math.sin(alpha), 0.3], abs=1e-12)
+        assert sc.duration == 15.0
+    thetas = np.array([t[0] for t in tasks])
+    assert thetas.min() < -2.0 and thetas.max() > 2.0  # it does spread over the headings
+    # adding a uniform draw leaves the tasks unchanged (its own stream)
+    spec = random_suite(20, seed=7)
+    assert spec.random is not None
+    spec.random.uniform = [dataclasses.replace(_uniform(), field="plant.friction_scale")]
+    c = expand_runs(spec)
+    assert [r.values["target"] for r in c] == [r.values["target"] for r in a]
+    assert len({r.values["plant.friction_scale"] for r in c}) == 20
+
+
+def _uniform() -> Any:
+    from etg_drake.sweep_spec import UniformDraw
+
+    return UniformDraw(low=0.5, high=2.0)
+
+
+def test_a_worker_killed_mid_run_is_retried_and_the_sweep_completes(client: Client, tmp_path: Path) -> None:
+    runs = expand_runs(
+        load_sweep(data="base: {duration: 1.0}\naxes: [{field: generator, values: [tg, etg, tg]}]\n")
+    )
+    pids = client.run(os.getpid)
+    out = tmp_path / "killed"
+    result: dict[str, Any] = {}
+    thread = threading.Thread(
+        target=lambda: result.update(report=run_sweep(runs, out, client=client, show_progress=False))
+    )
+    thread.start()
+    victim = None
+    deadline = time.time() + 120
+    while victim is None and time.time() < deadline:  # a worker holds a task: let it run a moment, kill it
+        busy = [addr for addr, keys in client.processing().items() if keys]
+        if busy:
+            time.sleep(1.0)
+            victim = pids[busy[0]]
+            os.kill(victim, signal.SIGKILL)
+        time.sleep(0.1)
+    thread.join(timeout=300)
+    assert victim is not None and not thread.is_alive()
+    report = result["report"]
+    assert report.n_done == 3 and report.n_failed == 0
+    for r in runs:
+        assert _metrics(out, r.id)["status"] == "not_reached"
+        assert json.loads((out / "runs" / r.id / "task.json").read_text())["pid"] != victim
+    client.wait_for_workers(2, timeout=120)  # the nanny restarted it, for the next tests
+
+
+def test_an_interrupted_sweep_resumed_runs_only_what_is_missing(client: Client, tmp_path: Path) -> None:
+    spec = load_sweep(
+        data="base: {duration: 0.5}\n"
+        "axes: [{field: controller.eps_tau, grid: {start: 0.05, stop: 0.2, num: 5}}]\n"
+    )
+    runs = expand_runs(spec)
+    out = tmp_path / "resumed"
+    stop = StopRequest()
+
+    def stop_after_first(row: dict[str, Any]) -> None:
+        stop.requested = True
+
+    first = run_sweep(runs, out, client=client, stop=stop, on_result=stop_after_first, show_progress=False)
+    assert first.interrupted and 1 <= first.n_done < len(runs)
+    complete = [r.id for r in runs if run_is_complete(out / "runs" / r.id)]
+    assert 1 <= len(complete) < len(runs)
+    summary = json.loads((out / "summary.json").read_text())  # the tables were written for what finished
+    assert summary["n_runs"] == 5 and summary["statuses"].get("not_reached", 0) == len(complete)
+    stamps = {i: (out / "runs" / i / "metrics.json").stat().st_mtime_ns for i in complete}
+    with pytest.raises(SweepDirError, match="--resume"):
+        run_sweep(runs, out, client=client, show_progress=False)
+    with pytest.raises(SweepDirError, match="other runs"):
+        run_sweep(runs[:2], out, client=client, resume=True, show_progress=False)
+    second = run_sweep(runs, out, client=client, resume=True, show_progress=False)
+    assert second.n_skipped == len(complete) and second.n_done == len(runs) - len(complete)
+    assert sorted(r["id"] for r in second.rows) == sorted(set(r.id for r in runs) - set(complete))
+    assert all(run_is_complete(out / "runs" / r.id) for r in runs)
+    assert stamps == {i: (out / "runs" / i / "metrics.json").stat().st_mtime_ns for i in complete}
+    assert json.loads((out / "summary.json").read_text())["statuses"] == {"not_reached": 5}
+
+
+def test_a_run_that_raises_is_recorded_with_its_message(tmp_path: Path) -> None:
+    row = run_task("00000", '{"duration": -1.0}', str(tmp_path), False)
+    assert row["status"] == "error" and "duration" in row["metrics"]["status_detail"]
+    assert _metrics(tmp_path, "00000")["status"] == "error"
+    assert not run_is_complete(tmp_path / "runs" / "00000")  # --resume runs it again
+
+
+@pytest.mark.parametrize(
+    ("yaml_text", "words"),
+    [
+        ("axes: [{field: controler.eps_tau, values: [0.1]}]\n", ["axes[0].field", "controler.eps_tau"]),
+        ("axes: [{field: controller.eps_tau, values: [0.1, 1.5]}]\n", ["axes[0].values[1]", "[0.0, 1.0]"]),
+        ("axes: [{field: generator, values: [tg, 3.0]}]\n", ["axes[0].values[1]", '"etg"']),
+        ("axes: [{field: target, values: [[1.0, 2.0]]}]\n", ["axes[0].values[0]", "exactly 3"]),
+        ("axes: [{field: duration, grid: {start: 1, stop: 2, num: 0}}]\n", ["axes[0].grid.num", ">= 1"]),
+        ("axes: [{field: duration, values: []}]\n", ["axes[0].values", "at least one"]),
+        (
+            "axes: [{field: duration, values: [1, 2], group: a},"
+            " {field: tolerance_m, values: [0.01], group: a}]\n",
+            ["axes[1].values", "group 'a'"],
+        ),
+        ("combine: cross\n", ["combine", "product, zip"]),
+        ("random: {n: 0}\n", ["random.n", ">= 1"]),
+        ("random: {n: 2, tasks: {radius_min: 3.0}}\n", ["random.tasks.radius_min", "radius_max"]),
+        ("random: {n: 2, uniform: [{field: generator}]}\n", ["random.uniform[0].field", "scalar"]),
+        ("base: {controller: {eps_tau: 2.0}}\n", ["base.controller.eps_tau", "[0.0, 1.0]"]),
+        ("axis: []\n", ["axis", "unknown"]),
+    ],
+)
+def test_a_bad_sweep_file_exits_2_naming_the_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], yaml_text: str, words: list[str]
+) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml_text)
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    for w in words:
+        assert w in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_sweep_command_rejects_bad_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["sweep", "--out", str(tmp_path / "o")]) == 2
+    assert "--random N" in capsys.readouterr().err
+    assert main(["sweep", "--random", "0"]) == 2
+    assert "--random" in capsys.readouterr().err
+    assert main(["sweep", "--random", "2", "--workers", "0"]) == 2
+    assert "--workers" in capsys.readouterr().err
+
+
+def test_example_sweep_files_load() -> None:
+    files = [*sorted((ROOT / "examples").glob("*sweep*.yaml")), ROOT / "examples" / "mismatch_study.yaml"]
+    for path in files:
+        assert expand_runs(load_sweep(filename=path)), path
