@@ -231,18 +231,13 @@ def _sigint_ignored() -> Iterator[None]:
 def local_cluster(workers: int) -> Any:
     """A LocalCluster of ``workers`` single-threaded worker processes, on 127.0.0.1 only.
 
-    The dashboard is served (on loopback) only when bokeh is installed.
+    The scheduler's HTTP server (its dashboard when bokeh is installed, else only /health and
+    metrics) listens on a free loopback port, so that two sweeps on one machine do not collide.
     """
     require_distributed()
     import dask
     from distributed import LocalCluster
 
-    try:
-        import bokeh  # noqa: F401
-
-        dashboard: str | None = "127.0.0.1:0"
-    except ImportError:
-        dashboard = None
     with (
         dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}),
         _sigint_ignored(),
@@ -252,14 +247,18 @@ def local_cluster(workers: int) -> Any:
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=dashboard,
-            scheduler_kwargs={"dashboard": dashboard is not None},
+            dashboard_address="127.0.0.1:0",
             silence_logs=logging.ERROR,
         )
 
 
-def dashboard_link(client: Any) -> str:
-    """The cluster's dashboard URL, or "" when it has none."""
+def dashboard_link(client: Any, local: bool) -> str:
+    """The cluster's dashboard URL, or "" when it has none (a local one needs bokeh, not a dependency)."""
+    if local:
+        try:
+            import bokeh  # noqa: F401
+        except ImportError:
+            return ""
     try:
         services = client.scheduler_info().get("services", {})
     except Exception:
@@ -294,17 +293,21 @@ class Progress:
         self.tty = sys.stderr.isatty()
         self.last = -math.inf
 
+    def due(self) -> bool:
+        """True when the line should be shown again (every 0.5 s on a terminal, else every 10 s)."""
+        return self.enabled and time.perf_counter() - self.last >= (0.5 if self.tty else 10.0)
+
     def show(self, done: int, failed: int, running: int, final: bool = False) -> None:
         """``failed``: runs that diverged, raised or lost their worker (not_reached is an outcome)."""
-        now = time.perf_counter()
-        if not self.enabled or (not final and now - self.last < (0.5 if self.tty else 10.0)):
+        if not self.enabled:
             return
+        now = time.perf_counter()
         self.last = now
         elapsed = now - self.start
         left = self.total - done
         eta = f"{_duration(elapsed / done * left)} left" if done else "time left unknown"
         msg = (
-            f"sweep: {done}/{self.total} done, {failed} failed, {running} on workers, "
+            f"sweep: {done}/{self.total} done, {failed} failed, {running} running, "
             f"{_duration(elapsed)} elapsed, {eta}"
         )
         end = "\n" if final or not self.tty else ""
@@ -394,19 +397,22 @@ def execute(
         if stopped_at is not None and time.perf_counter() - stopped_at > STOP_GRACE_S:
             client.cancel(list(pending))
             break
-        if progress is not None:
+        if progress is not None and progress.due():
             progress.show(len(rows), failed, _running(client, pending))
         if not batch:
-            time.sleep(0.1)
+            time.sleep(0.25)
     if progress is not None:
         progress.show(len(rows), failed, 0, final=True)
     return rows, stopped_at is not None
 
 
 def _running(client: Any, pending: set[Any]) -> int:
+    """Tasks of this sweep that workers are running (at most one per worker thread)."""
     try:
         keys = {f.key for f in pending}
-        return sum(len(keys.intersection(ks)) for ks in client.processing().values())
+        threads = client.nthreads()
+        busy = client.processing().items()
+        return sum(min(len(keys.intersection(ks)), threads.get(w, 1)) for w, ks in busy)
     except Exception:
         return 0
 
@@ -451,7 +457,7 @@ def run_sweep(
                     own_cluster = local_cluster(workers)
                     own_client = client = Client(own_cluster)
             client.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
-            link = dashboard_link(client)
+            link = dashboard_link(client, local=own_cluster is not None)
             if show_progress:
                 n_workers = len(client.scheduler_info().get("workers", {}))
                 where = f"scheduler {scheduler}" if scheduler else f"{n_workers} local worker processes"

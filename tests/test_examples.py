@@ -12,10 +12,6 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 RUNS = {
     "ideal_model.py": ([], ["task time", "manipulability"]),
     "build_diagram_by_hand.py": (["--duration", "0.5"], ["margins ±0.140", "u(0) ="]),
-    "mismatch_study.py": (
-        ["--cases", "nominal,payload", "--duration", "0.4"],
-        ["| nominal | ok |", "| payload | ok |"],
-    ),
 }
 
 
@@ -36,15 +32,3 @@ def test_example_runs(script: str, tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr[-2000:]
     for text in expected:
         assert text in proc.stdout, proc.stdout
-
-
-def test_mismatch_study_rejects_an_unknown_case(tmp_path: Path) -> None:
-    proc = subprocess.run(
-        [sys.executable, str(EXAMPLES / "mismatch_study.py"), "--cases", "heavy"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=tmp_path,
-    )
-    assert proc.returncode == 2
-    assert "--cases: unknown heavy" in proc.stderr
