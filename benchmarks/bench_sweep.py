@@ -61,15 +61,17 @@ def main() -> None:
 
     with tempfile.TemporaryDirectory() as tmp:
         warm = warm_up()
-        serial_rows = []
-        t1 = time.perf_counter()
-        for r in runs:
-            serial_rows.append(run_task(r.id, r.scenario_json, f"{tmp}/serial", False))
-        serial = time.perf_counter() - t1
-        print(
-            f"serial: {serial:.1f} s for {len(runs)} runs ({serial / len(runs):.2f} s/run), "
-            f"after a warm-up of {warm:.1f} s"
-        )
+        serial_rows: list[dict] = []
+
+        def serial_half(half: list) -> float:
+            t = time.perf_counter()
+            serial_rows.extend(run_task(r.id, r.scenario_json, f"{tmp}/serial", False) for r in half)
+            return time.perf_counter() - t
+
+        # serially: half of the runs before the sweep and half after it, so that a drift of the shared
+        # machine's speed weighs on both sides alike
+        first = serial_half(runs[0::2])
+        print(f"serial, first half: {first:.1f} s for {len(runs) // 2} runs, after a warm-up of {warm:.1f} s")
 
         t2 = time.perf_counter()
         cluster = local_cluster(args.workers)
@@ -90,6 +92,12 @@ def main() -> None:
         )
         print(f"sweep:  {sweep:.1f} s for {len(runs)} runs on {args.workers} workers (warm cluster)")
         print(f"end to end with the cluster's start and warm-up: {sweep + t4 - t2:.1f} s")
+        second = serial_half(runs[1::2])
+        serial = first + second
+        print(
+            f"serial, second half: {second:.1f} s; serial total {serial:.1f} s "
+            f"({serial / len(runs):.2f} s/run)"
+        )
 
     rows = report.rows
     statuses = sorted({r["status"] for r in rows} | {r["status"] for r in serial_rows})

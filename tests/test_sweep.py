@@ -262,3 +262,26 @@ def test_example_sweep_files_load() -> None:
     files = [*sorted((ROOT / "examples").glob("*sweep*.yaml")), ROOT / "examples" / "mismatch_study.yaml"]
     for path in files:
         assert expand_runs(load_sweep(filename=path)), path
+
+
+def test_the_mismatch_study_file_runs_the_scenarios_of_the_former_script() -> None:
+    """examples/mismatch_study.yaml = `paper_scenario("etg", plant=case, duration=12, tracking on)` per case
+    (what examples/mismatch_study.py ran until 6c06c4a); the sweep = one by one is tested above."""
+    from etg_drake.params import ControllerParams, TrackingParams
+    from etg_drake.plant.params import PlantParams
+    from etg_drake.scenario import paper_scenario
+
+    cases = {
+        "nominal": PlantParams(),
+        "payload": PlantParams(tip_payload_mass=0.5),
+        "x1.2": PlantParams(arm_mass_scale=1.2, platform_mass_scale=1.2),
+        "x0.8": PlantParams(arm_mass_scale=0.8, platform_mass_scale=0.8),
+        "friction2": PlantParams(friction_scale=2.0),
+    }
+    tracking = ControllerParams(tracking=TrackingParams(enabled=True))
+    runs = expand_runs(load_sweep(filename=ROOT / "examples" / "mismatch_study.yaml"))
+    assert [r.label for r in runs] == list(cases)
+    for r, plant in zip(runs, cases.values(), strict=True):
+        assert load_scenario(data=r.scenario_json) == paper_scenario(
+            "etg", plant=plant, duration=12.0, controller=tracking
+        )
