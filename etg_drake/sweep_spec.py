@@ -206,21 +206,22 @@ def _check_value_type(field: str, old: Any, new: Any) -> Any:
 def draw_tasks(n: int, seed: int, tasks: TaskDraw | None = None) -> list[tuple[float, float, float, float]]:
     """``n`` random point-to-point tasks ``(θ₀, ρ, α, z)`` from numpy's default Generator(``seed``).
 
-    θ₀ uniform in [heading_min, heading_max) (default [−π, π)), ρ uniform in [radius_min, radius_max)
-    (default [0.8, 2.8) m), α uniform in [0, 2π), z uniform in [z_min, z_max] (default 0.3 m): drawn
-    as four vectors in this order, so a draw depends only on ``n``, ``seed`` and the ranges.
-    The target is (x₀ + ρ cos α, y₀ + ρ sin α, z).
+    Per task, in this order: θ₀ uniform in [heading_min, heading_max) (default [−π, π)), ρ uniform in
+    [radius_min, radius_max) (default [0.8, 2.8) m), α uniform in [0, 2π), and z uniform in
+    [z_min, z_max] only when that range is not one value (default: z = 0.3 m, not drawn).  So task k
+    does not depend on ``n``: a larger suite with the same seed starts with the smaller one.  The
+    target is (x₀ + ρ cos α, y₀ + ρ sin α, z).  (The draw of issue 14's random suite.)
     """
     t = tasks or TaskDraw()
     rng = np.random.default_rng(seed)
-    heading = rng.uniform(t.heading_min, t.heading_max, n)
-    radius = rng.uniform(t.radius_min, t.radius_max, n)
-    bearing = rng.uniform(0.0, 2.0 * math.pi, n)
-    z = rng.uniform(t.z_min, t.z_max, n) if t.z_max > t.z_min else np.full(n, t.z_min)
-    return [
-        (float(a), float(b), float(c), float(d))
-        for a, b, c, d in zip(heading, radius, bearing, z, strict=True)
-    ]
+    out = []
+    for _ in range(n):
+        heading = float(rng.uniform(t.heading_min, t.heading_max))
+        radius = float(rng.uniform(t.radius_min, t.radius_max))
+        bearing = float(rng.uniform(0.0, 2.0 * math.pi))
+        z = float(rng.uniform(t.z_min, t.z_max)) if t.z_max > t.z_min else float(t.z_min)
+        out.append((heading, radius, bearing, z))
+    return out
 
 
 def _random_points(spec: RandomSpec, base: dict[str, Any]) -> list[dict[str, Any]]:

@@ -122,7 +122,13 @@ def test_the_random_suite_is_reproducible_and_follows_its_distribution() -> None
     assert [r.scenario_json for r in a] != [r.scenario_json for r in expand_runs(random_suite(20, seed=8))]
     assert len(a) == 40 and [r.values["generator"] for r in a[:4]] == ["tg", "etg", "tg", "etg"]
     tasks = draw_tasks(20, 7)
-    assert tasks == draw_tasks(20, 7)
+    assert tasks == draw_tasks(20, 7) and tasks[:5] == draw_tasks(5, 7)  # task k does not depend on n
+    rng = np.random.default_rng(7)  # the order of the draws: θ₀, ρ, α per task
+    assert tasks[0][:3] == (
+        rng.uniform(-math.pi, math.pi),
+        rng.uniform(0.8, 2.8),
+        rng.uniform(0, 2 * math.pi),
+    )
     for k, (theta, rho, alpha, z) in enumerate(tasks):
         assert -math.pi <= theta < math.pi and 0.8 <= rho < 2.8 and 0.0 <= alpha < 2 * math.pi and z == 0.3
         sc = load_scenario(data=a[2 * k].scenario_json)
@@ -285,3 +291,42 @@ def test_the_mismatch_study_file_runs_the_scenarios_of_the_former_script() -> No
         assert load_scenario(data=r.scenario_json) == paper_scenario(
             "etg", plant=plant, duration=12.0, controller=tracking
         )
+
+
+def test_ctrl_c_stops_the_sweep_command_cleanly_and_resume_finishes_it(
+    client: Client, tmp_path: Path
+) -> None:
+    """SIGINT to the command (as a terminal sends it, to the process group): finished runs are kept,
+    running ones end as `interrupted` with their files, exit 1; --resume's code path runs the rest."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "sweep.yaml"
+    path.write_text(
+        "base: {duration: 1.0}\naxes: [{field: controller.eps_tau, values: [0.05, 0.1, 0.15, 0.2]}]\n"
+    )
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "etg_drake.cli", "sweep", str(path), "--out", str(out), "--workers", "1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        start_new_session=True,
+    )
+    deadline = time.time() + 180
+    while not (out / "runs" / "00000" / "metrics.json").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)  # the worker is into its second run
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=180)
+    assert proc.returncode == 1, stderr[-3000:]
+    assert "--resume" in stderr and "Traceback" not in stderr
+    statuses = [_metrics(out, i)["status"] for i in ("00000", "00001") if (out / "runs" / i).exists()]
+    assert statuses[0] == "not_reached" and set(statuses[1:]) <= {"interrupted", "not_reached"}
+    assert not (out / "runs" / "00003" / "metrics.json").exists()
+    assert "| 00003 | — | 0.2000 | missing |" in stdout  # the tables were written for what there is
+    runs = expand_runs(load_sweep(filename=path))
+    report = run_sweep(runs, out, client=client, resume=True, show_progress=False)
+    assert report.n_skipped == 1 and report.n_done == 3
+    assert all(run_is_complete(out / "runs" / r.id) for r in runs)
