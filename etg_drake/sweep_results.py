@@ -103,6 +103,12 @@ def _numbers(rows: Sequence[dict[str, Any]], key: str) -> np.ndarray:
     )
 
 
+def _pairs(rows: Sequence[dict[str, Any]], x: str, y: str) -> tuple[np.ndarray, np.ndarray]:
+    """The (x, y) values of the rows where both are numbers."""
+    both = [r for r in rows if _numbers([r], x).size and _numbers([r], y).size]
+    return _numbers(both, x), _numbers(both, y)
+
+
 def _percentiles(values: np.ndarray) -> dict[str, float | None]:
     values = values[np.isfinite(values)]
     if values.size == 0:
@@ -237,20 +243,22 @@ def write_figures(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str]
     extra = [c for c in ("task_radius_m", "task_bearing_rad") if np.ptp(_numbers(rows, c)) > 0]
     cols = (numeric + [c for c in extra if c not in numeric])[:6]
     if cols:
-        fig, axs = plt.subplots(1, len(cols), figsize=(3.4 * len(cols), 3.4), squeeze=False, sharey=True)
-        t_all = _numbers(rows, "task_time_s")
-        top = float(np.max(t_all)) * 1.05 if t_all.size else 1.0
-        for ax, col in zip(axs[0], cols, strict=True):
+        fig, axs = plt.subplots(
+            2, len(cols), figsize=(3.4 * len(cols), 5.6), squeeze=False, sharex="col", sharey="row"
+        )
+        for k, col in enumerate(cols):
             for g in gens:
                 group = [r for r in rows if r["generator"] == g]
                 ok = [r for r in group if r.get("reached") is True]
                 bad = [r for r in group if r.get("reached") is not True]
-                line = ax.plot(_numbers(ok, col), _numbers(ok, "task_time_s"), "o", ms=4, alpha=0.7, label=g)
-                ax.plot(
-                    _numbers(bad, col), np.full(_numbers(bad, col).size, top), "x", color=line[0].get_color()
-                )
-            ax.set_xlabel(col)
-        axs[0, 0].set_ylabel("task time [s] (x: not reached)")
+                line = axs[0, k].plot(*_pairs(ok, col, "task_time_s"), "o", ms=4, alpha=0.7, label=g)
+                color = line[0].get_color()
+                axs[1, k].plot(*_pairs(ok, col, "final_position_error_m"), "o", ms=4, alpha=0.7, color=color)
+                axs[1, k].plot(*_pairs(bad, col, "final_position_error_m"), "x", ms=6, color=color)
+            axs[1, k].set_yscale("log")
+            axs[1, k].set_xlabel(col)
+        axs[0, 0].set_ylabel("task time [s] (runs that reached)")
+        axs[1, 0].set_ylabel("final error [m] (x: not reached)")
         axs[0, 0].legend(fontsize=8)
         fig.tight_layout()
         paths.append(out / "axes_outcome.png")
