@@ -128,6 +128,16 @@ class WarmUpPlugin(_WorkerPluginBase):
         worker.etg_drake_warm_up_s = warm_up()
 
 
+def ensure_warm_up(client: Any) -> None:
+    """Register :class:`WarmUpPlugin` unless the scheduler already has it (registering again re-runs it)."""
+    try:
+        names = client.run_on_scheduler(lambda dask_scheduler: list(dask_scheduler.worker_plugins))
+    except Exception:
+        names = []
+    if WarmUpPlugin.name not in names:
+        client.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
+
+
 def run_task(
     run_id: str, scenario_json: str, out_dir: str, save_log: bool, stop_event: str | None = None
 ) -> dict[str, Any]:
@@ -456,7 +466,7 @@ def run_sweep(
                 else:
                     own_cluster = local_cluster(workers)
                     own_client = client = Client(own_cluster)
-            client.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
+            ensure_warm_up(client)
             link = dashboard_link(client, local=own_cluster is not None)
             if show_progress:
                 n_workers = len(client.scheduler_info().get("workers", {}))
@@ -488,6 +498,7 @@ __all__ = [
     "MissingExtraError",
     "SweepReport",
     "WarmUpPlugin",
+    "ensure_warm_up",
     "execute",
     "local_cluster",
     "prepare_out_dir",

@@ -76,8 +76,8 @@ def test_cluster_is_on_loopback_with_two_single_threaded_workers(client: Client)
     assert len(info["workers"]) == 2
     for addr, worker in info["workers"].items():
         assert addr.startswith("tcp://127.0.0.1:") and worker["nthreads"] == 1
-    warm = client.run(lambda dask_worker: dask_worker.etg_drake_warm_up_s)
-    assert all(t > 0 for t in warm.values())  # the plugin ran once in each worker
+    warm = client.run(lambda dask_worker: getattr(dask_worker, "etg_drake_warm_up_s", None))
+    assert all(t is not None and t > 0 for t in warm.values())  # the plugin ran once in each worker
 
 
 def test_a_grid_sweep_gives_the_metrics_of_the_same_scenarios_run_one_by_one(
@@ -330,3 +330,20 @@ def test_ctrl_c_stops_the_sweep_command_cleanly_and_resume_finishes_it(
     report = run_sweep(runs, out, client=client, resume=True, show_progress=False)
     assert report.n_skipped == 1 and report.n_done == 3
     assert all(run_is_complete(out / "runs" / r.id) for r in runs)
+
+
+def test_the_sweep_command_on_a_running_cluster_by_its_address(
+    client: Client, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text("base: {duration: 0.1}\naxes: [{field: generator, values: [tg, etg]}]\n")
+    warm_before = client.run(lambda dask_worker: getattr(dask_worker, "etg_drake_warm_up_s", None))
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--scheduler", client.scheduler.address, "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert f"scheduler {client.scheduler.address}" in captured.err and "2/2 done" in captured.err
+    assert "| etg | 1 |" in captured.out and "| tg | 1 |" in captured.out
+    assert all(run_is_complete(out / "runs" / i) for i in ("00000", "00001"))
+    # the workers were not warmed again (the plugin is registered once per cluster)
+    assert client.run(lambda dask_worker: getattr(dask_worker, "etg_drake_warm_up_s", None)) == warm_before
+    assert len(client.scheduler_info()["workers"]) == 2  # the cluster is left running
