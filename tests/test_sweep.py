@@ -347,3 +347,13 @@ def test_the_sweep_command_on_a_running_cluster_by_its_address(
     # the workers were not warmed again (the plugin is registered once per cluster)
     assert client.run(lambda dask_worker: getattr(dask_worker, "etg_drake_warm_up_s", None)) == warm_before
     assert len(client.scheduler_info()["workers"]) == 2  # the cluster is left running
+
+
+def test_without_the_extra_the_command_names_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # `import distributed` now raises ImportError
+    assert main(["sweep", "--random", "1", "--out", str(tmp_path / "o")]) == 2
+    assert "pip install 'etg-drake[sweep]'" in capsys.readouterr().err
