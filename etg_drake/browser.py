@@ -36,7 +36,7 @@ import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -281,40 +281,65 @@ def _screenshot_once(
 ) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.unlink(missing_ok=True)
+
+    def capture(browser: _DevTools, session: str, deadline: float) -> None:
+        while True:
+            _capture_png(browser, session, out, deadline)
+            if ready is None or ready(out) or time.monotonic() + POLL_S > deadline:
+                return
+            time.sleep(POLL_S)
+
+    _on_page(url, width, height, settle_s, timeout_s, extra_args, capture, lambda: png_complete(out))
+    return out
+
+
+_T = TypeVar("_T")
+
+
+def _on_page(
+    url: str,
+    width: int,
+    height: int,
+    settle_s: float,
+    timeout_s: float,
+    extra_args: tuple[str, ...],
+    act: Callable[[_DevTools, str, float], _T],
+    succeeded: Callable[[], bool] = lambda: True,
+    what: str = "screenshot",
+) -> _T:
+    """Open ``url`` in a fresh headless Chromium, wait for load and ``settle_s``, return ``act``'s result.
+
+    ``act(browser, session, deadline)`` does the work; a failure (or
+    ``succeeded()`` false afterwards) raises :class:`BrowserError` naming ``what``.
+    """
     start = time.monotonic()
     deadline = start + float(timeout_s)
     with tempfile.TemporaryDirectory(prefix="etg-chromium-") as tmp:
         log_path = Path(tmp) / "chromium.log"
         cmd = chromium_command(Path(tmp) / "profile", width=width, height=height, extra_args=extra_args)
+        result: list[_T] = []
         with log_path.open("wb") as log:
             browser = _DevTools(cmd, log)
             try:
-                _capture(browser, url, out, width, height, settle_s, ready, deadline)
+                session = _open(browser, url, width, height, settle_s, deadline)
+                result.append(act(browser, session, deadline))
             except (TimeoutError, BrowserError, OSError, ValueError) as exc:
                 problem: Exception | None = exc
             else:
                 problem = None
             finally:
                 browser.close()
-        if problem is not None or not png_complete(out):
+        if problem is not None or not succeeded():
             tail = log_path.read_text(errors="replace")[-2000:]
             raise BrowserError(
-                f"chromium produced no screenshot of {url} after {time.monotonic() - start:.1f} s "
+                f"chromium produced no {what} of {url} after {time.monotonic() - start:.1f} s "
                 f"({problem or 'no PNG'}; exit code {browser.proc.returncode}); last output:\n{tail}"
             )
-    return out
+    return result[0]
 
 
-def _capture(
-    browser: _DevTools,
-    url: str,
-    out: Path,
-    width: int,
-    height: int,
-    settle_s: float,
-    ready: Callable[[Path], bool] | None,
-    deadline: float,
-) -> None:
+def _open(browser: _DevTools, url: str, width: int, height: int, settle_s: float, deadline: float) -> str:
+    """A new page showing ``url`` after its load event and ``settle_s`` more seconds; its session id."""
     target = browser.call("Target.createTarget", {"url": "about:blank"}, deadline=deadline)["targetId"]
     session = browser.call("Target.attachToTarget", {"targetId": target, "flatten": True}, deadline=deadline)[
         "sessionId"
@@ -326,12 +351,57 @@ def _capture(
     browser.call("Page.navigate", {"url": url}, session=session, deadline=deadline)
     browser.wait_event("Page.loadEventFired", deadline)
     time.sleep(max(0.0, min(settle_s, deadline - time.monotonic())))
-    while True:
-        shot = browser.call("Page.captureScreenshot", {"format": "png"}, session=session, deadline=deadline)
-        write_bytes_atomic(out, base64.b64decode(shot["data"]))
-        if ready is None or ready(out) or time.monotonic() + POLL_S > deadline:
-            return
-        time.sleep(POLL_S)
+    return str(session)
+
+
+def _capture_png(browser: _DevTools, session: str, out: Path, deadline: float) -> None:
+    shot = browser.call("Page.captureScreenshot", {"format": "png"}, session=session, deadline=deadline)
+    write_bytes_atomic(out, base64.b64decode(shot["data"]))
+
+
+def page_value(
+    url: str,
+    expression: str,
+    *,
+    until: Callable[[Any], bool] = bool,
+    png_path: str | os.PathLike[str] | None = None,
+    width: int = 1280,
+    height: int = 800,
+    settle_s: float = 1.0,
+    timeout_s: float = 60.0,
+    extra_args: Sequence[str] = (),
+) -> Any:
+    """The value of the JavaScript ``expression`` on the page at ``url``, once ``until(value)`` holds.
+
+    The expression is evaluated (``Runtime.evaluate``, by value: it must give
+    JSON) every :data:`POLL_S` seconds after the load event and ``settle_s``;
+    the last value is returned at the deadline if ``until`` never held, for
+    the caller to judge.  With ``png_path`` the viewport is also captured
+    when the value is taken.  E.g. the frames of a live Meshcat's published
+    recording: ``viewer.animator.duration``.
+    """
+    _require_chromium()
+    out = Path(png_path).resolve() if png_path is not None else None
+
+    def evaluate(browser: _DevTools, session: str, deadline: float) -> Any:
+        while True:
+            reply = browser.call(
+                "Runtime.evaluate",
+                {"expression": expression, "returnByValue": True},
+                session=session,
+                deadline=deadline,
+            )
+            value = None if "exceptionDetails" in reply else reply.get("result", {}).get("value")
+            if until(value) or time.monotonic() + POLL_S > deadline:
+                if out is not None:
+                    _capture_png(browser, session, out, deadline)
+                return value
+            time.sleep(POLL_S)
+
+    done = (lambda: png_complete(out)) if out is not None else (lambda: True)
+    return _on_page(
+        _target_url(url), width, height, settle_s, timeout_s, tuple(extra_args), evaluate, done, "value"
+    )
 
 
 # ---------------------------------------------------------------- PNG reading

@@ -62,9 +62,11 @@ def _start_meshcat():  # type: ignore[no-untyped-def]
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from etg_drake.live import LiveRecording, realtime_rate, serve_until_stopped
     from etg_drake.scenario import load_scenario
     from etg_drake.simulate import StopRequest, run, stop_on_signals, terminal_progress, write_outputs
 
+    rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
     scenario = load_scenario(filename=args.scenario)
     if args.generator:
         scenario.generator = args.generator
@@ -73,22 +75,35 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         Path(args.out or f"out/{Path(args.scenario).stem}-{scenario.generator}"), args.overwrite
     )
     meshcat = _start_meshcat() if args.meshcat else None
+    live = LiveRecording(meshcat) if meshcat is not None else None
     with stop_on_signals(StopRequest()) as stop:
-        outcome = run(scenario, meshcat=meshcat, stop=stop, progress=terminal_progress(scenario.generator))
+        outcome = run(
+            scenario,
+            meshcat=meshcat,
+            stop=stop,
+            progress=terminal_progress(scenario.generator),
+            before_start=live.before_start if live else None,
+            realtime_rate=rate,
+        )
         metrics = write_outputs(outcome, out)
     print(_summary_line(metrics))
     print(f"wrote {out / 'metrics.json'} and {out / 'log.npz'}")
+    if live is not None and meshcat is not None and outcome.status != "interrupted":
+        live.publish(outcome)
+        serve_until_stopped(meshcat)  # Ctrl-C here ends the viewing, not the run: the status stands
     return 0 if metrics["status"] == "ok" else 1
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
+    from etg_drake.live import realtime_rate, serve_until_stopped
     from etg_drake.paper import run_paper, run_variants, summary_table, variants_table
     from etg_drake.simulate import StopRequest, stop_on_signals
 
+    rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
     out = _prepare_out_dir(Path(args.out), args.overwrite)
     meshcat = _start_meshcat() if args.meshcat else None
     with stop_on_signals(StopRequest()) as stop:
-        result = run_paper(out, meshcat=meshcat, stop=stop)
+        result = run_paper(out, meshcat=meshcat, stop=stop, realtime_rate=rate)
         for name in result.metrics:
             print(_summary_line(result.metrics[name]))
         if result.status != "interrupted":
@@ -101,6 +116,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
             )
             print(variants_table(rows))
     print(f"\nwrote {len(result.files)} files into {out} in {result.summary['wall_time_s']:.1f} s")
+    if meshcat is not None and (out / "replay.html") in result.files:
+        serve_until_stopped(meshcat, what="both runs' recording (TG in front, ETG beside it)")
     return 0 if result.status == "ok" else 1
 
 
@@ -114,6 +131,15 @@ def _summary_line(m: dict[str, Any]) -> str:
         f"final error {m['final_position_error_m']:.2e} m; "
         f"wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
         f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
+    )
+
+
+def _add_realtime_rate(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--realtime-rate",
+        type=float,
+        metavar="R",
+        help="with --meshcat: simulated seconds per wall-clock second (default 1; 0 = as fast as possible)",
     )
 
 
@@ -151,7 +177,12 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument(
         "--out", metavar="DIR", help="output directory (default out/<scenario>-<generator>)"
     )
-    simulate.add_argument("--meshcat", action="store_true", help="serve the live Meshcat view while it runs")
+    simulate.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="serve the live Meshcat view: paced while it runs, then its recording until Ctrl-C",
+    )
+    _add_realtime_rate(simulate)
     simulate.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     simulate.set_defaults(func=_cmd_simulate)
 
@@ -168,8 +199,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", metavar="DIR", default="out/paper", help="output directory (default out/paper)"
     )
     paper.add_argument(
-        "--meshcat", action="store_true", help="also serve the live Meshcat view and print its URL"
+        "--meshcat",
+        action="store_true",
+        help="also serve the live Meshcat view: paced while it runs, then both runs' recording until Ctrl-C",
     )
+    _add_realtime_rate(paper)
     paper.add_argument(
         "--variants",
         action="store_true",

@@ -188,8 +188,14 @@ def run_paper(
     scenarios: dict[str, Scenario] | None = None,
     figures: bool = True,
     replay: bool = True,
+    realtime_rate: float = 0.0,
 ) -> PaperResult:
-    """Run TG and ETG on the paper's scenario and write everything into ``out_dir``."""
+    """Run TG and ETG on the paper's scenario and write everything into ``out_dir``.
+
+    With ``meshcat`` the runs are shown live (paced at ``realtime_rate``, see
+    :func:`etg_drake.simulate.run`) and the replay of both robots is then
+    published to that Meshcat.
+    """
     from etg_drake.io import write_json_atomic, write_text_atomic
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -203,7 +209,7 @@ def run_paper(
         if stop.requested:
             break
         progress = terminal_progress(f"{name:>3}") if show_progress else None
-        outcome = run(sc, meshcat=meshcat, stop=stop, progress=progress)
+        outcome = run(sc, meshcat=meshcat, stop=stop, progress=progress, realtime_rate=realtime_rate)
         outcomes[name] = outcome
         metrics[name] = write_outputs(outcome, out_dir / name)
         files += [out_dir / name / "metrics.json", out_dir / name / "log.npz"]
@@ -222,7 +228,7 @@ def run_paper(
                 outcomes["tg"].log, outcomes["etg"].log, scenarios["etg"].robot, out_dir
             )
         if replay:
-            files.append(write_replay(outcomes, out_dir / "replay.html"))
+            files.append(write_replay(outcomes, out_dir / "replay.html", meshcat))
         files.append(write_text_atomic(out_dir / "summary.md", summary_table(summary) + "\n"))
     summary["wall_time_s"] = time.perf_counter() - wall0
     files.append(write_json_atomic(out_dir / "summary.json", summary))

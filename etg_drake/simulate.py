@@ -147,8 +147,14 @@ def run(
     stop: StopRequest | None = None,
     progress: Callable[[float, float], None] | None = None,
     before_start: Callable[[BuiltDiagram, Simulator], None] | None = None,
+    realtime_rate: float = 0.0,
 ) -> RunOutcome:
-    """Simulate the scenario's closed loop; never raises for faults inside the simulation."""
+    """Simulate the scenario's closed loop; never raises for faults inside the simulation.
+
+    ``realtime_rate`` R > 0 paces the simulation (Drake's
+    ``Simulator.set_target_realtime_rate``): it takes at least T / R seconds
+    of wall time for T of simulated time; 0 (the default) runs as fast as it can.
+    """
     scenario.validate()
     stop = stop or StopRequest()
     built = build_diagram(scenario, meshcat)
@@ -164,6 +170,7 @@ def run(
     _prime_holds(built, ctx)
     if before_start is not None:
         before_start(built, sim)
+    sim.set_target_realtime_rate(realtime_rate)
     sim.Initialize()
     status, detail = "ok", ""
     wall0 = time.perf_counter()

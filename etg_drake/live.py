@@ -1,0 +1,122 @@
+"""The live Meshcat view of ``simulate --meshcat`` and ``paper --meshcat``, as Drake's examples behave.
+
+While a run is simulated it is paced (``--realtime-rate R``, default
+:data:`DEFAULT_REALTIME_RATE` with ``--meshcat``; 0 = as fast as possible)
+and its visualizer records every frame it publishes.  After the run the
+recording is published to the live Meshcat (its "Animations" controls play
+and scrub it), the target and the tip's path are drawn, and the command
+keeps serving until Ctrl-C (:func:`serve_until_stopped`).  Headless runs are
+never paced and never wait.
+
+Usage (what :mod:`etg_drake.cli` does)::
+
+    live = LiveRecording(meshcat)
+    outcome = run(scenario, meshcat=meshcat, before_start=live.before_start, realtime_rate=1.0)
+    live.publish(outcome)
+    serve_until_stopped(meshcat)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer
+
+from etg_drake.errors import ConfigError
+
+DEFAULT_REALTIME_RATE = 1.0
+"""Pacing of a run with ``--meshcat`` unless ``--realtime-rate`` says otherwise: real time."""
+
+TIP_PATH_STRIDE = 20
+"""Every this many logged samples (of ``controller.period``) one point of the drawn tip path."""
+
+SERVING_POLL_S = 0.2
+"""How often :func:`serve_until_stopped` looks at its stop flag."""
+
+
+def realtime_rate(value: float | None, *, meshcat: bool) -> float:
+    """The pacing for a run: ``value`` if given (validated), else 1 with Meshcat and 0 without.
+
+    A rate without Meshcat is refused: a headless run is never paced.
+    """
+    if value is None:
+        return DEFAULT_REALTIME_RATE if meshcat else 0.0
+    if not meshcat:
+        raise ConfigError(
+            "--realtime-rate", "paces the live view; use it with --meshcat (headless runs are not paced)"
+        )
+    if not math.isfinite(value) or value < 0.0:
+        raise ConfigError(
+            "--realtime-rate", f"must be finite and >= 0 (0 = as fast as possible), got {value}"
+        )
+    return float(value)
+
+
+def camera_for(start_tip: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A camera behind and to the right of the start, looking at the middle of the way to the target.
+
+    Its distance grows with the way's length (at least 0.8 m of it), so that the robot fills the view.
+    """
+    start, end = np.asarray(start_tip, dtype=float), np.asarray(target, dtype=float)
+    middle = 0.5 * (start + end)
+    middle[2] = 0.2
+    scale = max(0.8, float(np.linalg.norm(end - start)))
+    return middle + scale * np.array([-1.0, -1.5, 0.85]), middle
+
+
+class LiveRecording:
+    """Records a run's visualizer and publishes the recording, target and tip path to the live Meshcat."""
+
+    def __init__(self, meshcat: Meshcat) -> None:
+        self.meshcat = meshcat
+        self.visualizer: MeshcatVisualizer | None = None
+
+    def before_start(self, built: Any, simulator: Any) -> None:
+        """``simulate.run``'s hook: aim the camera and start recording (frames at the visualizer's rate)."""
+        from etg_drake.model import end_effector_position
+        from etg_drake.replay import look_at, start_recording
+
+        sc = built.scenario
+        self.meshcat.Delete("/etg")
+        camera, target = camera_for(end_effector_position(sc.q0_array, sc.robot), sc.target_array)
+        look_at(self.meshcat, camera.tolist(), target.tolist())
+        self.visualizer = start_recording(built.diagram)
+
+    def publish(self, outcome: Any) -> None:
+        """Publish the recording and draw the target and the tip path."""
+        from etg_drake.metrics import tip_positions
+        from etg_drake.replay import draw_target_and_path, publish_replay
+
+        if self.visualizer is None:
+            raise RuntimeError("LiveRecording.publish before the run started (pass before_start to run)")
+        publish_replay(self.visualizer, self.meshcat, None)
+        sc = outcome.built.scenario
+        tips = tip_positions(outcome.log["q"][::TIP_PATH_STRIDE], sc.robot)
+        draw_target_and_path(self.meshcat, sc.target_array, tips)
+
+
+def serve_until_stopped(
+    meshcat: Meshcat,
+    *,
+    what: str = "the run's recording",
+    say: Callable[[str], None] = lambda line: print(line, flush=True),
+) -> str:
+    """Keep the process (and so Meshcat's server) alive until SIGINT or SIGTERM; return the signal's name."""
+    from etg_drake.simulate import StopRequest, stop_on_signals
+
+    say(
+        f"Meshcat keeps serving {what} at {meshcat.web_url()} "
+        "(Animations: play, pause, scrub the time); press Ctrl-C to stop."
+    )
+    with stop_on_signals(StopRequest()) as stop:
+        while not stop.requested:
+            time.sleep(SERVING_POLL_S)
+    say(f"stopped serving ({stop.signal_name})")
+    return stop.signal_name
+
+
+__all__ = ["DEFAULT_REALTIME_RATE", "LiveRecording", "realtime_rate", "serve_until_stopped"]

@@ -1,0 +1,161 @@
+"""Watching a run as Drake users do: paced with --meshcat, the recording served until Ctrl-C.
+
+The live page is checked in headless Chromium (Debian's ``/usr/bin/chromium``;
+the browser tests skip without it, except under ``CI`` where they fail).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from etg_drake import browser
+from etg_drake.cli import main
+
+CLI = [sys.executable, "-m", "etg_drake.cli"]
+ORANGE = (0.95, 0.55, 0.1)  # the arm links' colour in models/youbot.sdf
+RED = (0.85, 0.1, 0.1)  # the target sphere of replay.draw_target_and_path
+WIDTH, HEIGHT = 640, 400
+
+DURATION_S = 0.3
+RATE = 0.1
+"""A paced run of DURATION_S takes at least DURATION_S / RATE = 3 s; headless it takes ~0.2-1.4 s here."""
+
+SHORT_TASK = "duration: {d}\ntarget: [0.67, 0.0, 0.30]\ntolerance_m: 0.05\ngenerator: etg\n"
+"""2 cm from where the tip starts (0.649, 0, 0.304), so a short run is done (exit status 0)."""
+
+RECORDING_JS = """(() => {
+  const a = viewer.animator;
+  if (!a || a.actions.length === 0) return null;
+  const frames = a.actions.map(x => Math.max(0, ...x.getClip().tracks.map(t => t.times.length)));
+  return {duration: a.duration, tracks: a.actions.length, frames: Math.max(...frames)};
+})()"""
+"""The live page's published recording: Meshcat's Animator holds one clip per animated object."""
+
+
+def _require_chromium() -> None:
+    if browser.chromium_path() is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"{browser.CHROMIUM} is missing under CI: apt-get install -y chromium")
+        pytest.skip(f"{browser.CHROMIUM} not installed (apt-get install -y chromium); CI would fail here")
+
+
+def _recording(url: str, png: Path, min_duration: float) -> dict[str, Any]:
+    def complete(value: Any) -> bool:
+        return isinstance(value, dict) and value["duration"] >= min_duration
+
+    value = browser.page_value(
+        url, RECORDING_JS, until=complete, png_path=png, width=WIDTH, height=HEIGHT, timeout_s=60.0
+    )
+    print(value)
+    assert isinstance(value, dict), value
+    return value
+
+
+def test_a_headless_run_is_not_paced() -> None:
+    from etg_drake.scenario import load_scenario
+    from etg_drake.simulate import run
+
+    outcome = run(load_scenario(data=SHORT_TASK.format(d=DURATION_S)))
+    assert outcome.simulator.get_target_realtime_rate() == 0.0
+    print("headless wall", outcome.wall_time_s)
+    assert outcome.wall_time_s < DURATION_S / RATE  # what the paced run below must take at least
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--realtime-rate", "1"], ["--realtime-rate", "--meshcat"]),
+        (["--meshcat", "--realtime-rate", "-1"], ["--realtime-rate", ">= 0"]),
+        (["--meshcat", "--realtime-rate", "nan"], ["--realtime-rate", "finite"]),
+    ],
+)
+def test_bad_realtime_rates_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], words: list[str]
+) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text("duration: 0.05\n")
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out"), *argv]) == 2
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err
+    assert not (tmp_path / "out").exists()
+
+
+def _read_until(stream: Any, needle: str, deadline: float, seen: list[str]) -> str:
+    while time.time() < deadline:
+        line = stream.readline()
+        if not line:
+            break
+        seen.append(line)
+        if needle in line:
+            return str(line)
+    raise AssertionError(f"no {needle!r} in the output: {''.join(seen)}")
+
+
+def test_simulate_meshcat_paces_then_serves_the_recording_until_sigint(tmp_path: Path) -> None:
+    _require_chromium()
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text(SHORT_TASK.format(d=DURATION_S))
+    out = tmp_path / "out"
+    cmd = [*CLI, "simulate", str(scenario), "--out", str(out), "--meshcat", "--realtime-rate", str(RATE)]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    with (tmp_path / "stderr.txt").open("w") as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True, env=env)
+    assert proc.stdout is not None
+    seen: list[str] = []
+    try:
+        deadline = time.time() + 240
+        _read_until(proc.stdout, "press Ctrl-C", deadline, seen)
+        url = next(w for w in "".join(seen).split() if w.startswith("http://"))
+        time.sleep(1.0)
+        assert proc.poll() is None, "the command must keep serving after the run"
+        metrics = json.loads((out / "metrics.json").read_text())
+        assert metrics["status"] == "ok"
+        assert metrics["sim_time_s"] == pytest.approx(DURATION_S)
+        # paced: T / R of wall time at least (Drake sleeps ahead of the wall clock; 2% for the last step)
+        assert metrics["wall_time_s"] >= 0.98 * DURATION_S / RATE, metrics["wall_time_s"]
+
+        png = tmp_path / "live.png"
+        rec = _recording(url, png, min_duration=0.9 * DURATION_S)
+        assert rec["duration"] == pytest.approx(DURATION_S, abs=0.07)
+        assert rec["frames"] >= 0.8 * DURATION_S * 32  # the visualizer publishes at 32 Hz
+        assert browser.count_hue_pixels(png, ORANGE) > 0.003 * WIDTH * HEIGHT  # the robot is drawn
+        assert browser.count_hue_pixels(png, RED, hue_tol_deg=10.0) > 20  # and the target
+        assert proc.poll() is None
+    finally:
+        proc.send_signal(signal.SIGINT)
+        rest, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, "".join(seen) + rest + (tmp_path / "stderr.txt").read_text()
+    assert "stopped serving (SIGINT)" in rest
+
+
+def test_paper_publishes_both_robots_recording_to_the_live_meshcat(tmp_path: Path) -> None:
+    _require_chromium()
+    from pydrake.geometry import Meshcat
+
+    from etg_drake.paper import run_paper
+    from etg_drake.scenario import paper_scenario
+
+    meshcat = Meshcat()
+    scenarios = {g: paper_scenario(g, duration=DURATION_S) for g in ("tg", "etg")}
+    result = run_paper(
+        tmp_path / "paper", meshcat=meshcat, scenarios=scenarios, show_progress=False, figures=False
+    )
+    assert tmp_path / "paper" / "replay.html" in result.files
+    png = tmp_path / "paper_live.png"
+    rec = _recording(meshcat.web_url(), png, min_duration=0.9 * DURATION_S)
+    assert rec["duration"] == pytest.approx(DURATION_S, abs=0.07)
+    assert rec["frames"] >= 0.8 * DURATION_S * 30  # write_replay records at 30 frames per second
+    # the two arms: an empty viewer has ~0.02 % of such pixels (tests/test_browser.py)
+    assert browser.count_hue_pixels(png, ORANGE) > 0.002 * WIDTH * HEIGHT
+    assert np.isfinite(result.metrics["etg"]["u_initial"])
