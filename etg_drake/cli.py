@@ -121,6 +121,28 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0 if result.status == "ok" else 1
 
 
+def _cmd_diagram(args: argparse.Namespace) -> int:
+    from etg_drake.diagram import PLANT_BOX, build_diagram
+    from etg_drake.graphviz import GraphvizError, block_names, draw_diagram
+    from etg_drake.scenario import load_scenario, paper_scenario
+
+    scenario = load_scenario(filename=args.scenario) if args.scenario else paper_scenario("etg")
+    if args.generator:
+        scenario.generator = args.generator
+        scenario.validate()
+    out = Path(args.out or f"out/diagram_{scenario.generator}.svg")
+    built = build_diagram(scenario)
+    try:
+        draw_diagram(built.diagram, out, max_depth=args.depth)
+    except (ValueError, GraphvizError) as err:
+        raise _BadInput(str(err)) from err
+    names = block_names(built.diagram)
+    inside = " (drawn as one box; --depth 2 opens it)" if args.depth == 1 else ""
+    print(f"wrote {out}: {len(names)} blocks, the plant is {PLANT_BOX!r}{inside}")
+    print("  " + ", ".join(names))
+    return 0
+
+
 def _summary_line(m: dict[str, Any]) -> str:
     tt = m.get("task_time_s")
     task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
@@ -211,6 +233,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     paper.set_defaults(func=_cmd_paper)
+
+    diagram = sub.add_parser(
+        "diagram",
+        help="draw the controller-and-plant diagram (Figs. 1-2) as Drake does, with Graphviz: SVG or PNG",
+        description=(
+            "Build a scenario's diagram (default: the paper's, ETG) and write Drake's GetGraphvizString "
+            "rendered by Graphviz's dot (apt-get install -y graphviz); .dot writes the DOT text itself."
+        ),
+    )
+    diagram.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario (default: paper's)"
+    )
+    diagram.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
+    diagram.add_argument(
+        "--out", metavar="FILE", help="FILE.svg, FILE.png or FILE.dot (default out/diagram_<generator>.svg)"
+    )
+    diagram.add_argument(
+        "--depth",
+        type=int,
+        default=1,
+        help="nesting depth drawn (default 1: the plant as one box; 2 opens it; 0: one box for all)",
+    )
+    diagram.set_defaults(func=_cmd_diagram)
     return parser
 
 

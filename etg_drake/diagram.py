@@ -70,13 +70,33 @@ class BuiltDiagram:
     rigid_model: RigidModel
 
 
+PLANT_BOX = "youBot"
+"""Name of the sub-diagram that holds the simulated robot (plant, scene graph, wheel friction,
+tip accelerometer and its logger): the "mobile manipulator" of Fig. 1, one box when drawn."""
+
+
+def _add_plant_box(builder: DiagramBuilder, scenario: Scenario) -> tuple[YoubotPlant, Diagram]:
+    """The simulated youBot as one sub-diagram with ports actuation → state, tip_acceleration, query."""
+    inner = DiagramBuilder()
+    yb = add_youbot_plant(inner, scenario.robot, scenario.plant, accelerometer=True)
+    assert yb.accelerometer is not None
+    inner.ExportInput(yb.plant.get_actuation_input_port(), "actuation")
+    inner.ExportOutput(yb.plant.get_state_output_port(), "state")
+    inner.ExportOutput(yb.accelerometer.output, "tip_acceleration")
+    inner.ExportOutput(yb.scene_graph.get_query_output_port(), "query")
+    box = inner.Build()
+    box.set_name(PLANT_BOX)
+    builder.AddSystem(box)
+    return yb, box
+
+
 def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
     """The closed loop of the scenario's generator on the simulated youBot, with loggers (and Meshcat)."""
     period = scenario.controller.period
     target = scenario.target_array
     robot, ctrl = scenario.robot, scenario.controller
     builder = DiagramBuilder()
-    yb = add_youbot_plant(builder, robot, scenario.plant, accelerometer=True)
+    yb, plant_box = _add_plant_box(builder, scenario)
     rigid = RigidModel(robot, scenario.plant)
 
     def add(name: str, system: LeafSystem) -> LeafSystem:
@@ -90,7 +110,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     dyn = add("rigid_dynamics", RigidDynamics(rigid))
     dm = add("DM", DynamicModel())
     blocks: dict[str, LeafSystem] = {"projection": proj, "error": err, "tg": tg, "dynamics": dyn, "dm": dm}
-    builder.Connect(yb.plant.get_state_output_port(), proj.GetInputPort("plant_state"))
+    builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
@@ -139,7 +159,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     builder.Connect(u_port, u_hold.get_input_port())
     to_actuation = add("tau_to_actuation", MatrixGain(as_drake(actuation_gain_matrix(yb))))
     builder.Connect(tau_hold.get_output_port(), to_actuation.get_input_port())
-    builder.Connect(to_actuation.get_output_port(), yb.plant.get_actuation_input_port())
+    builder.Connect(to_actuation.get_output_port(), plant_box.GetInputPort("actuation"))
 
     loggers = {
         "q": LogVectorOutput(proj.GetOutputPort("q"), builder, period),
@@ -154,12 +174,12 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     for name, log in loggers.items():
         log.set_name(f"log_{name}")
     assert yb.accelerometer is not None
-    loggers["accel"] = yb.accelerometer.logger
+    loggers["accel"] = yb.accelerometer.logger  # inside the plant's box; FindLog takes the root context
 
     if meshcat is not None:
         from etg_drake.plant.meshcat import add_meshcat_visualizer
 
-        add_meshcat_visualizer(builder, yb.scene_graph, meshcat)
+        add_meshcat_visualizer(builder, plant_box.GetOutputPort("query"), meshcat)
     diagram = builder.Build()
     diagram.set_name(f"etg_drake_{scenario.generator}")
     return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid)

@@ -21,6 +21,7 @@ import pytest
 from etg_drake import browser
 from etg_drake.cli import main
 
+ROOT = Path(__file__).resolve().parents[1]
 CLI = [sys.executable, "-m", "etg_drake.cli"]
 ORANGE = (0.95, 0.55, 0.1)  # the arm links' colour in models/youbot.sdf
 RED = (0.85, 0.1, 0.1)  # the target sphere of replay.draw_target_and_path
@@ -159,3 +160,64 @@ def test_paper_publishes_both_robots_recording_to_the_live_meshcat(tmp_path: Pat
     # the two arms: an empty viewer has ~0.02 % of such pixels (tests/test_browser.py)
     assert browser.count_hue_pixels(png, ORANGE) > 0.002 * WIDTH * HEIGHT
     assert np.isfinite(result.metrics["etg"]["u_initial"])
+
+
+# ---------------------------------------------------------------- etg-drake diagram
+
+
+def _require_dot() -> None:
+    from etg_drake.graphviz import dot_path
+
+    if dot_path() is None:
+        if os.environ.get("CI"):
+            pytest.fail("Graphviz's dot is missing under CI: apt-get install -y graphviz")
+        pytest.skip("Graphviz's dot not installed (apt-get install -y graphviz); CI would fail here")
+
+
+@pytest.mark.parametrize("generator", ["tg", "etg"])
+def test_diagram_svg_names_every_block_with_the_plant_as_one_box(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], generator: str
+) -> None:
+    _require_dot()
+    from etg_drake.diagram import PLANT_BOX, build_diagram
+    from etg_drake.graphviz import block_names
+    from etg_drake.scenario import paper_scenario
+
+    svg = tmp_path / "d.svg"
+    assert main(["diagram", "--generator", generator, "--out", str(svg)]) == 0
+    text = svg.read_text()
+    assert text.lstrip().startswith("<?xml") and "</svg>" in text
+    names = block_names(build_diagram(paper_scenario(generator)).diagram)
+    fig_blocks = {"tg": {"TG", "DM"}, "etg": {"TG", "DP", "VCC", "TS", "DM"}}[generator]
+    assert fig_blocks | {PLANT_BOX, "error_e"} <= set(names)
+    for name in names:
+        assert f"name={name}<" in text, name
+    assert "MultibodyPlant" not in text  # the plant collapsed to its box
+    assert str(svg) in capsys.readouterr().out
+
+
+def test_diagram_depth_2_opens_the_plant_and_png_and_dot_are_written(tmp_path: Path) -> None:
+    _require_dot()
+    png, dot = tmp_path / "d.png", tmp_path / "d.dot"
+    assert (
+        main(["diagram", str(ROOT / "examples" / "payload_tracking.yaml"), "--depth", "2", "--out", str(png)])
+        == 0
+    )
+    assert browser.png_complete(png) and png.stat().st_size > 50_000
+    assert main(["diagram", "--depth", "2", "--out", str(dot)]) == 0
+    text = dot.read_text()
+    for inner in ("name=plant", "name=scene_graph", "name=wheel_coulomb_friction", "name=tip_accelerometer"):
+        assert inner in text, inner
+
+
+def test_diagram_bad_output_or_missing_graphviz_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from etg_drake import graphviz
+
+    assert main(["diagram", "--out", str(tmp_path / "d.jpg")]) == 2
+    assert ".svg, .png, .dot" in capsys.readouterr().err
+    monkeypatch.setattr(graphviz, "dot_path", lambda: None)
+    assert main(["diagram", "--out", str(tmp_path / "d.svg")]) == 2
+    assert "apt-get install -y graphviz" in capsys.readouterr().err
+    assert not (tmp_path / "d.svg").exists()
