@@ -221,3 +221,30 @@ def test_diagram_bad_output_or_missing_graphviz_exit_2(
     assert main(["diagram", "--out", str(tmp_path / "d.svg")]) == 2
     assert "apt-get install -y graphviz" in capsys.readouterr().err
     assert not (tmp_path / "d.svg").exists()
+
+
+# ---------------------------------------------------------------- the notebook
+
+
+def test_the_tutorial_notebook_runs_top_to_bottom(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """examples/tutorial.ipynb, executed as Jupyter would (nbclient, a python3 kernel), with short runs."""
+    _require_dot()
+    import nbformat
+    from nbclient import NotebookClient
+
+    monkeypatch.setenv("ETG_TUTORIAL_DURATION", "0.5")
+    monkeypatch.setenv("ETG_TUTORIAL_REALTIME_RATE", "0")
+    monkeypatch.setenv("ETG_TUTORIAL_OUT", str(tmp_path))
+    nb = nbformat.read(ROOT / "examples" / "tutorial.ipynb", as_version=4)
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "commit it without outputs"
+    client = NotebookClient(
+        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(ROOT / "examples")}}
+    )
+    client.execute()  # raises CellExecutionError, with the cell and the traceback, if a cell fails
+    kinds = [key for c in nb.cells if c.cell_type == "code" for o in c.outputs for key in o.get("data", {})]
+    assert kinds.count("image/svg+xml") == 1  # the diagram
+    assert kinds.count("image/png") == 4  # Figs. 5, 7, 8 and the limit comparison
+    for fig in ("fig5_wheel_controls", "fig7_virtual_control", "fig8_tip_acceleration"):
+        assert browser.png_complete(tmp_path / f"{fig}.png")
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert "http://localhost:" in text  # the Meshcat link
