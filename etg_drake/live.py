@@ -37,6 +37,23 @@ TIP_PATH_STRIDE = 20
 SERVING_POLL_S = 0.2
 """How often :func:`serve_until_stopped` looks at its stop flag."""
 
+RECORDING_JS = """(() => {
+  const a = viewer.animator;
+  if (!a || a.actions.length === 0) return null;
+  const frames = a.actions.map(x => Math.max(0, ...x.getClip().tracks.map(t => t.times.length)));
+  return {duration: a.duration, tracks: a.actions.length, frames: Math.max(...frames)};
+})()"""
+"""JavaScript for :func:`etg_drake.browser.page_value` on a live Meshcat page: its published recording
+(Meshcat's Animator holds one clip per animated object) as {duration, tracks, frames}, or null."""
+
+SHOW_END_JS = """(() => {
+  const a = viewer.animator;
+  if (!a || a.duration === 0) return null;
+  viewer.gui.open(); a.pause(); a.seek(a.duration); a.display_progress(a.duration);
+  return a.duration;
+})()"""
+"""Opens a live Meshcat page's controls and shows its recording's last frame; gives the duration."""
+
 
 def realtime_rate(value: float | None, *, meshcat: bool) -> float:
     """The pacing for a run: ``value`` if given (validated), else 1 with Meshcat and 0 without.
@@ -57,15 +74,19 @@ def realtime_rate(value: float | None, *, meshcat: bool) -> float:
 
 
 def camera_for(start_tip: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A camera behind and to the right of the start, looking at the middle of the way to the target.
+    """A camera right of and a little behind the way from the start tip to the target, looking at its middle.
 
-    Its distance grows with the way's length (at least 0.8 m of it), so that the robot fills the view.
+    Its distance grows with the way's length L (at least 0.8 m), so that the whole path is in view.
     """
     start, end = np.asarray(start_tip, dtype=float), np.asarray(target, dtype=float)
     middle = 0.5 * (start + end)
     middle[2] = 0.2
-    scale = max(0.8, float(np.linalg.norm(end - start)))
-    return middle + scale * np.array([-1.0, -1.5, 0.85]), middle
+    way = end - start
+    length = max(0.8, float(np.linalg.norm(way)))
+    heading = way[:2] / np.linalg.norm(way[:2]) if np.linalg.norm(way[:2]) > 1e-6 else np.array([1.0, 0.0])
+    right = np.array([heading[1], -heading[0]])
+    offset = np.concatenate([length * (1.1 * right - 0.4 * heading), [0.7 * length]])
+    return middle + offset, middle
 
 
 class LiveRecording:
@@ -119,4 +140,11 @@ def serve_until_stopped(
     return stop.signal_name
 
 
-__all__ = ["DEFAULT_REALTIME_RATE", "LiveRecording", "realtime_rate", "serve_until_stopped"]
+__all__ = [
+    "DEFAULT_REALTIME_RATE",
+    "RECORDING_JS",
+    "SHOW_END_JS",
+    "LiveRecording",
+    "realtime_rate",
+    "serve_until_stopped",
+]

@@ -20,6 +20,7 @@ import pytest
 
 from etg_drake import browser
 from etg_drake.cli import main
+from etg_drake.live import RECORDING_JS
 
 ROOT = Path(__file__).resolve().parents[1]
 CLI = [sys.executable, "-m", "etg_drake.cli"]
@@ -33,14 +34,6 @@ RATE = 0.1
 
 SHORT_TASK = "duration: {d}\ntarget: [0.67, 0.0, 0.30]\ntolerance_m: 0.05\ngenerator: etg\n"
 """2 cm from where the tip starts (0.649, 0, 0.304), so a short run is done (exit status 0)."""
-
-RECORDING_JS = """(() => {
-  const a = viewer.animator;
-  if (!a || a.actions.length === 0) return null;
-  const frames = a.actions.map(x => Math.max(0, ...x.getClip().tracks.map(t => t.times.length)));
-  return {duration: a.duration, tracks: a.actions.length, frames: Math.max(...frames)};
-})()"""
-"""The live page's published recording: Meshcat's Animator holds one clip per animated object."""
 
 
 def _require_chromium() -> None:
@@ -248,3 +241,19 @@ def test_the_tutorial_notebook_runs_top_to_bottom(tmp_path: Path, monkeypatch: p
         assert browser.png_complete(tmp_path / f"{fig}.png")
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
     assert "http://localhost:" in text  # the Meshcat link
+
+
+def test_the_readme_shows_the_live_view_and_the_current_diagram() -> None:
+    from etg_drake.diagram import build_diagram
+    from etg_drake.graphviz import block_names
+    from etg_drake.scenario import paper_scenario
+
+    readme = (ROOT / "README.md").read_text()
+    for figure in ("docs/figures/live_view.png", "docs/figures/diagram_etg.svg"):
+        assert f"]({figure})" in readme
+    assert browser.png_complete(ROOT / "docs" / "figures" / "live_view.png")
+    svg = (ROOT / "docs" / "figures" / "diagram_etg.svg").read_text()
+    for name in block_names(build_diagram(paper_scenario("etg")).diagram):
+        assert f"name={name}<" in svg, (
+            f"{name}: redraw with etg-drake diagram --out docs/figures/diagram_etg.svg"
+        )
