@@ -89,8 +89,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(_summary_line(metrics))
     print(f"wrote {out / 'metrics.json'} and {out / 'log.npz'}")
     if live is not None and meshcat is not None and outcome.status != "interrupted":
-        live.publish(outcome)
-        serve_until_stopped(meshcat)  # Ctrl-C here ends the viewing, not the run: the status stands
+        with stop_on_signals(StopRequest()) as early:  # Ctrl-C while publishing: no serving, no traceback
+            live.publish(outcome)
+        if not early.requested:
+            serve_until_stopped(meshcat)  # Ctrl-C here ends the viewing, not the run: the status stands
     return 0 if metrics["status"] == "ok" else 1
 
 
