@@ -62,9 +62,11 @@ def _start_meshcat():  # type: ignore[no-untyped-def]
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from etg_drake.live import LiveRecording, realtime_rate, serve_until_stopped
     from etg_drake.scenario import load_scenario
     from etg_drake.simulate import StopRequest, run, stop_on_signals, terminal_progress, write_outputs
 
+    rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
     scenario = load_scenario(filename=args.scenario)
     if args.generator:
         scenario.generator = args.generator
@@ -73,11 +75,24 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         Path(args.out or f"out/{Path(args.scenario).stem}-{scenario.generator}"), args.overwrite
     )
     meshcat = _start_meshcat() if args.meshcat else None
+    live = LiveRecording(meshcat) if meshcat is not None else None
     with stop_on_signals(StopRequest()) as stop:
-        outcome = run(scenario, meshcat=meshcat, stop=stop, progress=terminal_progress(scenario.generator))
+        outcome = run(
+            scenario,
+            meshcat=meshcat,
+            stop=stop,
+            progress=terminal_progress(scenario.generator),
+            before_start=live.before_start if live else None,
+            realtime_rate=rate,
+        )
         metrics = write_outputs(outcome, out)
     print(_summary_line(metrics))
     print(f"wrote {out / 'metrics.json'} and {out / 'log.npz'}")
+    if live is not None and meshcat is not None and outcome.status != "interrupted":
+        with stop_on_signals(StopRequest()) as early:  # Ctrl-C while publishing: no serving, no traceback
+            live.publish(outcome)
+        if not early.requested:
+            serve_until_stopped(meshcat)  # Ctrl-C here ends the viewing, not the run: the status stands
     return 0 if metrics["status"] == "ok" else 1
 
 
@@ -134,13 +149,15 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
+    from etg_drake.live import realtime_rate, serve_until_stopped
     from etg_drake.paper import run_paper, run_variants, summary_table, variants_table
     from etg_drake.simulate import StopRequest, stop_on_signals
 
+    rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
     out = _prepare_out_dir(Path(args.out), args.overwrite)
     meshcat = _start_meshcat() if args.meshcat else None
     with stop_on_signals(StopRequest()) as stop:
-        result = run_paper(out, meshcat=meshcat, stop=stop)
+        result = run_paper(out, meshcat=meshcat, stop=stop, realtime_rate=rate)
         for name in result.metrics:
             print(_summary_line(result.metrics[name]))
         if result.status != "interrupted":
@@ -153,7 +170,31 @@ def _cmd_paper(args: argparse.Namespace) -> int:
             )
             print(variants_table(rows))
     print(f"\nwrote {len(result.files)} files into {out} in {result.summary['wall_time_s']:.1f} s")
+    if meshcat is not None and (out / "replay.html") in result.files:
+        serve_until_stopped(meshcat, what="both runs' recording (TG in front, ETG beside it)")
     return 0 if result.status == "ok" else 1
+
+
+def _cmd_diagram(args: argparse.Namespace) -> int:
+    from etg_drake.diagram import PLANT_BOX, build_diagram
+    from etg_drake.graphviz import GraphvizError, block_names, draw_diagram
+    from etg_drake.scenario import load_scenario, paper_scenario
+
+    scenario = load_scenario(filename=args.scenario) if args.scenario else paper_scenario("etg")
+    if args.generator:
+        scenario.generator = args.generator
+        scenario.validate()
+    out = Path(args.out or f"out/diagram_{scenario.generator}.svg")
+    built = build_diagram(scenario)
+    try:
+        draw_diagram(built.diagram, out, max_depth=args.depth)
+    except (ValueError, GraphvizError) as err:
+        raise _BadInput(str(err)) from err
+    names = block_names(built.diagram)
+    inside = " (drawn as one box; --depth 2 opens it)" if args.depth == 1 else ""
+    print(f"wrote {out}: {len(names)} blocks, the plant is {PLANT_BOX!r}{inside}")
+    print("  " + ", ".join(names))
+    return 0
 
 
 def _summary_line(m: dict[str, Any]) -> str:
@@ -166,6 +207,15 @@ def _summary_line(m: dict[str, Any]) -> str:
         f"final error {m['final_position_error_m']:.2e} m; "
         f"wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
         f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
+    )
+
+
+def _add_realtime_rate(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--realtime-rate",
+        type=float,
+        metavar="R",
+        help="with --meshcat: simulated seconds per wall-clock second (default 1; 0 = as fast as possible)",
     )
 
 
@@ -203,7 +253,12 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument(
         "--out", metavar="DIR", help="output directory (default out/<scenario>-<generator>)"
     )
-    simulate.add_argument("--meshcat", action="store_true", help="serve the live Meshcat view while it runs")
+    simulate.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="serve the live Meshcat view: paced while it runs, then its recording until Ctrl-C",
+    )
+    _add_realtime_rate(simulate)
     simulate.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     simulate.set_defaults(func=_cmd_simulate)
 
@@ -220,8 +275,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", metavar="DIR", default="out/paper", help="output directory (default out/paper)"
     )
     paper.add_argument(
-        "--meshcat", action="store_true", help="also serve the live Meshcat view and print its URL"
+        "--meshcat",
+        action="store_true",
+        help="also serve the live Meshcat view: paced while it runs, then both runs' recording until Ctrl-C",
     )
+    _add_realtime_rate(paper)
     paper.add_argument(
         "--variants",
         action="store_true",
@@ -257,6 +315,29 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--seed", type=int, default=0, help="seed of the random draws (default 0)")
     sweep.add_argument("--save-logs", action="store_true", help="also keep every run's log.npz")
     sweep.set_defaults(func=_cmd_sweep)
+
+    diagram = sub.add_parser(
+        "diagram",
+        help="draw the controller-and-plant diagram (Figs. 1-2) as Drake does, with Graphviz: SVG or PNG",
+        description=(
+            "Build a scenario's diagram (default: the paper's, ETG) and write Drake's GetGraphvizString "
+            "rendered by Graphviz's dot (apt-get install -y graphviz); .dot writes the DOT text itself."
+        ),
+    )
+    diagram.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario (default: paper's)"
+    )
+    diagram.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
+    diagram.add_argument(
+        "--out", metavar="FILE", help="FILE.svg, FILE.png or FILE.dot (default out/diagram_<generator>.svg)"
+    )
+    diagram.add_argument(
+        "--depth",
+        type=int,
+        default=1,
+        help="nesting depth drawn (default 1: the plant as one box; 2 opens it; 0: one box for all)",
+    )
+    diagram.set_defaults(func=_cmd_diagram)
     return parser
 
 

@@ -2,7 +2,7 @@
 
 ``Meshcat.StaticHtml()`` embeds the viewer's JavaScript and the whole
 scene (with the recorded animation), so the file opens in a browser with no
-server; :mod:`etg_drake.browser` screenshots it to check that the robot is
+server; the tests' `tests/browser.py` screenshots it to check that the robot is
 actually drawn.
 
 Usage::

@@ -1,0 +1,259 @@
+"""Watching a run as Drake users do: paced with --meshcat, the recording served until Ctrl-C.
+
+The live page is checked in headless Chromium (Debian's ``/usr/bin/chromium``;
+the browser tests skip without it, except under ``CI`` where they fail).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import browser
+import numpy as np
+import pytest
+
+from etg_drake.cli import main
+from etg_drake.live import RECORDING_JS
+
+ROOT = Path(__file__).resolve().parents[1]
+CLI = [sys.executable, "-m", "etg_drake.cli"]
+ORANGE = (0.95, 0.55, 0.1)  # the arm links' colour in models/youbot.sdf
+RED = (0.85, 0.1, 0.1)  # the target sphere of replay.draw_target_and_path
+WIDTH, HEIGHT = 640, 400
+
+DURATION_S = 0.3
+RATE = 0.1
+"""A paced run of DURATION_S takes at least DURATION_S / RATE = 3 s; headless it takes ~0.2-1.4 s here."""
+
+SHORT_TASK = "duration: {d}\ntarget: [0.67, 0.0, 0.30]\ntolerance_m: 0.05\ngenerator: etg\n"
+"""2 cm from where the tip starts (0.649, 0, 0.304), so a short run is done (exit status 0)."""
+
+
+def _require_chromium() -> None:
+    if browser.chromium_path() is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"{browser.CHROMIUM} is missing under CI: apt-get install -y chromium")
+        pytest.skip(f"{browser.CHROMIUM} not installed (apt-get install -y chromium); CI would fail here")
+
+
+def _recording(url: str, png: Path, min_duration: float) -> dict[str, Any]:
+    def complete(value: Any) -> bool:
+        return isinstance(value, dict) and value["duration"] >= min_duration
+
+    value = browser.page_value(
+        url, RECORDING_JS, until=complete, png_path=png, width=WIDTH, height=HEIGHT, timeout_s=60.0
+    )
+    print(value)
+    assert isinstance(value, dict), value
+    return value
+
+
+def test_a_headless_run_is_not_paced() -> None:
+    from etg_drake.scenario import load_scenario
+    from etg_drake.simulate import run
+
+    outcome = run(load_scenario(data=SHORT_TASK.format(d=DURATION_S)))
+    assert outcome.simulator.get_target_realtime_rate() == 0.0
+    print("headless wall", outcome.wall_time_s)
+    assert outcome.wall_time_s < DURATION_S / RATE  # what the paced run below must take at least
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--realtime-rate", "1"], ["--realtime-rate", "--meshcat"]),
+        (["--meshcat", "--realtime-rate", "-1"], ["--realtime-rate", ">= 0"]),
+        (["--meshcat", "--realtime-rate", "nan"], ["--realtime-rate", "finite"]),
+    ],
+)
+def test_bad_realtime_rates_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], words: list[str]
+) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text("duration: 0.05\n")
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out"), *argv]) == 2
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err
+    assert not (tmp_path / "out").exists()
+
+
+def _read_until(stream: Any, needle: str, deadline: float, seen: list[str]) -> str:
+    while time.time() < deadline:
+        line = stream.readline()
+        if not line:
+            break
+        seen.append(line)
+        if needle in line:
+            return str(line)
+    raise AssertionError(f"no {needle!r} in the output: {''.join(seen)}")
+
+
+def test_simulate_meshcat_paces_then_serves_the_recording_until_sigint(tmp_path: Path) -> None:
+    _require_chromium()
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text(SHORT_TASK.format(d=DURATION_S))
+    out = tmp_path / "out"
+    cmd = [*CLI, "simulate", str(scenario), "--out", str(out), "--meshcat", "--realtime-rate", str(RATE)]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    with (tmp_path / "stderr.txt").open("w") as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True, env=env)
+    assert proc.stdout is not None
+    seen: list[str] = []
+    try:
+        deadline = time.time() + 240
+        _read_until(proc.stdout, "press Ctrl-C", deadline, seen)
+        url = next(w for w in "".join(seen).split() if w.startswith("http://"))
+        time.sleep(1.0)
+        assert proc.poll() is None, "the command must keep serving after the run"
+        metrics = json.loads((out / "metrics.json").read_text())
+        assert metrics["status"] == "ok"
+        assert metrics["sim_time_s"] == pytest.approx(DURATION_S)
+        # paced: T / R of wall time at least (Drake sleeps ahead of the wall clock; 2% for the last step)
+        assert metrics["wall_time_s"] >= 0.98 * DURATION_S / RATE, metrics["wall_time_s"]
+
+        png = tmp_path / "live.png"
+        rec = _recording(url, png, min_duration=0.9 * DURATION_S)
+        assert rec["duration"] == pytest.approx(DURATION_S, abs=0.07)
+        assert rec["frames"] >= 0.8 * DURATION_S * 32  # the visualizer publishes at 32 Hz
+        assert browser.count_hue_pixels(png, ORANGE) > 0.003 * WIDTH * HEIGHT  # the robot is drawn
+        assert browser.count_hue_pixels(png, RED, hue_tol_deg=10.0) > 20  # and the target
+        assert proc.poll() is None
+    finally:
+        proc.send_signal(signal.SIGINT)
+        rest, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, "".join(seen) + rest + (tmp_path / "stderr.txt").read_text()
+    assert "stopped serving (SIGINT)" in rest
+
+
+def test_paper_publishes_both_robots_recording_to_the_live_meshcat(tmp_path: Path) -> None:
+    _require_chromium()
+    from pydrake.geometry import Meshcat
+
+    from etg_drake.paper import run_paper
+    from etg_drake.scenario import paper_scenario
+
+    meshcat = Meshcat()
+    scenarios = {g: paper_scenario(g, duration=DURATION_S) for g in ("tg", "etg")}
+    result = run_paper(
+        tmp_path / "paper", meshcat=meshcat, scenarios=scenarios, show_progress=False, figures=False
+    )
+    assert tmp_path / "paper" / "replay.html" in result.files
+    png = tmp_path / "paper_live.png"
+    rec = _recording(meshcat.web_url(), png, min_duration=0.9 * DURATION_S)
+    assert rec["duration"] == pytest.approx(DURATION_S, abs=0.07)
+    assert rec["frames"] >= 0.8 * DURATION_S * 30  # write_replay records at 30 frames per second
+    # the two arms: an empty viewer has ~0.02 % of such pixels (tests/test_browser.py)
+    assert browser.count_hue_pixels(png, ORANGE) > 0.002 * WIDTH * HEIGHT
+    assert np.isfinite(result.metrics["etg"]["u_initial"])
+
+
+# ---------------------------------------------------------------- etg-drake diagram
+
+
+def _require_dot() -> None:
+    from etg_drake.graphviz import dot_path
+
+    if dot_path() is None:
+        if os.environ.get("CI"):
+            pytest.fail("Graphviz's dot is missing under CI: apt-get install -y graphviz")
+        pytest.skip("Graphviz's dot not installed (apt-get install -y graphviz); CI would fail here")
+
+
+@pytest.mark.parametrize("generator", ["tg", "etg"])
+def test_diagram_svg_names_every_block_with_the_plant_as_one_box(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], generator: str
+) -> None:
+    _require_dot()
+    from etg_drake.diagram import PLANT_BOX, build_diagram
+    from etg_drake.graphviz import block_names
+    from etg_drake.scenario import paper_scenario
+
+    svg = tmp_path / "d.svg"
+    assert main(["diagram", "--generator", generator, "--out", str(svg)]) == 0
+    text = svg.read_text()
+    assert text.lstrip().startswith("<?xml") and "</svg>" in text
+    names = block_names(build_diagram(paper_scenario(generator)).diagram)
+    fig_blocks = {"tg": {"TG", "DM"}, "etg": {"TG", "DP", "VCC", "TS", "DM"}}[generator]
+    assert fig_blocks | {PLANT_BOX, "error_e"} <= set(names)
+    for name in names:
+        assert f"name={name}<" in text, name
+    assert "MultibodyPlant" not in text  # the plant collapsed to its box
+    assert str(svg) in capsys.readouterr().out
+
+
+def test_diagram_depth_2_opens_the_plant_and_png_and_dot_are_written(tmp_path: Path) -> None:
+    _require_dot()
+    png, dot = tmp_path / "d.png", tmp_path / "d.dot"
+    assert (
+        main(["diagram", str(ROOT / "examples" / "payload_tracking.yaml"), "--depth", "2", "--out", str(png)])
+        == 0
+    )
+    assert browser.png_complete(png) and png.stat().st_size > 50_000
+    assert main(["diagram", "--depth", "2", "--out", str(dot)]) == 0
+    text = dot.read_text()
+    for inner in ("name=plant", "name=scene_graph", "name=wheel_coulomb_friction", "name=tip_accelerometer"):
+        assert inner in text, inner
+
+
+def test_diagram_bad_output_or_missing_graphviz_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from etg_drake import graphviz
+
+    assert main(["diagram", "--out", str(tmp_path / "d.jpg")]) == 2
+    assert ".svg, .png, .dot" in capsys.readouterr().err
+    monkeypatch.setattr(graphviz, "dot_path", lambda: None)
+    assert main(["diagram", "--out", str(tmp_path / "d.svg")]) == 2
+    assert "apt-get install -y graphviz" in capsys.readouterr().err
+    assert not (tmp_path / "d.svg").exists()
+
+
+# ---------------------------------------------------------------- the notebook
+
+
+def test_the_tutorial_notebook_runs_top_to_bottom(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """examples/tutorial.ipynb, executed as Jupyter would (nbclient, a python3 kernel), with short runs."""
+    _require_dot()
+    import nbformat
+    from nbclient import NotebookClient
+
+    monkeypatch.setenv("ETG_TUTORIAL_DURATION", "0.5")
+    monkeypatch.setenv("ETG_TUTORIAL_REALTIME_RATE", "0")
+    monkeypatch.setenv("ETG_TUTORIAL_OUT", str(tmp_path))
+    nb = nbformat.read(ROOT / "examples" / "tutorial.ipynb", as_version=4)
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "commit it without outputs"
+    client = NotebookClient(
+        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(ROOT / "examples")}}
+    )
+    client.execute()  # raises CellExecutionError, with the cell and the traceback, if a cell fails
+    kinds = [key for c in nb.cells if c.cell_type == "code" for o in c.outputs for key in o.get("data", {})]
+    assert kinds.count("image/svg+xml") == 1  # the diagram
+    assert kinds.count("image/png") == 4  # Figs. 5, 7, 8 and the limit comparison
+    for fig in ("fig5_wheel_controls", "fig7_virtual_control", "fig8_tip_acceleration"):
+        assert browser.png_complete(tmp_path / f"{fig}.png")
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert "http://localhost:" in text  # the Meshcat link
+
+
+def test_the_readme_shows_the_live_view_and_the_current_diagram() -> None:
+    from etg_drake.diagram import build_diagram
+    from etg_drake.graphviz import block_names
+    from etg_drake.scenario import paper_scenario
+
+    readme = (ROOT / "README.md").read_text()
+    for figure in ("docs/figures/live_view.png", "docs/figures/diagram_etg.svg"):
+        assert f"]({figure})" in readme
+    assert browser.png_complete(ROOT / "docs" / "figures" / "live_view.png")
+    svg = (ROOT / "docs" / "figures" / "diagram_etg.svg").read_text()
+    for name in block_names(build_diagram(paper_scenario("etg")).diagram):
+        assert f"name={name}<" in svg, (
+            f"{name}: redraw with etg-drake diagram --out docs/figures/diagram_etg.svg"
+        )
