@@ -65,6 +65,14 @@ def test_a_headless_run_is_not_paced() -> None:
     assert outcome.wall_time_s < DURATION_S / RATE  # what the paced run below must take at least
 
 
+def test_the_default_pacing_is_real_time_with_meshcat_and_none_without() -> None:
+    from etg_drake.live import realtime_rate
+
+    assert realtime_rate(None, meshcat=True) == 1.0
+    assert realtime_rate(None, meshcat=False) == 0.0
+    assert realtime_rate(0.0, meshcat=True) == 0.0  # as fast as possible, still served afterwards
+
+
 @pytest.mark.parametrize(
     ("argv", "words"),
     [
