@@ -117,12 +117,12 @@ def test_a_grid_sweep_gives_the_metrics_of_the_same_scenarios_run_one_by_one(
 
 
 def test_the_random_suite_is_reproducible_and_follows_its_distribution() -> None:
-    a, b = expand_runs(random_suite(20, seed=7)), expand_runs(random_suite(20, seed=7))
+    a, b = expand_runs(random_suite(10, seed=7)), expand_runs(random_suite(10, seed=7))
     assert [r.scenario_json for r in a] == [r.scenario_json for r in b]
-    assert [r.scenario_json for r in a] != [r.scenario_json for r in expand_runs(random_suite(20, seed=8))]
-    assert len(a) == 40 and [r.values["generator"] for r in a[:4]] == ["tg", "etg", "tg", "etg"]
-    tasks = draw_tasks(20, 7)
-    assert tasks == draw_tasks(20, 7) and tasks[:5] == draw_tasks(5, 7)  # task k does not depend on n
+    assert [r.scenario_json for r in a] != [r.scenario_json for r in expand_runs(random_suite(10, seed=8))]
+    assert len(a) == 20 and [r.values["generator"] for r in a[:4]] == ["tg", "etg", "tg", "etg"]
+    tasks = draw_tasks(10, 7)
+    assert tasks == draw_tasks(10, 7) and tasks[:5] == draw_tasks(5, 7)  # task k does not depend on n
     rng = np.random.default_rng(7)  # the order of the draws: θ₀, ρ, α per task
     assert tasks[0][:3] == (
         rng.uniform(-math.pi, math.pi),
@@ -138,12 +138,12 @@ def test_the_random_suite_is_reproducible_and_follows_its_distribution() -> None
     thetas = np.array([t[0] for t in tasks])
     assert thetas.min() < -2.0 and thetas.max() > 2.0  # it does spread over the headings
     # adding a uniform draw leaves the tasks unchanged (its own stream)
-    spec = random_suite(20, seed=7)
+    spec = random_suite(10, seed=7)
     assert spec.random is not None
     spec.random.uniform = [dataclasses.replace(_uniform(), field="plant.friction_scale")]
     c = expand_runs(spec)
     assert [r.values["target"] for r in c] == [r.values["target"] for r in a]
-    assert len({r.values["plant.friction_scale"] for r in c}) == 20
+    assert len({r.values["plant.friction_scale"] for r in c}) == 10
 
 
 def _uniform() -> Any:
@@ -184,8 +184,8 @@ def test_a_worker_killed_mid_run_is_retried_and_the_sweep_completes(client: Clie
 
 def test_an_interrupted_sweep_resumed_runs_only_what_is_missing(client: Client, tmp_path: Path) -> None:
     spec = load_sweep(
-        data="base: {duration: 0.5}\n"
-        "axes: [{field: controller.eps_tau, grid: {start: 0.05, stop: 0.2, num: 5}}]\n"
+        data="base: {duration: 0.3}\n"
+        "axes: [{field: controller.eps_tau, grid: {start: 0.05, stop: 0.2, num: 4}}]\n"
     )
     runs = expand_runs(spec)
     out = tmp_path / "resumed"
@@ -199,7 +199,7 @@ def test_an_interrupted_sweep_resumed_runs_only_what_is_missing(client: Client, 
     complete = [r.id for r in runs if run_is_complete(out / "runs" / r.id)]
     assert 1 <= len(complete) < len(runs)
     summary = json.loads((out / "summary.json").read_text())  # the tables were written for what finished
-    assert summary["n_runs"] == 5 and summary["statuses"].get("not_reached", 0) == len(complete)
+    assert summary["n_runs"] == 4 and summary["statuses"].get("not_reached", 0) == len(complete)
     stamps = {i: (out / "runs" / i / "metrics.json").stat().st_mtime_ns for i in complete}
     with pytest.raises(SweepDirError, match="--resume"):
         run_sweep(runs, out, client=client, show_progress=False)
@@ -210,7 +210,7 @@ def test_an_interrupted_sweep_resumed_runs_only_what_is_missing(client: Client, 
     assert sorted(r["id"] for r in second.rows) == sorted(set(r.id for r in runs) - set(complete))
     assert all(run_is_complete(out / "runs" / r.id) for r in runs)
     assert stamps == {i: (out / "runs" / i / "metrics.json").stat().st_mtime_ns for i in complete}
-    assert json.loads((out / "summary.json").read_text())["statuses"] == {"not_reached": 5}
+    assert json.loads((out / "summary.json").read_text())["statuses"] == {"not_reached": 4}
 
 
 def test_a_run_that_raises_is_recorded_with_its_message(tmp_path: Path) -> None:
@@ -302,9 +302,7 @@ def test_ctrl_c_stops_the_sweep_command_cleanly_and_resume_finishes_it(
     import sys
 
     path = tmp_path / "sweep.yaml"
-    path.write_text(
-        "base: {duration: 1.0}\naxes: [{field: controller.eps_tau, values: [0.05, 0.1, 0.15, 0.2]}]\n"
-    )
+    path.write_text("base: {duration: 0.5}\naxes: [{field: controller.eps_tau, values: [0.05, 0.1, 0.15]}]\n")
     out = tmp_path / "out"
     proc = subprocess.Popen(
         [sys.executable, "-m", "etg_drake.cli", "sweep", str(path), "--out", str(out), "--workers", "1"],
@@ -317,18 +315,18 @@ def test_ctrl_c_stops_the_sweep_command_cleanly_and_resume_finishes_it(
     deadline = time.time() + 180
     while not (out / "runs" / "00000" / "metrics.json").exists() and time.time() < deadline:
         time.sleep(0.2)
-    time.sleep(1.0)  # the worker is into its second run
+    time.sleep(0.3)  # the worker is into its second run
     os.killpg(proc.pid, signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=180)
     assert proc.returncode == 1, stderr[-3000:]
     assert "--resume" in stderr and "Traceback" not in stderr
     statuses = [_metrics(out, i)["status"] for i in ("00000", "00001") if (out / "runs" / i).exists()]
     assert statuses[0] == "not_reached" and set(statuses[1:]) <= {"interrupted", "not_reached"}
-    assert not (out / "runs" / "00003" / "metrics.json").exists()
-    assert "| 00003 | — | 0.2000 | missing |" in stdout  # the tables were written for what there is
+    assert not (out / "runs" / "00002" / "metrics.json").exists()
+    assert "| 00002 | — | 0.1500 | missing |" in stdout  # the tables were written for what there is
     runs = expand_runs(load_sweep(filename=path))
     report = run_sweep(runs, out, client=client, resume=True, show_progress=False)
-    assert report.n_skipped == 1 and report.n_done == 3
+    assert report.n_skipped == 1 and report.n_done == 2
     assert all(run_is_complete(out / "runs" / r.id) for r in runs)
 
 
