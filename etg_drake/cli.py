@@ -104,6 +104,25 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0 if result.status == "ok" else 1
 
 
+def _cmd_modes(args: argparse.Namespace) -> int:
+    from etg_drake.io import write_json_atomic
+    from etg_drake.modes import format_table, identify_modes, plot_modes
+    from etg_drake.scenario import load_scenario
+
+    scenario = load_scenario(filename=args.scenario) if args.scenario else load_scenario(data="{}")
+    if args.generator:
+        scenario.generator = args.generator
+        scenario.validate()
+    out = _prepare_out_dir(Path(args.out), args.overwrite)
+    result = identify_modes(scenario)
+    print(f"closed-loop modes ({scenario.generator}, tracking {'on' if result.tracking else 'off'}): {result.status}")
+    print(format_table(result))
+    write_json_atomic(out / "modes.json", result.to_json())
+    plot_modes(result, out / "modes.png")
+    print(f"wrote {out / 'modes.json'} and {out / 'modes.png'}")
+    return 0 if result.status in ("ok", "not_reached") else 1
+
+
 def _summary_line(m: dict[str, Any]) -> str:
     tt = m.get("task_time_s")
     task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
@@ -177,6 +196,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     paper.set_defaults(func=_cmd_paper)
+
+    modes = sub.add_parser(
+        "modes",
+        help="identify the closed loop's vibration modes (tip pulse, free decay fit) and compare with the linearisation",
+        description=(
+            "Rest under the scenario's generator with the target at the own tip, apply a tip force pulse, fit "
+            "the free decay of the tip acceleration per axis (matrix pencil) and compare with the eigenvalues "
+            "of the linearised closed loop. Prints a table; writes modes.json and modes.png into --out."
+        ),
+    )
+    modes.add_argument("scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: defaults)")
+    modes.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
+    modes.add_argument("--out", metavar="DIR", default="out/modes", help="output directory (default out/modes)")
+    modes.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    modes.set_defaults(func=_cmd_modes)
     return parser
 
 

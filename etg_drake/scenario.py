@@ -25,6 +25,7 @@ from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
 from etg_drake.params import (
     ControllerParams,
     RobotParams,
+    TrackingParams,
     check_positive,
     check_vector,
     load_params,
@@ -32,6 +33,17 @@ from etg_drake.params import (
 from etg_drake.plant.params import PlantParams
 
 GENERATORS = ("tg", "etg")
+
+
+def experiment_controller() -> ControllerParams:
+    """The experiment's controller: Table 1, with the joint-level tracking loop on (arm at 1 Hz).
+
+    The paper's loop (``controller: {tracking: {enabled: false}}``) cannot hold the elastic arm
+    at the target: the gears' gravity sag, which the rigid model does not know, drifts the motor
+    angles off it (TG 9.6 mm at 7 s, 14.5 mm at 12 s).  The tracking loop's integral action
+    removes it; at 1 Hz its velocity gain leaves the gear modes lightly damped (docs/plant.md,
+    "Which loop holds the elastic arm")."""
+    return ControllerParams(tracking=TrackingParams(enabled=True, arm_frequency_hz=1.0))
 
 
 @dataclasses.dataclass
@@ -49,7 +61,8 @@ class Scenario:
     tolerance_m: float = DEFAULT_TOLERANCE_M
     """Task-completion tolerance on ‖k(q) − p_f‖ for the task time, m."""
     robot: RobotParams = dataclasses.field(default_factory=RobotParams)
-    controller: ControllerParams = dataclasses.field(default_factory=ControllerParams)
+    controller: ControllerParams = dataclasses.field(default_factory=experiment_controller)
+    """Defaults to :func:`experiment_controller` (tracking on), not to ``ControllerParams()``."""
     plant: PlantParams = dataclasses.field(default_factory=PlantParams)
 
     def validate(self) -> None:

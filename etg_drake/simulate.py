@@ -95,6 +95,7 @@ def settled_plant_state(scenario: Scenario) -> FloatArray:
     pc = yb.plant.GetMyMutableContextFromRoot(ctx)
     x0 = yb.from_paper(scenario.q0_array, np.zeros(len(scenario.q0)))
     yb.plant.SetPositionsAndVelocities(pc, as_drake(x0))
+    yb.rest_springs(pc)  # the arm rests on its gears' static deflection, not dropped onto them
     for name in (*WHEEL_JOINTS, *ARM_JOINTS):
         yb.plant.GetJointByName(name).Lock(pc)
     diagram.get_input_port(0).FixValue(ctx, np.zeros(len(CONTROL_NAMES)))

@@ -15,5 +15,8 @@ controller:
   rho_min: 0.01
   rho_max: 10.0
   u_initial: largest_feasible
+  # The joint-level tracking loop (not in the paper) holds the elastic arm at the target; the paper's
+  # own loop is `tracking: {enabled: false}` (docs/plant.md, "Which loop holds the elastic arm").
+  tracking: {enabled: true, arm_frequency_hz: 1.0}
 plant:
   rigid_arm: false

@@ -14,7 +14,15 @@ from etg_drake.errors import ConfigError
 from etg_drake.model.kinematics import end_effector_position
 from etg_drake.params import RobotParams, load_params
 from etg_drake.plant.params import PlantParams
-from etg_drake.plant.sdf import ARM_JOINTS, DEFAULT_SDF_PATH, MOUNT_JOINTS, WHEEL_LINKS, render_sdf
+from etg_drake.plant.sdf import (
+    ARM_JOINTS,
+    DEFAULT_SDF_PATH,
+    SPRING_JOINTS,
+    WHEEL_LINKS,
+    compliance_gains,
+    reflected_inertia,
+    render_sdf,
+)
 from etg_drake.plant.youbot import build_plant_diagram
 
 Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])
@@ -25,6 +33,7 @@ def _sim(params: PlantParams | None = None, robot: RobotParams | None = None, ac
     ctx = diagram.CreateDefaultContext()
     pc = yb.plant.GetMyMutableContextFromRoot(ctx)
     yb.plant.SetPositionsAndVelocities(pc, yb.from_paper(Q0, np.zeros(9)))
+    yb.rest_springs(pc)
     diagram.get_input_port(0).FixValue(ctx, np.zeros(6))
     return diagram, yb, ctx, pc, Simulator(diagram, ctx)
 
@@ -46,14 +55,19 @@ def test_sdf_follows_robot_params() -> None:
     assert "<radius>0.005</radius>" in text
     assert text != render_sdf()
     rigid = render_sdf(plant=PlantParams(rigid_arm=True))
-    assert "spring_stiffness" not in rigid and rigid.count('type="fixed"') == 2
+    assert "spring_stiffness" not in rigid and rigid.count('type="fixed"') == 4
+    assert render_sdf().count('type="fixed"') == 1  # q4's gear is stiff by default
 
 
 def test_plant_params_load_and_validate() -> None:
-    p = load_params(PlantParams, data="mount_yaw: {frequency_hz: 17.5}\nrigid_arm: true\n")
-    assert p.mount_yaw.frequency_hz == 17.5 and p.rigid_arm and p.mount_pitch.frequency_hz == 18.0
-    with pytest.raises(ConfigError, match=r"plant\.mount_pitch\.damping_ratio"):
-        PlantParams(mount_pitch=dataclasses.replace(PlantParams().mount_pitch, damping_ratio=-0.1)).validate()
+    p = load_params(PlantParams, data="elastic: {q3: {frequency_hz: 17.5}}\nrigid_arm: true\n")
+    assert p.elastic.q3.frequency_hz == 17.5 and p.rigid_arm
+    assert p.elastic.q2.frequency_hz == PlantParams().elastic.q2.frequency_hz
+    bad = dataclasses.replace(PlantParams().elastic, q2=dataclasses.replace(PlantParams().elastic.q2, damping_ratio=-0.1))
+    with pytest.raises(ConfigError, match=r"plant\.elastic\.q2\.damping_ratio"):
+        PlantParams(elastic=bad).validate()
+    with pytest.raises(ConfigError, match=r"plant\.gear_ratio\[3\]"):
+        PlantParams(gear_ratio=[156.0, 156.0, 100.0, 0.5]).validate()
     with pytest.raises(ConfigError, match=r"plant\.sensor_log_period"):
         PlantParams(sensor_log_period=0.002).validate()
     with pytest.raises(ConfigError, match=r"plant\.time_step"):
@@ -65,7 +79,13 @@ def test_plant_structure() -> None:
     plant = yb.plant
     assert plant.num_actuators() == 6
     springs = _springs(plant)
-    assert sorted(s.joint().name() for s in springs) == sorted(MOUNT_JOINTS)
+    assert sorted(s.joint().name() for s in springs) == sorted(compliance_gains(yb.robot, yb.params))
+    assert sorted(s.joint().name() for s in springs) == ["q1_spring", "q2_spring", "q3_spring"]
+    # The motor side carries the reflected rotor inertia J_m n² (Drake's JointActuator).
+    for name, rho in zip(ARM_JOINTS, reflected_inertia(yb.params), strict=True):
+        (act,) = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()
+                  if plant.get_joint_actuator(i).joint().name() == name]  # fmt: skip
+        assert act.default_reflected_inertia() == pytest.approx(rho, rel=1e-12) and rho > 0.04
     robot = yb.robot
     expected_mass = robot.m_p + 2 * robot.m_w + sum(robot.m_arm)
     assert plant.CalcTotalMass(pc) == pytest.approx(expected_mass, rel=1e-12)
@@ -92,7 +112,7 @@ def test_state_map_round_trips() -> None:
     q = Q0.copy()
     q[2] = 4.0
     assert yb.to_paper(yb.from_paper(q, np.zeros(9)), theta_ref=3.9)[0][2] == pytest.approx(4.0)
-    # A real simulated state (tilted, sunk, mount deflected) round-trips through x_base.
+    # A real simulated state (tilted, sunk, springs deflected) round-trips through x_base.
     sim.AdvanceTo(0.05)
     x = yb.plant.GetPositionsAndVelocities(pc)
     q, qd = yb.to_paper(x)
@@ -186,10 +206,11 @@ def test_opposite_wheel_torques_turn_without_lateral_slip() -> None:
 # ------------------------------------------------------------------ compliance
 
 
-@pytest.mark.parametrize("joint_name", MOUNT_JOINTS)
+@pytest.mark.parametrize("joint_name", SPRING_JOINTS[:3])
 def test_compliant_mode_frequency_and_damping(joint_name: str) -> None:
+    """The link on its gear, motor held and every other joint locked: f and ζ as designed."""
     params = PlantParams()
-    cfg = params.mount_pitch if joint_name == "mount_pitch" else params.mount_yaw
+    cfg = params.elastic.joints()[SPRING_JOINTS.index(joint_name)]
     _, yb, _ctx, pc, sim = _sim(params)
     plant = yb.plant
     joint = plant.GetJointByName(joint_name)
@@ -206,13 +227,14 @@ def test_compliant_mode_frequency_and_damping(joint_name: str) -> None:
     h = 1e-5
     g0 = plant.CalcGravityGeneralizedForces(pc)[iv]
     x = plant.GetPositions(pc)
-    x[iq] = h
+    rest = x[iq]  # the static deflection under gravity
+    x[iq] = rest + h
     plant.SetPositions(pc, x)
     k_g = -(plant.CalcGravityGeneralizedForces(pc)[iv] - g0) / h
     omega_exp = math.sqrt((k + k_g) / m_jj)
     zeta_exp = c / (2 * math.sqrt((k + k_g) * m_jj))
-    # Free vibration from an initial deflection of 10 mrad.
-    x[iq] = 0.01
+    # Free vibration from an initial deflection of 10 mrad beyond the rest.
+    x[iq] = rest + 0.01
     plant.SetPositions(pc, x)
     n = 1200
     t = np.arange(1, n + 1) * 1e-3
@@ -231,15 +253,19 @@ def test_compliant_mode_frequency_and_damping(joint_name: str) -> None:
     omega_n = omega_d / math.sqrt(1 - zeta**2)
     print(f"{joint_name}: f = {omega_n / 2 / math.pi:.3f} Hz (set {cfg.frequency_hz}), ζ = {zeta:.4f}")
     assert omega_n == pytest.approx(omega_exp, rel=0.03)
-    assert zeta == pytest.approx(zeta_exp, rel=0.03)
     assert omega_n / (2 * math.pi) == pytest.approx(cfg.frequency_hz, rel=0.03)
-    assert zeta == pytest.approx(cfg.damping_ratio, rel=0.03)
+    # ζ = 0.02 from an 8-cycle log decrement: measured 0.019–0.021
+    assert zeta == pytest.approx(zeta_exp, rel=0.1)
+    assert zeta == pytest.approx(cfg.damping_ratio, rel=0.1)
 
 
-def test_rigid_arm_switch_welds_the_mount() -> None:
+def test_rigid_arm_switch_welds_every_spring() -> None:
     _, yb, _, _, _ = _sim(PlantParams(rigid_arm=True))
     assert yb.plant.num_velocities() == 6 + 2 + 4
-    assert all(yb.plant.GetJointByName(n).num_velocities() == 0 for n in MOUNT_JOINTS)
+    assert all(yb.plant.GetJointByName(n).num_velocities() == 0 for n in SPRING_JOINTS)
+    assert not _springs(yb.plant) and not yb.state_map.spring_q
+    _, yb, _, _, _ = _sim(PlantParams())
+    assert yb.plant.num_velocities() == 6 + 2 + 4 + 3 and sorted(yb.state_map.spring_q) == list(SPRING_JOINTS[:3])
 
 
 def _tip_acceleration_after_step(tau_wheels: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
@@ -268,16 +294,19 @@ def _dominant_frequency(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
 
 
 def test_platform_acceleration_excites_the_compliant_modes() -> None:
-    # Forward step: the arm pitches on its mount, the tip vibrates in Z near the pitch joint's 14 Hz.
+    """Motors held, the robot free on its wheels: a wheel-torque step rings the gears (measured 7 Hz Z, 12 Hz Y)."""
+    elastic = PlantParams().elastic
+    # Forward step: the arm pitches on the q2 gear, the tip vibrates in Z near its locked frequency
+    # (a little below: the platform pitches on its contacts with it).
     t, a = _tip_acceleration_after_step((0.2, 0.2))
     f_z, std_z = _dominant_frequency(t, a[2])
-    assert f_z == pytest.approx(PlantParams().mount_pitch.frequency_hz, rel=0.1) and std_z > 0.01
+    assert f_z == pytest.approx(elastic.q2.frequency_hz, rel=0.15) and std_z > 0.01
     assert np.std(a[1]) < 1e-6  # symmetric: no lateral vibration when driving straight
-    # Turning step: the arm yaws on its mount against the platform, which is free to yaw on its
-    # wheels, so the tip's Y mode lies above the locked-platform 10 Hz of the yaw joint, in the band.
+    # Turning step: the arm yaws on the q1 gear against the platform, which is free to yaw on its
+    # wheels, so the tip's Y mode lies above the locked-platform frequency of q1.
     t, a = _tip_acceleration_after_step((0.2, -0.2))
     f_y, std_y = _dominant_frequency(t, a[1])
-    assert PlantParams().mount_yaw.frequency_hz < f_y < 20.0 and std_y > 0.01
+    assert elastic.q1.frequency_hz < f_y < 2.0 * elastic.q1.frequency_hz and std_y > 0.01
     print(f"step excitation: Z {f_z:.1f} Hz (std {std_z:.3f}), Y {f_y:.1f} Hz (std {std_y:.3f})")
 
 
@@ -294,34 +323,43 @@ def test_accelerometer_reads_plus_g_up_at_rest() -> None:
     times = log.sample_times()
     assert np.all(np.diff(times) <= 1e-3 + 1e-12)  # ≥ 1 kHz
     reading = log.data()[:, times > 2.3].mean(axis=1)
-    # Expected: R_SW (0, 0, +g), from the sensor frame's pose in the plant (the mount sags a little).
+    # Expected: R_SW (0, 0, +g), from the sensor frame's pose in the plant (the gears sag a little).
     sensor_frame_pose = yb.plant.GetFrameByName("tip").CalcPoseInWorld(pc)
     expected = sensor_frame_pose.rotation().inverse().multiply(np.array([0.0, 0.0, 9.81]))
     np.testing.assert_allclose(reading, expected, atol=2e-3)
     assert reading[2] == pytest.approx(9.81, rel=1e-3)
     assert abs(reading[1]) < 1e-3
-    # The preloaded mount springs hold the arm at q₀: no sag, the tip rests at k(q₀).
+    # The gears sag under gravity (the encoders do not see it): the tip rests below k(q₀).
+    sag = end_effector_position(Q0, yb.robot)[2] - yb.tip_position(pc)[2]
+    assert 5e-4 < sag < 5e-3
+    assert abs(reading[0]) < 5e-2
+
+
+def test_springs_sag_under_gravity_by_tau_g_over_k() -> None:
+    """The arm at rest on its gears, motors held at q₀: each deflection is τ_g / k (to the gravity stiffness)."""
+    _, yb, _, pc, sim = _sim()
     x = yb.plant.GetPositions(pc)
-    for name, iq in yb.state_map.mount_q.items():
-        assert abs(x[iq]) < 5e-5, name
-    np.testing.assert_allclose(yb.tip_position(pc), end_effector_position(Q0, yb.robot), atol=1e-4)
-    assert abs(reading[0]) < 5e-3
-
-
-def test_unloaded_springs_sag_under_gravity() -> None:
-    _, yb, _, pc, sim = _sim(PlantParams(preload_springs=False))
     for name in ARM_JOINTS:
         yb.plant.GetJointByName(name).Lock(pc)
-    sim.AdvanceTo(2.0)
-    pitch = yb.plant.GetPositions(pc)[yb.state_map.mount_q["mount_pitch"]]
-    # Independent expectation: the plant's gravity torque on the mount pitch over its stiffness.
-    (spring,) = [s for s in _springs(yb.plant) if s.joint().name() == "mount_pitch"]
-    x = yb.plant.GetPositions(pc)
-    x[yb.state_map.mount_q["mount_pitch"]] = 0.0
+    for iq in yb.state_map.spring_q.values():  # start undeflected: the arm drops onto its gears
+        x[iq] = 0.0
     yb.plant.SetPositions(pc, x)
-    tau_g = yb.plant.CalcGravityGeneralizedForces(pc)[yb.plant.GetJointByName("mount_pitch").velocity_start()]
-    assert pitch == pytest.approx(tau_g / spring.default_stiffness(), rel=0.02)
-    assert pitch > 1e-3  # positive = the arm droops
+    tau_g = yb.plant.CalcGravityGeneralizedForces(pc)
+    sim.AdvanceTo(4.0)  # ζ = 0.02 at ≥ 8 Hz: e^{-4} left of the first swing after 4 s
+    x = yb.plant.GetPositions(pc)
+    stiff = {s.joint().name(): s.default_stiffness() for s in _springs(yb.plant)}
+    for name, iq in yb.state_map.spring_q.items():
+        expected = tau_g[yb.state_map.spring_v[name]] / stiff[name]
+        assert x[iq] == pytest.approx(expected, rel=0.05, abs=2e-5), name
+    pitch = yb.state_map.spring_q["q2_spring"]
+    assert x[pitch] > 1e-3  # positive = the arm droops
+    # rest_springs puts the arm there at once.
+    settled = yb.state_map.deflections(yb.plant.GetPositionsAndVelocities(pc))
+    x[pitch] = 0.0
+    yb.plant.SetPositions(pc, x)
+    delta = yb.rest_springs(pc)
+    np.testing.assert_allclose(delta, settled, rtol=0.02, atol=2e-5)
+    assert delta[3] == 0.0  # q4 is welded
 
 
 def test_perturbations_reach_the_plant_only() -> None:
@@ -335,7 +373,7 @@ def test_perturbations_reach_the_plant_only() -> None:
     assert yb.plant.CalcTotalMass(pc) == pytest.approx(expected, rel=1e-12)
     assert RigidModel(robot, perturbed).total_mass() == pytest.approx(RigidModel(robot, nominal).total_mass())
     # The springs are tuned on the nominal robot: the payload does not retune them.
-    assert render_sdf(plant=perturbed).count("<spring_stiffness>") == 2
+    assert render_sdf(plant=perturbed).count("<spring_stiffness>") == 3
     k_nom = [s.default_stiffness() for s in _springs(_sim(nominal)[1].plant)]
     k_pert = [s.default_stiffness() for s in _springs(yb.plant)]
     assert k_pert == k_nom

@@ -14,33 +14,68 @@ from etg_drake.params import check_finite, check_in_range, check_nonnegative, ch
 
 @dataclasses.dataclass
 class CompliantJointParams:
-    """One passive, spring-damped revolute joint of the loose arm mount.
+    """The gear compliance of one elastic arm joint (Spong's flexible-joint model).
 
-    The spring stiffness k and the damping c are *derived* (in
-    :func:`etg_drake.plant.sdf.compliance_gains`) so that this joint, with
-    every other joint of the robot locked and the arm at the nominal pose
-    q₀ of Section 5.2, has the undamped natural frequency ``frequency_hz``
-    and the damping ratio ``damping_ratio``:
+    The joint is a motor-side revolute joint (the encoder's angle, actuated, carrying the
+    reflected rotor inertia J_m n²) in series with a passive link-side revolute joint held by
+    a spring k and a damper c.  k and c are *derived* (in
+    :func:`etg_drake.plant.sdf.compliance_gains`) so that the link side, with the motor held,
+    every other joint locked and the arm at the nominal pose q₀ of Section 5.2, has the
+    undamped natural frequency ``frequency_hz`` and the damping ratio ``damping_ratio``:
 
         k = I ω² − K_g,   c = 2 ζ ω I,   ω = 2π f,
 
-    where I is the inertia of everything outboard of the joint about its
-    axis and K_g the (small) gravity stiffness at q₀.
+    where I is the inertia of the links outboard of the joint about its axis and K_g the
+    gravity stiffness at q₀.  This "locked" frequency is a design handle; the modes the closed
+    loop shows are measured by ``etg-drake modes`` (docs/plant.md).
     """
 
     enabled: bool = True
-    frequency_hz: float = 18.0
-    """Undamped natural frequency f, Hz (the paper saw 10–20 Hz in Y and Z)."""
-    damping_ratio: float = 0.03
-    """Damping ratio ζ (light: a few percent)."""
+    frequency_hz: float = 12.0
+    """Undamped natural frequency f of the link on its gear, motor held, Hz."""
+    damping_ratio: float = 0.02
+    """Damping ratio ζ of the gear (light: the closed loop adds damping, docs/plant.md)."""
 
     def validate(self, prefix: str) -> None:
         check_in_range(f"{prefix}.frequency_hz", self.frequency_hz, 0.1, 200.0)
         check_in_range(f"{prefix}.damping_ratio", self.damping_ratio, 0.0, 1.0)
 
 
-def _yaw_default() -> CompliantJointParams:
-    return CompliantJointParams(frequency_hz=12.0, damping_ratio=0.03)
+def _q1_default() -> CompliantJointParams:
+    return CompliantJointParams(frequency_hz=8.0)
+
+
+def _q2_default() -> CompliantJointParams:
+    return CompliantJointParams(frequency_hz=8.0)
+
+
+def _q3_default() -> CompliantJointParams:
+    return CompliantJointParams(frequency_hz=12.0)
+
+
+def _q4_default() -> CompliantJointParams:
+    return CompliantJointParams(enabled=False, frequency_hz=30.0)
+
+
+@dataclasses.dataclass
+class ElasticArmParams:
+    """The four arm joints' gears: which are elastic, and how stiff (docs/plant.md, "Elastic arm joints")."""
+
+    q1: CompliantJointParams = dataclasses.field(default_factory=_q1_default)
+    """Arm yaw (about −z): the tip moves in Y."""
+    q2: CompliantJointParams = dataclasses.field(default_factory=_q2_default)
+    """Shoulder pitch: the tip moves in Z (and X)."""
+    q3: CompliantJointParams = dataclasses.field(default_factory=_q3_default)
+    """Elbow pitch: the tip moves in Z (and X)."""
+    q4: CompliantJointParams = dataclasses.field(default_factory=_q4_default)
+    """Wrist pitch: rigid by default (its link-4 inertia is small, docs/plant.md)."""
+
+    def joints(self) -> tuple[CompliantJointParams, CompliantJointParams, CompliantJointParams, CompliantJointParams]:
+        return (self.q1, self.q2, self.q3, self.q4)
+
+    def validate(self, prefix: str) -> None:
+        for i, cfg in enumerate(self.joints()):
+            cfg.validate(f"{prefix}.q{i + 1}")
 
 
 @dataclasses.dataclass
@@ -55,20 +90,14 @@ class PlantParams:
     time_step: float = 1.0e-3
     """Discrete step of the MultibodyPlant (SAP), s."""
     rigid_arm: bool = False
-    """True welds the compliant mount joints (for model-matching tests)."""
-    mount_pitch: CompliantJointParams = dataclasses.field(default_factory=CompliantJointParams)
-    """Passive pitch of the arm mount, axis ∥ platform y through [x_r, y_r, 0] (tip moves in Z)."""
-    mount_yaw: CompliantJointParams = dataclasses.field(default_factory=_yaw_default)
-    """Passive yaw of the arm mount, axis ∥ platform z through [x_r, y_r, 0] (tip moves in Y)."""
-    preload_springs: bool = True
-    """Set each mount spring's reference angle so that, at q₀ under gravity, the mount is
-    undeflected (the arm then rests at k(q₀) instead of sagging ~1.3 mm)."""
-    mount_mass: float = 1.0
-    """Mass of each of the two mount bodies between the passive joints, kg (the mounting plate and
-    the joint-1 housing, about 1 kg each on a youBot).  Taken out of the platform mass m_p so that
-    the total mass is Table 1's.  The q₁ motor's stator sits on these bodies: with 0.05 kg they
-    formed a ≈160 Hz mode that the 1 kHz controller (computed torque from the rigid model, one
-    step of delay) destabilised within 10 ms under the TG's initial torques."""
+    """True welds every compliant element (the elastic arm joints' springs), for model matching."""
+    elastic: ElasticArmParams = dataclasses.field(default_factory=ElasticArmParams)
+    """The elastic arm joints (gear springs between motor and link)."""
+    rotor_inertia: list[float] = dataclasses.field(default_factory=lambda: [9.25e-6] * 4)
+    """Rotor inertia J_m of the four arm motors, kg·m² (Maxon EC 45 flat, 92.5 g·cm², docs/plant.md).
+    Enters the plant and the controller's rigid model as the reflected inertia J_m n²."""
+    gear_ratio: list[float] = dataclasses.field(default_factory=lambda: [156.0, 156.0, 100.0, 71.0])
+    """Gear ratio n of the four arm joints (KUKA youbot_driver, youbot-manipulator.cfg)."""
 
     wheel_mu: float = 1.0
     """Coulomb friction coefficient wheel–ground (rubber on floor)."""
@@ -120,9 +149,12 @@ class PlantParams:
 
     def validate(self, prefix: str = "plant") -> None:
         check_in_range(f"{prefix}.time_step", self.time_step, 1e-5, 1e-2)
-        self.mount_pitch.validate(f"{prefix}.mount_pitch")
-        self.mount_yaw.validate(f"{prefix}.mount_yaw")
-        check_positive(f"{prefix}.mount_mass", self.mount_mass)
+        self.elastic.validate(f"{prefix}.elastic")
+        check_vector(f"{prefix}.rotor_inertia", self.rotor_inertia, 4)
+        check_vector(f"{prefix}.gear_ratio", self.gear_ratio, 4)
+        for i in range(4):
+            check_nonnegative(f"{prefix}.rotor_inertia[{i}]", self.rotor_inertia[i])
+            check_in_range(f"{prefix}.gear_ratio[{i}]", self.gear_ratio[i], 1.0, 1000.0)
         check_nonnegative(f"{prefix}.wheel_mu", self.wheel_mu)
         check_positive(f"{prefix}.contact_stiffness", self.contact_stiffness)
         check_in_range(f"{prefix}.contact_relaxation_time", self.contact_relaxation_time, 0.0, 1.0)

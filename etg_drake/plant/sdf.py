@@ -1,9 +1,11 @@
 """The SDFormat text of the simulated youBot, rendered from RobotParams + PlantParams.
 
 Section 5.1's robot from primitive shapes: a (2,0) differential-drive
-platform (two driven wheels 2d apart, two frictionless casters), a loose
-arm mount (two passive spring–damper revolute joints, see
-:class:`~etg_drake.plant.params.CompliantJointParams`) and the 4R arm.
+platform (two driven wheels 2d apart, two frictionless casters) and the 4R
+arm with elastic joints (Spong's model: for each elastic joint ``qi`` a
+motor-side revolute joint carrying the reflected rotor inertia, a massless
+``rotori`` body and a passive, spring–damped ``qi_spring`` joint to the
+link, see :class:`~etg_drake.plant.params.CompliantJointParams`).
 
 Frames and signs follow Eqs. (23)–(25):
 
@@ -29,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from etg_drake.params import RobotParams
-from etg_drake.plant.params import CompliantJointParams, PlantParams
+from etg_drake.plant.params import PlantParams
 
 FloatArray = NDArray[np.float64]
 
@@ -40,8 +42,6 @@ PLATFORM_HEIGHT = 0.05
 WHEEL_WIDTH = 0.04
 ARM_LINK_WIDTH = (0.08, 0.06, 0.05, 0.04)
 """Link 1 is a vertical cylinder of this diameter; links 2–4 square bars of these widths."""
-MOUNT_RADIUS = 0.03
-"""The two mount bodies are spheres of this radius (for their inertia only)."""
 
 WHEEL_JOINTS = ("wheel_right", "wheel_left")
 """Joint names of φ₁ (right, y = −d) and φ₂ (left, y = +d)."""
@@ -49,7 +49,11 @@ ARM_JOINTS = ("q1", "q2", "q3", "q4")
 ACTUATED_JOINTS = WHEEL_JOINTS + ARM_JOINTS
 """Joint names in the order of τ = [τ_φ₁, τ_φ₂, τ_q₁ … τ_q₄]."""
 WHEEL_LINKS = ("right_wheel", "left_wheel")
-MOUNT_JOINTS = ("mount_pitch", "mount_yaw")
+SPRING_JOINTS = ("q1_spring", "q2_spring", "q3_spring", "q4_spring")
+"""The link-side joint of each arm joint: passive, spring–damped when elastic, welded otherwise.
+The deflection δᵢ = link angle − motor angle is its position."""
+ROTOR_BODIES = ("rotor1", "rotor2", "rotor3", "rotor4")
+"""Massless bodies between each motor-side joint ``qi`` and its ``qi_spring``."""
 PLATFORM_BODY = "platform"
 TIP_BODY = "link4"
 TIP_FRAME = "tip"
@@ -58,6 +62,8 @@ DEFAULT_SDF_PATH = Path(__file__).resolve().parents[2] / "models" / "youbot.sdf"
 
 Q0_ARM = (0.0, -math.pi / 8.0, math.pi / 8.0, 0.0)
 """Arm pose of q₀ (Section 5.2), at which the compliance is tuned."""
+ARM_AXES = ((0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0))
+"""Joint axes of q1…q4 in the link frames (q1 about −z: Eq. 24's heading θ − q₁)."""
 
 
 # ------------------------------------------------------------------ inertia
@@ -88,8 +94,8 @@ def _sphere(m: float, radius: float) -> Inertial:
 
 
 def platform_inertial(robot: RobotParams, plant: PlantParams) -> Inertial:
-    """The platform box; its mass is m_p (times ``platform_mass_scale``) less the two mount bodies."""
-    m = robot.m_p * plant.platform_mass_scale - 2.0 * plant.mount_mass
+    """The platform box; its mass is m_p (times ``platform_mass_scale``)."""
+    m = robot.m_p * plant.platform_mass_scale
     return _box(m, 2 * robot.d1, _platform_width(robot), PLATFORM_HEIGHT, (0.0, 0.0, -PLATFORM_HEIGHT / 2))
 
 
@@ -139,7 +145,7 @@ def _ry(a: float) -> FloatArray:
 
 
 def arm_link_poses(robot: RobotParams, qa: tuple[float, ...]) -> list[tuple[FloatArray, FloatArray]]:
-    """(R, p) of link frames 1…4 in the platform frame at arm pose q_a (mount undeflected)."""
+    """(R, p) of link frames 1…4 in the platform frame at arm pose q_a (springs undeflected)."""
     r1 = _rz(-qa[0])
     p1 = np.array([robot.x_r, robot.y_r, 0.0])
     r2 = r1 @ _ry(qa[1])
@@ -173,50 +179,47 @@ def inertia_about_axis(
 
 @dataclasses.dataclass(frozen=True)
 class SpringGains:
-    """Stiffness (N·m/rad) and damping (N·m·s/rad) of one mount joint, with the inertia used."""
+    """Stiffness (N·m/rad) and damping (N·m·s/rad) of one elastic joint, with the inertia used."""
 
     stiffness: float
     damping: float
     inertia: float
+    """Inertia of the links outboard of the joint about its axis at q₀, kg·m²."""
     gravity_stiffness: float
-    reference: float
-    """Spring reference angle (rad): 0, or with ``preload_springs`` the angle that cancels
-    the gravity torque at q₀, so the equilibrium deflection there is zero."""
 
 
 def compliance_gains(robot: RobotParams, plant: PlantParams) -> dict[str, SpringGains]:
-    """k and c of the two mount joints from (f, ζ) at q₀ (see CompliantJointParams).
+    """k and c of each enabled elastic joint (keyed by its ``qi_spring`` name) from (f, ζ) at q₀.
 
-    The outboard inertia is computed here from the primitive shapes; the
-    tests check the resulting frequency against the plant's own mass matrix.
+    See :class:`~etg_drake.plant.params.CompliantJointParams`.  The outboard
+    inertia is computed here from the primitive shapes; the tests check the
+    resulting frequency against the plant's own mass matrix.
     """
-    mount = _sphere(plant.mount_mass, MOUNT_RADIUS)
-    eye = np.eye(3)
-    base = np.array([robot.x_r, robot.y_r, 0.0])
     poses = arm_link_poses(robot, Q0_ARM)
     arm = [(inr, r, p) for inr, (r, p) in zip(arm_inertials(robot), poses, strict=True)]
-    outboard_yaw = [(mount, eye, base), *arm]  # arm_base body + links
-    outboard_pitch = [(mount, eye, base), *outboard_yaw]  # + the mount body
     gains: dict[str, SpringGains] = {}
-    for name, bodies, axis, cfg in (
-        ("mount_pitch", outboard_pitch, np.array([0.0, 1.0, 0.0]), plant.mount_pitch),
-        ("mount_yaw", outboard_yaw, np.array([0.0, 0.0, 1.0]), plant.mount_yaw),
-    ):
-        inertia, mass, com = inertia_about_axis(bodies, base, axis)
+    for i, cfg in enumerate(plant.elastic.joints()):
+        if not cfg.enabled:
+            continue
+        rot, point = poses[i]
+        axis = rot @ np.array(ARM_AXES[i])
+        inertia, mass, com = inertia_about_axis(arm[i:], point, axis)
         # Potential energy m g z(α); for a horizontal axis d²z/dα² = −h (height of the CoM above it).
-        k_g = -mass * GRAVITY * (com[2] - base[2]) if abs(axis[2]) < 0.5 else 0.0
+        k_g = -mass * GRAVITY * (com[2] - point[2]) if abs(axis[2]) < 0.5 else 0.0
         omega = 2.0 * math.pi * cfg.frequency_hz
-        stiffness = inertia * omega**2 - k_g
-        # Gravity torque about the axis at q₀; the spring −k(α − α_ref) balances it at α = 0.
-        tau_g = float(axis @ np.cross(com - base, np.array([0.0, 0.0, -mass * GRAVITY])))
-        gains[name] = SpringGains(
-            stiffness=stiffness,
+        gains[SPRING_JOINTS[i]] = SpringGains(
+            stiffness=inertia * omega**2 - k_g,
             damping=2.0 * cfg.damping_ratio * omega * inertia,
             inertia=inertia,
             gravity_stiffness=k_g,
-            reference=(-tau_g / stiffness if plant.preload_springs else 0.0) + 0.0,  # no "-0.0"
         )
     return gains
+
+
+def reflected_inertia(plant: PlantParams) -> tuple[float, float, float, float]:
+    """J_m n² of the four arm motors, kg·m² (what the motor side adds to the mass matrix)."""
+    j, n = plant.rotor_inertia, plant.gear_ratio
+    return (j[0] * n[0] ** 2, j[1] * n[1] ** 2, j[2] * n[2] ** 2, j[3] * n[3] ** 2)
 
 
 # ------------------------------------------------------------------ text
@@ -278,7 +281,7 @@ def _joint(
     effort: float | None = None,
     damping: float = 0.0,
     stiffness: float | None = None,
-    reference: float = 0.0,
+    rotor: tuple[float, float] | None = None,
 ) -> str:
     if axis is None:
         return (
@@ -291,12 +294,16 @@ def _joint(
     dyn = f"<damping>{_f(damping)}</damping>"
     if stiffness is not None:
         dyn += (
-            f"<spring_reference>{_f(reference)}</spring_reference>"
+            "<spring_reference>0.0</spring_reference>"
             f"<spring_stiffness>{_f(stiffness)}</spring_stiffness>"
         )
+    drive = ""
+    if rotor is not None:  # Drake's JointActuator reflected inertia ρ n² (enters the mass matrix)
+        drive = f"      <drake:rotor_inertia>{_f(rotor[0])}</drake:rotor_inertia>\n"
+        drive += f"      <drake:gear_ratio>{_f(rotor[1])}</drake:gear_ratio>\n"
     return (
         f'    <joint name="{name}" type="revolute">\n      <parent>{parent}</parent><child>{child}</child>\n'
-        f"      <axis>\n        <xyz>{_v(*axis)}</xyz>\n        <limit>{lim}</limit>\n"
+        f"{drive}      <axis>\n        <xyz>{_v(*axis)}</xyz>\n        <limit>{lim}</limit>\n"
         f"        <dynamics>{dyn}</dynamics>\n      </axis>\n    </joint>\n"
     )
 
@@ -358,22 +365,6 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
     wd = wheel_damping(robot, plant)
     for name, link in zip(WHEEL_JOINTS, WHEEL_LINKS, strict=True):
         out.append(_joint(name, PLATFORM_BODY, link, (0, 1, 0), damping=wd))
-    # Loose arm mount: platform -> mount_pitch -> mount -> mount_yaw -> arm_base -> q1 -> link1 ...
-    base = (robot.x_r, robot.y_r, 0.0, 0, 0, 0)
-    mount_in = _sphere(plant.mount_mass, MOUNT_RADIUS)
-    plate = _visual(
-        "plate",
-        "<cylinder><radius>0.06</radius><length>0.01</length></cylinder>",
-        (0, 0, 0.005, 0, 0, 0),
-        dark,
-    )
-    out.append(_link("mount", base, mount_in, ""))
-    out.append(_link("arm_base", base, mount_in, plate))
-    for name, parent, child, axis, cfg in (
-        ("mount_pitch", PLATFORM_BODY, "mount", (0.0, 1.0, 0.0), plant.mount_pitch),
-        ("mount_yaw", "mount", "arm_base", (0.0, 0.0, 1.0), plant.mount_yaw),
-    ):
-        out.append(_mount_joint(name, parent, child, axis, cfg, gains[name], plant.rigid_arm))
     # Arm links at q = 0.
     links = arm_inertials(robot, plant.arm_mass_scale, plant.tip_payload_mass)
     poses = arm_link_poses(robot, (0.0, 0.0, 0.0, 0.0))
@@ -402,48 +393,40 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
                 orange if i % 2 else grey,
             )
         out.append(_link(f"link{i + 1}", (p[0], p[1], p[2], 0, 0, 0), links[i], vis))
-    parents = ("arm_base", "link1", "link2", "link3")
-    axes = ((0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0))
+    # Elastic joints: parent -> qi (motor, encoder, rotor inertia) -> rotori -> qi_spring -> linki.
+    parents = (PLATFORM_BODY, "link1", "link2", "link3")
+    reflected = plant.rotor_inertia, plant.gear_ratio
     for i, name in enumerate(ARM_JOINTS):
+        p = poses[i][1]
+        out.append(_link(ROTOR_BODIES[i], (p[0], p[1], p[2], 0, 0, 0), Inertial(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), ""))
         out.append(
             _joint(
                 name,
                 parents[i],
-                f"link{i + 1}",
-                axes[i],
+                ROTOR_BODIES[i],
+                ARM_AXES[i],
                 lower=robot.q_arm_lower[i],
                 upper=robot.q_arm_upper[i],
+                rotor=(reflected[0][i], reflected[1][i]),
             )
         )
+        spring = SPRING_JOINTS[i]
+        if plant.rigid_arm or spring not in gains:
+            out.append(_joint(spring, ROTOR_BODIES[i], f"link{i + 1}", None))
+        else:
+            g = gains[spring]
+            out.append(
+                _joint(
+                    spring, ROTOR_BODIES[i], f"link{i + 1}", ARM_AXES[i],
+                    effort=0.0, damping=g.damping, stiffness=g.stiffness,
+                )  # fmt: skip
+            )
     out.append(
         f'    <frame name="{TIP_FRAME}" attached_to="{TIP_BODY}">\n'
         f'      <pose relative_to="{TIP_BODY}">{_v(robot.l4, 0, 0, 0, 0, 0)}</pose>\n    </frame>\n'
     )
     out.append("  </model>\n</sdf>\n")
     return "".join(out)
-
-
-def _mount_joint(
-    name: str,
-    parent: str,
-    child: str,
-    axis: tuple[float, float, float],
-    cfg: CompliantJointParams,
-    gains: SpringGains,
-    rigid: bool,
-) -> str:
-    if rigid or not cfg.enabled:
-        return _joint(name, parent, child, None)
-    return _joint(
-        name,
-        parent,
-        child,
-        axis,
-        effort=0.0,
-        damping=gains.damping,
-        stiffness=gains.stiffness,
-        reference=gains.reference,
-    )
 
 
 def write_default_sdf(path: Path = DEFAULT_SDF_PATH) -> Path:

@@ -23,7 +23,7 @@ from pydrake.multibody.plant import (
     MultibodyPlant,
     MultibodyPlantConfig,
 )
-from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
+from pydrake.multibody.tree import ForceElementIndex, ModelInstanceIndex, RevoluteSpring, RigidBody
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
@@ -36,8 +36,8 @@ from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf import (
     ACTUATED_JOINTS,
     ARM_JOINTS,
-    MOUNT_JOINTS,
     PLATFORM_BODY,
+    SPRING_JOINTS,
     TIP_BODY,
     TIP_FRAME,
     WHEEL_JOINTS,
@@ -75,8 +75,10 @@ class StateMap:
     The platform is a free body whose body frame is the paper's platform
     frame O_p, so x_c, y_c are its world x, y and θ its yaw; θ̇ is its world
     angular velocity about z, ẋ_c, ẏ_c its world translational velocity.
-    Wheel and arm coordinates are looked up by joint name.  The platform's
-    height, roll, pitch and the two mount deflections are not part of q.
+    Wheel and arm coordinates are looked up by joint name; the arm's are the
+    motor-side joints ``q1``…``q4``, i.e. the encoders' angles.  The platform's
+    height, roll, pitch and the spring deflections δ of the elastic joints
+    (``spring_q``: link angle − motor angle) are not part of q.
     """
 
     def __init__(self, plant: MultibodyPlant, z_c: float) -> None:
@@ -102,12 +104,20 @@ class StateMap:
         )
         gather[N_Q + self.paper_joint_idx] = nq + self.joint_v
         self._gather = gather
-        self.mount_q: dict[str, int] = {}
-        self.mount_v: dict[str, int] = {}
-        for n in MOUNT_JOINTS:
+        self.spring_q: dict[str, int] = {}
+        self.spring_v: dict[str, int] = {}
+        for n in SPRING_JOINTS:
             if plant.HasJointNamed(n) and plant.GetJointByName(n).num_positions() == 1:
-                self.mount_q[n] = plant.GetJointByName(n).position_start()
-                self.mount_v[n] = plant.GetJointByName(n).velocity_start()
+                self.spring_q[n] = plant.GetJointByName(n).position_start()
+                self.spring_v[n] = plant.GetJointByName(n).velocity_start()
+
+    def deflections(self, x: FloatArray) -> FloatArray:
+        """δ (4,) of the arm joints from a plant state: link angle − motor angle, 0 where welded."""
+        out = np.zeros(len(SPRING_JOINTS))
+        for i, n in enumerate(SPRING_JOINTS):
+            if n in self.spring_q:
+                out[i] = x[self.spring_q[n]]
+        return out
 
     @property
     def wheel_v_indices(self) -> tuple[int, int]:
@@ -136,7 +146,7 @@ class StateMap:
         self, q: FloatArray, qdot: FloatArray, z: float | None = None, x_base: FloatArray | None = None
     ) -> FloatArray:
         """Plant state with the platform level at height ``z`` (default z_c) and the
-        mount undeflected, unless ``x_base`` supplies those entries."""
+        springs undeflected, unless ``x_base`` supplies those entries."""
         q = np.asarray(q, dtype=float)
         qdot = np.asarray(qdot, dtype=float)
         nq = self.num_positions
@@ -214,6 +224,22 @@ class YoubotPlant:
 
     def controls_from_actuation(self, u: FloatArray) -> FloatArray:
         return np.asarray(u, dtype=float)[self.actuation_index]
+
+    def rest_springs(self, plant_context: Context, iterations: int = 8) -> FloatArray:
+        """Set the elastic joints' deflections δ to their static equilibrium under gravity, k δ = τ_g(q),
+        for the current motor angles (fixed-point iteration: the gravity stiffness is ≪ k).  Returns δ (4,).
+
+        Starting a run undeflected would drop the arm onto its gears and ring the modes."""
+        plant = self.plant
+        springs = [plant.get_force_element(ForceElementIndex(i)) for i in range(plant.num_force_elements())]
+        stiff = {s.joint().name(): s.GetStiffness(plant_context) for s in springs if isinstance(s, RevoluteSpring)}
+        for _ in range(iterations):
+            tau_g = np.asarray(plant.CalcGravityGeneralizedForces(plant_context))
+            x = np.array(plant.GetPositions(plant_context))
+            for name, iq in self.state_map.spring_q.items():
+                x[iq] = tau_g[self.state_map.spring_v[name]] / stiff[name]
+            plant.SetPositions(plant_context, x)
+        return self.state_map.deflections(np.asarray(plant.GetPositionsAndVelocities(plant_context)))
 
     def tip_position(self, plant_context: Context) -> FloatArray:
         """World position of the frame ``tip`` (the end-effector point of Eq. 24)."""
