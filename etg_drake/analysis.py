@@ -18,6 +18,7 @@ __all__ = [
     "DEFAULT_TOLERANCE_M",
     "TipAccelFigures",
     "amplitude_spectrum",
+    "band_pass",
     "band_rms",
     "first_reach_time",
     "gravity_in_sensor",
@@ -190,6 +191,21 @@ def band_rms(t: ArrayLike, x: ArrayLike, f_lo: float, f_hi: float) -> FloatArray
         w = w[:, None]
     value = np.sqrt(np.sum(w * np.abs(spec) ** 2, axis=0)) / n
     return float(value) if xu.ndim == 1 else np.asarray(value, dtype=float)
+
+
+def band_pass(t: ArrayLike, x: ArrayLike, f_lo: float, f_hi: float) -> tuple[FloatArray, FloatArray]:
+    """``(t_u, x_band)``: the part of ``x(t)`` in [f_lo, f_hi] Hz on the uniform grid, by the same FFT
+    band mask as :func:`band_rms` (so ``rms(x_band)`` equals ``band_rms``)."""
+    if not f_hi >= f_lo:
+        raise ValueError(f"band_pass: f_hi ({f_hi}) must be >= f_lo ({f_lo})")
+    tu, xu, dt = uniform_samples(t, x)
+    n = xu.shape[0]
+    spec = np.fft.rfft(xu - xu.mean(axis=0), axis=0)
+    freqs = np.fft.rfftfreq(n, dt)
+    slack = 1e-6 * float(freqs[1]) if freqs.size > 1 else 0.0
+    mask = (freqs >= f_lo - slack) & (freqs <= f_hi + slack)
+    spec = spec * (mask[:, None] if xu.ndim == 2 else mask)
+    return tu, np.asarray(np.fft.irfft(spec, n=n, axis=0), dtype=float)
 
 
 def rms(x: ArrayLike, axis: int = 0) -> FloatArray | float:

@@ -115,7 +115,8 @@ def _cmd_modes(args: argparse.Namespace) -> int:
         scenario.validate()
     out = _prepare_out_dir(Path(args.out), args.overwrite)
     result = identify_modes(scenario)
-    print(f"closed-loop modes ({scenario.generator}, tracking {'on' if result.tracking else 'off'}): {result.status}")
+    loop = "tracking" if result.tracking else "paper loop"
+    print(f"closed-loop modes ({scenario.generator}, {loop}): {result.status}")
     print(format_table(result))
     write_json_atomic(out / "modes.json", result.to_json())
     plot_modes(result, out / "modes.png")
@@ -199,16 +200,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     modes = sub.add_parser(
         "modes",
-        help="identify the closed loop's vibration modes (tip pulse, free decay fit) and compare with the linearisation",
+        help="identify the closed loop's vibration modes (tip pulse, decay fit) against the linearisation",
         description=(
-            "Rest under the scenario's generator with the target at the own tip, apply a tip force pulse, fit "
-            "the free decay of the tip acceleration per axis (matrix pencil) and compare with the eigenvalues "
-            "of the linearised closed loop. Prints a table; writes modes.json and modes.png into --out."
+            "Rest under the scenario's generator with the target at the own tip, apply a tip force pulse, "
+            "fit the free decay of the tip acceleration per axis (matrix pencil) and compare with the "
+            "eigenvalues of the linearised closed loop. Prints a table; writes modes.json and modes.png."
         ),
     )
-    modes.add_argument("scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: defaults)")
+    modes.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: defaults)"
+    )
     modes.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
-    modes.add_argument("--out", metavar="DIR", default="out/modes", help="output directory (default out/modes)")
+    modes.add_argument(
+        "--out", metavar="DIR", default="out/modes", help="output directory (default out/modes)"
+    )
     modes.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     modes.set_defaults(func=_cmd_modes)
     return parser

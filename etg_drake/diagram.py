@@ -50,9 +50,10 @@ from etg_drake.systems import (
 )
 from etg_drake.systems._ports import as_drake
 
-LOGGED = ("q", "qdot", "tau", "u", "error", "accel")
+LOGGED = ("q", "qdot", "tau", "u", "error", "accel", "deflection", "tip_true")
 """Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``); with tracking also
-``reference`` (x_r, 18) and ``nu_ddot`` (the feedback acceleration, 6)."""
+``reference`` (x_r, 18) and ``nu_ddot`` (the feedback acceleration, 6).  ``deflection`` is the
+gears' δ (4), ``tip_true`` the link-side tip (3), next to the encoder-side k(q) of ``q``."""
 
 
 @dataclasses.dataclass
@@ -151,6 +152,13 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     if tracking:
         loggers["reference"] = LogVectorOutput(ref.GetOutputPort("state"), builder, period)
         loggers["nu_ddot"] = LogVectorOutput(track.GetOutputPort("nu_ddot"), builder, period)
+    from etg_drake.plant.elastic_log import ElasticSignals
+
+    elastic = add("elastic_signals", ElasticSignals(yb.plant, yb.state_map))
+    builder.Connect(yb.plant.get_state_output_port(), elastic.GetInputPort("plant_state"))
+    builder.Connect(yb.plant.get_body_poses_output_port(), elastic.GetInputPort("body_poses"))
+    loggers["deflection"] = LogVectorOutput(elastic.GetOutputPort("deflection"), builder, period)
+    loggers["tip_true"] = LogVectorOutput(elastic.GetOutputPort("tip"), builder, period)
     for name, log in loggers.items():
         log.set_name(f"log_{name}")
     assert yb.accelerometer is not None

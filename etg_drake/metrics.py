@@ -18,7 +18,9 @@ from numpy.typing import NDArray
 from etg_drake.analysis import (
     DEFAULT_TOLERANCE_M,
     VIBRATION_BAND_HZ,
+    band_pass,
     first_reach_time,
+    gravity_removed,
     limit_excess,
     safety_margins,
     task_time,
@@ -211,6 +213,8 @@ def compute_metrics(
                 np.linalg.norm(end_effector_position(ref[k - 1, :9], robot) - target)
             )
 
+    residual = residual_vibration(log, robot, t_task)
+
     metrics: dict[str, Any] = {
         "status": str(status),
         "generator": generator_name(log),
@@ -243,9 +247,62 @@ def compute_metrics(
         "n_samples": int(q.shape[0]),
         "accel_rate_hz": rate,
         **tracking,
+        **residual,
     }
     out = to_jsonable(metrics)
     assert isinstance(out, dict)
+    return out
+
+
+RESIDUAL_WINDOW_S = 1.0
+"""The residual vibration is measured over this long after the task time, s."""
+
+
+def residual_vibration(log: Mapping[str, Any], robot: RobotParams, t_task: float) -> dict[str, Any]:
+    """Deflection and residual-vibration figures of the elastic arm; {} without the signals.
+
+    * ``deflection_max_rad`` (4): max |δ| per arm joint's gear over the run;
+    * ``tip_deflection_max_m``: max ‖true tip − k(q)‖ over the run (encoder-side vs link-side tip);
+    * over [t_task, t_task + 1 s] (None if the task time was not reached or the log ends before):
+      ``tip_deflection_static_m`` (‖mean‖ of tip − k(q): the gears' sag), ``residual_tip_deflection_rms_m``
+      and ``residual_tip_deflection_peak_m`` (of ‖d − mean d‖), ``residual_band_accel_rms`` and
+      ``residual_band_accel_peak`` (3: the 10–20 Hz band of the gravity-removed tip acceleration).
+    """
+    if "deflection" not in log or "tip_true" not in log:
+        return {}
+    _, delta = signal(log, "deflection", 4)
+    p_t, tip = signal(log, "tip_true", 3)
+    q_t, q = signal(log, "q", 9)
+    out: dict[str, Any] = {
+        "deflection_max_rad": np.max(np.abs(delta), axis=0).tolist() if delta.shape[0] else [NAN] * 4,
+        "tip_deflection_max_m": NAN,
+        "tip_deflection_static_m": NAN,
+        "residual_tip_deflection_rms_m": NAN,
+        "residual_tip_deflection_peak_m": NAN,
+        "residual_band_accel_rms": [NAN] * 3,
+        "residual_band_accel_peak": [NAN] * 3,
+        "residual_window_s": RESIDUAL_WINDOW_S,
+    }
+    n = min(p_t.size, q_t.size)
+    if n == 0:
+        return out
+    dev = tip[:n] - tip_positions(q[:n], robot)  # both logged at the controller period, same times
+    out["tip_deflection_max_m"] = float(np.max(np.linalg.norm(dev, axis=1)))
+    if not math.isfinite(t_task) or p_t[n - 1] < t_task + RESIDUAL_WINDOW_S - 1e-9:
+        return out
+    win = (p_t[:n] >= t_task - 1e-12) & (p_t[:n] <= t_task + RESIDUAL_WINDOW_S + 1e-12)
+    mean = dev[win].mean(axis=0)
+    swing = np.linalg.norm(dev[win] - mean, axis=1)
+    out["tip_deflection_static_m"] = float(np.linalg.norm(mean))
+    out["residual_tip_deflection_rms_m"] = float(np.sqrt(np.mean(swing**2)))
+    out["residual_tip_deflection_peak_m"] = float(np.max(swing))
+    a_t, accel = signal(log, "accel", 3)
+    aw = (a_t >= t_task - 1e-12) & (a_t <= t_task + RESIDUAL_WINDOW_S + 1e-12)
+    if np.count_nonzero(aw) >= 16:
+        pitch = link4_pitch(log, a_t[aw])
+        _, band = band_pass(a_t[aw], gravity_removed(accel[aw], a_t[aw], pitch=pitch), *VIBRATION_BAND_HZ)
+        out["residual_band_accel_rms"] = np.sqrt(np.mean(band**2, axis=0)).tolist()
+        out["residual_band_accel_peak"] = np.max(np.abs(band), axis=0).tolist()
     return out
 
 
@@ -255,6 +312,7 @@ __all__ = [
     "generator_name",
     "limited_controls",
     "link4_pitch",
+    "residual_vibration",
     "signal",
     "tip_positions",
 ]

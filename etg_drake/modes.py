@@ -65,7 +65,9 @@ def matrix_pencil(y: ArrayLike, dt: float, order: int = 8, pencil: int | None = 
     n = x.size
     lp = pencil if pencil is not None else n // 3
     if not 2 <= order <= lp < n - order:
-        raise ValueError(f"matrix_pencil: need 2 <= order ({order}) <= pencil ({lp}) < N - order ({n - order})")
+        raise ValueError(
+            f"matrix_pencil: need 2 <= order ({order}) <= pencil ({lp}) < N - order ({n - order})"
+        )
     hankel = np.lib.stride_tricks.sliding_window_view(x, lp + 1)  # (N − L, L + 1)
     _, _, vt = np.linalg.svd(hankel, full_matrices=False)
     v = vt[:order].T  # (L + 1, order)
@@ -204,7 +206,9 @@ def matching_prediction(
     mode: Mode, predicted: Sequence[PredictedMode], axis: int, min_participation: float = 0.05
 ) -> PredictedMode | None:
     """The predicted mode nearest in frequency to ``mode`` among those that move the tip along ``axis``."""
-    cands = [p for p in predicted if p.tip_participation[axis] >= min_participation * max(p.tip_participation)]
+    cands = [
+        p for p in predicted if p.tip_participation[axis] >= min_participation * max(p.tip_participation)
+    ]
     if not cands:
         return None
     return min(cands, key=lambda p: abs(p.frequency_hz - mode.frequency_hz))
@@ -279,10 +283,13 @@ def identify_modes(scenario: Any) -> ModesResult:
     from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 
     from etg_drake.model.kinematics import end_effector_position
+    from etg_drake.plant._typing import arr
     from etg_drake.simulate import run
 
     rest = dataclasses.replace(
-        scenario, target=[float(v) for v in end_effector_position(scenario.q0_array, scenario.robot)], duration=REST_S
+        scenario,
+        target=[float(v) for v in end_effector_position(scenario.q0_array, scenario.robot)],
+        duration=REST_S,
     )
     outcome = run(rest)
     built, sim = outcome.built, outcome.simulator
@@ -297,7 +304,7 @@ def identify_modes(scenario: Any) -> ModesResult:
     force = ExternallyAppliedSpatialForce()
     force.body_index = built.youbot.tip_body.index()
     force.p_BoBq_B = tip.GetFixedPoseInBodyFrame().translation()
-    force.F_Bq_W = SpatialForce(np.zeros(3), PULSE_N * direction)
+    force.F_Bq_W = SpatialForce(arr(np.zeros(3)), arr(PULSE_N * direction))
     port = plant.get_applied_spatial_force_input_port()
     t0 = ctx.get_time()
     status = outcome.status
@@ -318,14 +325,20 @@ def identify_modes(scenario: Any) -> ModesResult:
     t, accel = t_all[keep] - t_fit0, a_all[keep] - a_rest
     identified = [fit_axis(t, accel[:, a]) for a in range(3)] if t.size > 50 else [[], [], []]
     return ModesResult(
-        scenario.generator, bool(scenario.controller.tracking.enabled), t, accel, identified, predicted, status
+        scenario.generator,
+        bool(scenario.controller.tracking.enabled),
+        t,
+        accel,
+        identified,
+        predicted,
+        status,
     )
 
 
 def fit_axis(t: FloatArray, y: FloatArray, order: int = 16) -> list[Mode]:
     """Matrix-pencil modes of one axis' decay, decimated to 500 Hz (the fit needs ≤ 50 Hz)."""
     dt = float(np.median(np.diff(t)))
-    step = max(1, int(round(0.002 / dt)))
+    step = max(1, round(0.002 / dt))
     ys = y[::step]
     return matrix_pencil(ys, dt * step, order=order)
 
@@ -343,7 +356,11 @@ def plot_modes(result: ModesResult, path: Path) -> Path:
         ax.plot(result.t, result.accel[:, a], lw=0.8, label=f"tip acceleration {AXES[a]} (gravity removed)")
         found = [
             f"{r['frequency_hz']:.1f} Hz ζ {r['damping_ratio']:.3f}"
-            + ("" if r["predicted_frequency_hz"] is None else f" (pred. {r['predicted_frequency_hz']:.1f} Hz)")
+            + (
+                ""
+                if r["predicted_frequency_hz"] is None
+                else f" (pred. {r['predicted_frequency_hz']:.1f} Hz)"
+            )
             for r in rows
             if r["axis"] == AXES[a]
         ]
@@ -352,7 +369,9 @@ def plot_modes(result: ModesResult, path: Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
     axes[-1].set_xlabel("time after the pulse, s")
-    fig.suptitle(f"closed-loop free decay after a {PULSE_N:g} N × {PULSE_S * 1e3:g} ms tip pulse ({result.generator})")
+    fig.suptitle(
+        f"closed-loop free decay after a {PULSE_N:g} N × {PULSE_S * 1e3:g} ms tip pulse ({result.generator})"
+    )
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -375,12 +394,16 @@ def format_table(result: ModesResult) -> str:
         lines.append(
             f"| {row['axis']} | {row['frequency_hz']:.2f} | {row['damping_ratio']:.3f} | "
             f"{row['amplitude_m_s2']:.3g} | {f(row['predicted_frequency_hz'], '.2f')} | "
-            f"{f(row['predicted_damping_ratio'], '.3f')} | {'—' if err is None else format(100 * err, '+.1f') + ' %'} |"
+            f"{f(row['predicted_damping_ratio'], '.3f')} | {'—' if err is None else f'{100 * err:+.1f} %'} |"
         )
     lines.append("")
-    lines.append("predicted oscillatory modes of the closed loop (f in 1–500 Hz; tip participation X / Y / Z):")
+    lines.append(
+        "predicted oscillatory modes of the closed loop (f in 1–500 Hz; tip participation X / Y / Z):"
+    )
     for p in result.predicted:
         if p.frequency_hz <= 60 and max(p.tip_participation) > 1e-3:
             px, py, pz = p.tip_participation
-            lines.append(f"  {p.frequency_hz:7.2f} Hz  ζ = {p.damping_ratio:.3f}  tip {px:.3f} / {py:.3f} / {pz:.3f}")
+            lines.append(
+                f"  {p.frequency_hz:7.2f} Hz  ζ = {p.damping_ratio:.3f}  tip {px:.3f} / {py:.3f} / {pz:.3f}"
+            )
     return "\n".join(lines)

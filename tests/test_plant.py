@@ -63,7 +63,9 @@ def test_plant_params_load_and_validate() -> None:
     p = load_params(PlantParams, data="elastic: {q3: {frequency_hz: 17.5}}\nrigid_arm: true\n")
     assert p.elastic.q3.frequency_hz == 17.5 and p.rigid_arm
     assert p.elastic.q2.frequency_hz == PlantParams().elastic.q2.frequency_hz
-    bad = dataclasses.replace(PlantParams().elastic, q2=dataclasses.replace(PlantParams().elastic.q2, damping_ratio=-0.1))
+    bad = dataclasses.replace(
+        PlantParams().elastic, q2=dataclasses.replace(PlantParams().elastic.q2, damping_ratio=-0.1)
+    )
     with pytest.raises(ConfigError, match=r"plant\.elastic\.q2\.damping_ratio"):
         PlantParams(elastic=bad).validate()
     with pytest.raises(ConfigError, match=r"plant\.gear_ratio\[3\]"):
@@ -265,7 +267,9 @@ def test_rigid_arm_switch_welds_every_spring() -> None:
     assert all(yb.plant.GetJointByName(n).num_velocities() == 0 for n in SPRING_JOINTS)
     assert not _springs(yb.plant) and not yb.state_map.spring_q
     _, yb, _, _, _ = _sim(PlantParams())
-    assert yb.plant.num_velocities() == 6 + 2 + 4 + 3 and sorted(yb.state_map.spring_q) == list(SPRING_JOINTS[:3])
+    assert yb.plant.num_velocities() == 6 + 2 + 4 + 3 and sorted(yb.state_map.spring_q) == list(
+        SPRING_JOINTS[:3]
+    )
 
 
 def _tip_acceleration_after_step(tau_wheels: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
@@ -294,7 +298,7 @@ def _dominant_frequency(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
 
 
 def test_platform_acceleration_excites_the_compliant_modes() -> None:
-    """Motors held, the robot free on its wheels: a wheel-torque step rings the gears (measured 7 Hz Z, 12 Hz Y)."""
+    """Motors held, robot free on its wheels: a wheel-torque step rings the gears (7 Hz Z, 12 Hz Y)."""
     elastic = PlantParams().elastic
     # Forward step: the arm pitches on the q2 gear, the tip vibrates in Z near its locked frequency
     # (a little below: the platform pitches on its contacts with it).
@@ -336,7 +340,7 @@ def test_accelerometer_reads_plus_g_up_at_rest() -> None:
 
 
 def test_springs_sag_under_gravity_by_tau_g_over_k() -> None:
-    """The arm at rest on its gears, motors held at q₀: each deflection is τ_g / k (to the gravity stiffness)."""
+    """The arm at rest on its gears, motors held at q₀: each deflection is τ_g / k."""
     _, yb, _, pc, sim = _sim()
     x = yb.plant.GetPositions(pc)
     for name in ARM_JOINTS:

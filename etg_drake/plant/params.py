@@ -70,7 +70,9 @@ class ElasticArmParams:
     q4: CompliantJointParams = dataclasses.field(default_factory=_q4_default)
     """Wrist pitch: rigid by default (its link-4 inertia is small, docs/plant.md)."""
 
-    def joints(self) -> tuple[CompliantJointParams, CompliantJointParams, CompliantJointParams, CompliantJointParams]:
+    def joints(
+        self,
+    ) -> tuple[CompliantJointParams, CompliantJointParams, CompliantJointParams, CompliantJointParams]:
         return (self.q1, self.q2, self.q3, self.q4)
 
     def validate(self, prefix: str) -> None:

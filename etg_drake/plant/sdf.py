@@ -293,10 +293,7 @@ def _joint(
         lim += f"<effort>{_f(effort)}</effort>"
     dyn = f"<damping>{_f(damping)}</damping>"
     if stiffness is not None:
-        dyn += (
-            "<spring_reference>0.0</spring_reference>"
-            f"<spring_stiffness>{_f(stiffness)}</spring_stiffness>"
-        )
+        dyn += f"<spring_reference>0.0</spring_reference><spring_stiffness>{_f(stiffness)}</spring_stiffness>"
     drive = ""
     if rotor is not None:  # Drake's JointActuator reflected inertia ρ n² (enters the mass matrix)
         drive = f"      <drake:rotor_inertia>{_f(rotor[0])}</drake:rotor_inertia>\n"
@@ -398,7 +395,14 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
     reflected = plant.rotor_inertia, plant.gear_ratio
     for i, name in enumerate(ARM_JOINTS):
         p = poses[i][1]
-        out.append(_link(ROTOR_BODIES[i], (p[0], p[1], p[2], 0, 0, 0), Inertial(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), ""))
+        out.append(
+            _link(
+                ROTOR_BODIES[i],
+                (p[0], p[1], p[2], 0, 0, 0),
+                Inertial(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+                "",
+            )
+        )
         out.append(
             _joint(
                 name,
@@ -417,9 +421,14 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
             g = gains[spring]
             out.append(
                 _joint(
-                    spring, ROTOR_BODIES[i], f"link{i + 1}", ARM_AXES[i],
-                    effort=0.0, damping=g.damping, stiffness=g.stiffness,
-                )  # fmt: skip
+                    spring,
+                    ROTOR_BODIES[i],
+                    f"link{i + 1}",
+                    ARM_AXES[i],
+                    effort=0.0,
+                    damping=g.damping,
+                    stiffness=g.stiffness,
+                )
             )
     out.append(
         f'    <frame name="{TIP_FRAME}" attached_to="{TIP_BODY}">\n'

@@ -232,13 +232,15 @@ class YoubotPlant:
         Starting a run undeflected would drop the arm onto its gears and ring the modes."""
         plant = self.plant
         springs = [plant.get_force_element(ForceElementIndex(i)) for i in range(plant.num_force_elements())]
-        stiff = {s.joint().name(): s.GetStiffness(plant_context) for s in springs if isinstance(s, RevoluteSpring)}
+        stiff = {
+            s.joint().name(): s.GetStiffness(plant_context) for s in springs if isinstance(s, RevoluteSpring)
+        }
         for _ in range(iterations):
             tau_g = np.asarray(plant.CalcGravityGeneralizedForces(plant_context))
             x = np.array(plant.GetPositions(plant_context))
             for name, iq in self.state_map.spring_q.items():
                 x[iq] = tau_g[self.state_map.spring_v[name]] / stiff[name]
-            plant.SetPositions(plant_context, x)
+            plant.SetPositions(plant_context, arr(x))
         return self.state_map.deflections(np.asarray(plant.GetPositionsAndVelocities(plant_context)))
 
     def tip_position(self, plant_context: Context) -> FloatArray:
