@@ -1,7 +1,7 @@
 """Benchmark of the simulated youBot and of the rigid model.
 
 Prints (median of several runs):
-* wall time per simulated second of the plant alone — compliant mount, wheel–ground
+* wall time per simulated second of the plant alone — elastic arm gears, wheel–ground
   contact (SAP, 1 ms), Coulomb friction system, accelerometer logged at 1 kHz, no Meshcat —
   driving with constant wheel torques and gravity-compensating arm torques;
 * µs per call of RigidModel.controls() (Eq. 15), mass_matrix() and bias().
@@ -71,7 +71,7 @@ def main() -> None:
 
     walls = [plant_wall_per_sim_second(args.sim_seconds) for _ in range(args.runs)]
     print(
-        f"plant (compliant, SAP contact 1 ms, friction, accelerometer log 1 kHz, no Meshcat): "
+        f"plant (elastic gears, SAP contact 1 ms, friction, accelerometer log 1 kHz, no Meshcat): "
         f"median {statistics.median(walls):.3f} s wall per simulated s "
         f"(runs: {', '.join(f'{w:.3f}' for w in walls)}; {args.sim_seconds} s each)"
     )

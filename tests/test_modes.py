@@ -129,7 +129,9 @@ def test_the_band_measures_vibration(
     inside = (freqs >= 5.0) & (freqs <= 50.0)
     identified = [r["frequency_hz"] for r in modes_tg.table()]
     for axis, col in (("Y", 1), ("Z", 2)):
-        f_peak = float(freqs[inside][np.argmax(amp[inside, col])])
+        y = amp[:, col]
+        peaks = np.flatnonzero(inside[1:-1] & (y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:])) + 1  # local maxima
+        f_peak = float(freqs[peaks[np.argmax(y[peaks])]])
         near = min(identified, key=lambda f: abs(f - f_peak))
         print(
             f"Fig. 9 {axis}: largest 5–50 Hz peak at {f_peak:.2f} Hz, nearest identified mode {near:.2f} Hz"
