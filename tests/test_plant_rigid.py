@@ -211,3 +211,16 @@ def test_another_model_uses_the_plant_not_the_generated_code() -> None:
     np.testing.assert_allclose(m_heavy, heavier.mass_matrix_and_bias_mbp(q, qd)[0])
     assert heavier.total_mass() == pytest.approx(default.total_mass() + 1.0)
     assert m_heavy[0, 0] == pytest.approx(default.mass_matrix(q)[0, 0] + 1.0)
+
+
+def test_the_rigid_model_carries_the_reflected_rotor_inertia(model: RigidModel) -> None:
+    """M(q) − M(q) without rotors is J_m n² on q₁…q₄'s diagonal and zero elsewhere (issue 10)."""
+    from etg_drake.plant.sdf import reflected_inertia
+
+    bare = RigidModel(plant_params=PlantParams(rotor_inertia=[0.0] * 4))
+    assert model.uses_generated_code and not bare.uses_generated_code
+    for q, _ in _random_states(3):
+        diff = model.mass_matrix(q) - bare.mass_matrix(q)
+        np.testing.assert_allclose(diff[5:, 5:], np.diag(reflected_inertia(PlantParams())), atol=1e-12)
+        diff[5:, 5:] = 0.0
+        np.testing.assert_allclose(diff, 0.0, atol=1e-12)

@@ -133,13 +133,14 @@ def test_default_gains_are_stable_for_the_mismatch_inertia_ratios(ratio: float) 
     assert _closed_loop_radius(PARAMS, ratio) < 1.0
 
 
-def test_an_unfiltered_velocity_gain_diverges_on_the_compliant_robot() -> None:
-    """Why velocity_filter_s exists.  The arm torques react on the compliant mount's light bodies;
-    the one-coordinate model above does not have them (there, the filter's lag even narrows the
-    stable range, 29× vs 37× inertia ratio), but on the plant the raw velocity gain diverges at once."""
+def test_an_unfiltered_velocity_gain_holds_on_the_elastic_arm() -> None:
+    """Why velocity_filter_s existed: the arm torques reacted on the compliant mount's light (1 kg)
+    bodies, and on that plant the raw velocity gain diverged at once (0.02 s).  Issue 10 replaced the
+    mount by elastic arm joints, whose motors carry the reflected rotor inertia J_m n² (0.05–0.23 kg·m²):
+    the raw gain now holds (the filter stays, as a default of the controller)."""
     raw = TrackingParams(enabled=True, velocity_filter_s=0.0)
     outcome = run(paper_scenario("etg", duration=0.2, controller=ControllerParams(tracking=raw)))
-    assert outcome.status == "diverged", outcome.detail
+    assert outcome.status == "ok", outcome.detail
 
 
 def test_reference_model_block_steps_by_reference_step() -> None:

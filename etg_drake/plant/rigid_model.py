@@ -1,7 +1,8 @@
 """The controller's rigid model: M(q), c(q, q̇), B and Eq. (15), from the same SDFormat model.
 
 A continuous MultibodyPlant parsed from :func:`~etg_drake.plant.sdf.render_sdf`
-with the arm mount welded (``rigid_arm``), the platform attached to the
+with the gears of the elastic arm joints welded (``rigid_arm``; the motor joints keep
+their actuators' rotor inertia and gear ratio, so M has J_m n² on q₁…q₄), the platform attached to the
 world by a PlanarJoint (x_c, y_c, θ) whose frame on the world is at height
 z_c, so that its generalized coordinates are exactly the paper's q
 (Eq. 23) after a reordering found by joint name, and v = q̇.
