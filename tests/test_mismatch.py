@@ -45,5 +45,6 @@ def test_etg_with_tracking_reaches_the_target_and_holds_the_wheel_limits(plant: 
     "an arm heavier than the model sags until the loop diverges (docs/controller.md, Known limits)",
 )
 def test_the_papers_loop_alone_does_not_hold_a_payload() -> None:
-    sc = paper_scenario("etg", plant=CASES["payload +0.5 kg"], duration=1.0)  # diverges at 0.31 s
+    paper_loop = ControllerParams()  # tracking off (the experiment's default has it on)
+    sc = paper_scenario("etg", plant=CASES["payload +0.5 kg"], duration=1.0, controller=paper_loop)
     assert run(sc).status == "ok"
