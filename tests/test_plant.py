@@ -335,35 +335,34 @@ def test_accelerometer_reads_plus_g_up_at_rest() -> None:
     assert abs(reading[1]) < 1e-3
     # The gears sag under gravity (the encoders do not see it): the tip rests below k(q₀).
     sag = end_effector_position(Q0, yb.robot)[2] - yb.tip_position(pc)[2]
-    assert 5e-4 < sag < 5e-3
-    assert abs(reading[0]) < 5e-2
+    assert 6e-3 < sag < 1e-2  # measured 7.9 mm with the default gears
+    # ... and tilts the sensor by the pitch gears' sag δ₂ + δ₃: gravity leaks into S_x.
+    delta = yb.state_map.deflections(yb.plant.GetPositionsAndVelocities(pc))
+    assert reading[0] == pytest.approx(-9.81 * math.sin(delta[1] + delta[2] + delta[3]), abs=0.02)
 
 
 def test_springs_sag_under_gravity_by_tau_g_over_k() -> None:
-    """The arm at rest on its gears, motors held at q₀: each deflection is τ_g / k."""
-    _, yb, _, pc, sim = _sim()
-    x = yb.plant.GetPositions(pc)
+    """The arm at rest on its gears, motors held at q₀: k δ = τ_g, and the plant stays there."""
+    _, yb, _, pc, sim = _sim()  # _sim starts from rest_springs
     for name in ARM_JOINTS:
         yb.plant.GetJointByName(name).Lock(pc)
-    for iq in yb.state_map.spring_q.values():  # start undeflected: the arm drops onto its gears
-        x[iq] = 0.0
-    yb.plant.SetPositions(pc, x)
+    x0 = yb.plant.GetPositionsAndVelocities(pc)
+    delta0 = yb.state_map.deflections(x0)
     tau_g = yb.plant.CalcGravityGeneralizedForces(pc)
-    sim.AdvanceTo(4.0)  # ζ = 0.02 at ≥ 8 Hz: e^{-4} left of the first swing after 4 s
-    x = yb.plant.GetPositions(pc)
     stiff = {s.joint().name(): s.default_stiffness() for s in _springs(yb.plant)}
     for name, iq in yb.state_map.spring_q.items():
-        expected = tau_g[yb.state_map.spring_v[name]] / stiff[name]
-        assert x[iq] == pytest.approx(expected, rel=0.05, abs=2e-5), name
-    pitch = yb.state_map.spring_q["q2_spring"]
-    assert x[pitch] > 1e-3  # positive = the arm droops
-    # rest_springs puts the arm there at once.
-    settled = yb.state_map.deflections(yb.plant.GetPositionsAndVelocities(pc))
-    x[pitch] = 0.0
+        assert stiff[name] * x0[iq] == pytest.approx(tau_g[yb.state_map.spring_v[name]], rel=1e-6), name
+    assert delta0[1] > 5e-3 and delta0[2] > 5e-3 and delta0[3] == 0.0  # positive = the arm droops
+    sim.AdvanceTo(1.0)
+    delta1 = yb.state_map.deflections(yb.plant.GetPositionsAndVelocities(pc))
+    np.testing.assert_allclose(delta1, delta0, rtol=0.02, atol=2e-5)  # at rest: nothing rings
+    # Dropped from undeflected, the arm rings about that rest (here: its first swing overshoots it).
+    x = yb.plant.GetPositions(pc)
+    for iq in yb.state_map.spring_q.values():
+        x[iq] = 0.0
     yb.plant.SetPositions(pc, x)
-    delta = yb.rest_springs(pc)
-    np.testing.assert_allclose(delta, settled, rtol=0.02, atol=2e-5)
-    assert delta[3] == 0.0  # q4 is welded
+    sim.AdvanceTo(1.06)  # about half a period of the 8 Hz gears
+    assert yb.state_map.deflections(yb.plant.GetPositionsAndVelocities(pc))[1] > 1.3 * delta0[1]
 
 
 def test_perturbations_reach_the_plant_only() -> None:
