@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -137,3 +138,12 @@ def test_the_band_measures_vibration(
             f"Fig. 9 {axis}: largest 5–50 Hz peak at {f_peak:.2f} Hz, nearest identified mode {near:.2f} Hz"
         )
         assert abs(f_peak / near - 1.0) <= 0.15, (axis, f_peak, identified)
+
+
+def test_modes_command_rejects_bad_input(tmp_path: Path) -> None:
+    from etg_drake.cli import main
+
+    assert main(["modes", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "o")]) == 2
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("plant: {elastic: {q2: {damping_ratio: 2}}}\n")
+    assert main(["modes", str(bad), "--out", str(tmp_path / "o2")]) == 2
