@@ -33,6 +33,7 @@ from pydrake.systems.primitives import (
 )
 
 from etg_drake.coordinates import N_CONTROLS
+from etg_drake.plant.elastic_log import ElasticSignals
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.plant.youbot import YoubotPlant, actuation_gain_matrix, add_youbot_plant
 from etg_drake.scenario import Scenario
@@ -50,9 +51,10 @@ from etg_drake.systems import (
 )
 from etg_drake.systems._ports import as_drake
 
-LOGGED = ("q", "qdot", "tau", "u", "error", "accel")
+LOGGED = ("q", "qdot", "tau", "u", "error", "accel", "deflection", "tip_true")
 """Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``); with tracking also
-``reference`` (x_r, 18) and ``nu_ddot`` (the feedback acceleration, 6)."""
+``reference`` (x_r, 18) and ``nu_ddot`` (the feedback acceleration, 6).  ``deflection`` is the
+gears' δ (4), ``tip_true`` the link-side tip (3), next to the encoder-side k(q) of ``q``."""
 
 
 @dataclasses.dataclass
@@ -76,7 +78,7 @@ tip accelerometer and its logger): the "mobile manipulator" of Fig. 1, one box w
 
 
 def _add_plant_box(builder: DiagramBuilder, scenario: Scenario) -> tuple[YoubotPlant, Diagram]:
-    """The simulated youBot as one sub-diagram with ports actuation → state, tip_acceleration, query."""
+    """The simulated youBot as one sub-diagram: actuation → state, tip_acceleration, query, body_poses."""
     inner = DiagramBuilder()
     yb = add_youbot_plant(inner, scenario.robot, scenario.plant, accelerometer=True)
     assert yb.accelerometer is not None
@@ -84,6 +86,7 @@ def _add_plant_box(builder: DiagramBuilder, scenario: Scenario) -> tuple[YoubotP
     inner.ExportOutput(yb.plant.get_state_output_port(), "state")
     inner.ExportOutput(yb.accelerometer.output, "tip_acceleration")
     inner.ExportOutput(yb.scene_graph.get_query_output_port(), "query")
+    inner.ExportOutput(yb.plant.get_body_poses_output_port(), "body_poses")
     box = inner.Build()
     box.set_name(PLANT_BOX)
     builder.AddSystem(box)
@@ -171,6 +174,11 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     if tracking:
         loggers["reference"] = LogVectorOutput(ref.GetOutputPort("state"), builder, period)
         loggers["nu_ddot"] = LogVectorOutput(track.GetOutputPort("nu_ddot"), builder, period)
+    elastic = add("elastic_signals", ElasticSignals(yb.plant, yb.state_map))
+    builder.Connect(plant_box.GetOutputPort("state"), elastic.GetInputPort("plant_state"))
+    builder.Connect(plant_box.GetOutputPort("body_poses"), elastic.GetInputPort("body_poses"))
+    loggers["deflection"] = LogVectorOutput(elastic.GetOutputPort("deflection"), builder, period)
+    loggers["tip_true"] = LogVectorOutput(elastic.GetOutputPort("tip"), builder, period)
     for name, log in loggers.items():
         log.set_name(f"log_{name}")
     assert yb.accelerometer is not None
