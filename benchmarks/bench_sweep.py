@@ -121,6 +121,13 @@ def main() -> None:
         f"{serial_task:.2f} s (loop {serial_sim:.2f} s, set-up {serial_task - serial_sim:.2f} s)"
     )
     print(f"scheduling and transfer per task: {statistics.mean(sched) * 1e3:.0f} ms")
+    cpu_sweep = statistics.mean(r["task_cpu_s"] for r in rows)
+    cpu_serial = statistics.mean(r["task_cpu_s"] for r in serial_rows)
+    print(
+        f"CPU time per task (its thread): {cpu_sweep:.2f} s on the workers, {cpu_serial:.2f} s serially; "
+        f"on {args.workers} idle cores the sweep would be "
+        f"{args.workers * cpu_serial / cpu_sweep:.2f}x faster, less the scheduling"
+    )
     print(f"machine after: {os.getloadavg()[0]:.2f} load (1 min); reference {reference_ns():.1f} ns")
     print(f"speedup = {serial / sweep:.2f}")
 

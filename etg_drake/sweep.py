@@ -146,7 +146,7 @@ def run_task(
     Never raises for a fault of the run: an exception is written as status ``error`` with its message.
     Returns ``{"id", "status": "skipped"}`` without writing anything if the sweep was already stopped.
     """
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     run_dir = Path(out_dir) / "runs" / run_id
     stop = _EventStop(stop_event)
     info: dict[str, Any] = {"id": run_id, "pid": os.getpid(), "host": os.uname().nodename}
@@ -171,6 +171,7 @@ def run_task(
         metrics = {"status": "error", "status_detail": f"{type(err).__name__}: {err}", "generator": ""}
         write_json_atomic(run_dir / "metrics.json", metrics)
     info["task_wall_s"] = time.perf_counter() - start
+    info["task_cpu_s"] = time.thread_time() - cpu  # this thread's CPU: what a loaded machine does not inflate
     write_json_atomic(run_dir / "task.json", info)
     return {**info, "status": metrics["status"], "metrics": metrics}
 
