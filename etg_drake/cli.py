@@ -241,7 +241,9 @@ def build_parser() -> argparse.ArgumentParser:
             "Ctrl-C stops cleanly; --resume runs only what is missing. Needs the 'sweep' extra."
         ),
     )
-    sweep.add_argument("sweep", metavar="SWEEP.yaml", nargs="?", help="the sweep file (examples/*.yaml)")
+    sweep.add_argument(
+        "sweep", metavar="SWEEP.yaml", nargs="?", help="the sweep file (examples/sweeps/*.yaml)"
+    )
     sweep.add_argument("--out", metavar="DIR", help="output directory (default out/sweep-<name>)")
     sweep.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
     sweep.add_argument(

@@ -1,6 +1,6 @@
 """Run a sweep's scenarios in parallel on Dask: a LocalCluster on loopback, or a cluster by address.
 
-Each run is one Dask task (:func:`run_task`): the worker loads the scenario
+Each run is one Dask task (:func:`etg_drake.sweep_worker.run_task`): the worker loads the scenario
 from its JSON text, builds its own diagram, runs it with
 :func:`etg_drake.simulate.run` and writes ``runs/<id>/metrics.json`` (and
 ``log.npz`` when asked) with :func:`etg_drake.simulate.write_outputs`, the
@@ -22,7 +22,6 @@ import dataclasses
 import json
 import logging
 import math
-import os
 import signal
 import sys
 import time
@@ -35,6 +34,7 @@ from typing import Any
 from etg_drake.io import write_json_atomic
 from etg_drake.simulate import StopRequest
 from etg_drake.sweep_spec import RunSpec
+from etg_drake.sweep_worker import WarmUpPlugin, run_task, warm_up
 
 EXTRA_HINT = "etg-drake sweep needs the 'sweep' extra (dask[distributed]): pip install 'etg-drake[sweep]'"
 
@@ -44,9 +44,6 @@ and ``worker_lost`` runs are run again."""
 
 ALLOWED_FAILURES = 1
 """Times a task may be on a worker that dies and still be retried (the scheduler's allowed-failures)."""
-
-STOP_POLL_S = 0.5
-"""Wall time between two looks of a running task at the sweep's stop event."""
 
 STOP_GRACE_S = 60.0
 """How long a stopped sweep waits for its running tasks to write their ``interrupted`` files."""
@@ -63,71 +60,6 @@ def require_distributed() -> None:
         raise MissingExtraError(EXTRA_HINT) from None
 
 
-# ---------------------------------------------------------------- on the worker
-
-
-class _EventStop(StopRequest):
-    """A :class:`StopRequest` that also looks, at most every :data:`STOP_POLL_S`, at a Dask Event."""
-
-    def __init__(self, event_name: str | None) -> None:
-        self._event = None
-        self._flag = False
-        self._next_poll = 0.0
-        if event_name:
-            from distributed import Event
-
-            self._event = Event(event_name)
-        super().__init__()
-
-    @property
-    def requested(self) -> bool:
-        if not self._flag and self._event is not None and time.monotonic() >= self._next_poll:
-            self._next_poll = time.monotonic() + STOP_POLL_S
-            try:
-                if self._event.is_set():
-                    self._flag = True
-                    self.signal_name = "the sweep's stop request"
-            except Exception:  # the client went away: keep running, the files are written at the end
-                self._event = None
-        return self._flag
-
-    @requested.setter
-    def requested(self, value: bool) -> None:
-        self._flag = value
-
-
-def warm_up() -> float:
-    """Load every compiled kernel a run uses (TG, ETG, tracking) with two short runs; return the seconds."""
-    from etg_drake.params import ControllerParams, TrackingParams
-    from etg_drake.scenario import paper_scenario
-    from etg_drake.simulate import run
-
-    start = time.perf_counter()
-    run(paper_scenario("tg", duration=0.002))
-    run(
-        paper_scenario(
-            "etg", duration=0.002, controller=ControllerParams(tracking=TrackingParams(enabled=True))
-        )
-    )
-    return time.perf_counter() - start
-
-
-try:
-    from distributed.diagnostics.plugin import WorkerPlugin as _WorkerPluginBase
-except ImportError:  # without the extra, the module still imports (the CLI then names the extra)
-    _WorkerPluginBase = object  # type: ignore[assignment,misc]
-
-
-class WarmUpPlugin(_WorkerPluginBase):
-    """Runs :func:`warm_up` once in each worker process, when it joins (and again if it is restarted)."""
-
-    name = "etg-drake-warm-up"
-
-    def setup(self, worker: Any) -> None:
-        os.environ.setdefault("OMP_NUM_THREADS", "1")
-        worker.etg_drake_warm_up_s = warm_up()
-
-
 def ensure_warm_up(client: Any) -> None:
     """Register :class:`WarmUpPlugin` unless the scheduler already has it (registering again re-runs it)."""
     try:
@@ -136,44 +68,6 @@ def ensure_warm_up(client: Any) -> None:
         names = []
     if WarmUpPlugin.name not in names:
         client.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
-
-
-def run_task(
-    run_id: str, scenario_json: str, out_dir: str, save_log: bool, stop_event: str | None = None
-) -> dict[str, Any]:
-    """One run on a worker: load, simulate, write ``out_dir/runs/<run_id>/``; return its row.
-
-    Never raises for a fault of the run: an exception is written as status ``error`` with its message.
-    Returns ``{"id", "status": "skipped"}`` without writing anything if the sweep was already stopped.
-    """
-    start, cpu = time.perf_counter(), time.thread_time()
-    run_dir = Path(out_dir) / "runs" / run_id
-    stop = _EventStop(stop_event)
-    info: dict[str, Any] = {"id": run_id, "pid": os.getpid(), "host": os.uname().nodename}
-    try:
-        from distributed import get_worker
-
-        worker = get_worker()
-        info["worker"] = worker.address
-        info["warm_up_s"] = getattr(worker, "etg_drake_warm_up_s", None)
-    except (ImportError, ValueError):
-        info["worker"] = ""
-    if stop.requested:
-        return {**info, "status": "skipped"}
-    try:
-        from etg_drake.scenario import load_scenario
-        from etg_drake.simulate import run, write_outputs
-
-        scenario = load_scenario(data=scenario_json)
-        outcome = run(scenario, stop=stop)
-        metrics = write_outputs(outcome, run_dir, save_log=save_log)
-    except Exception as err:  # the run's record must not be lost
-        metrics = {"status": "error", "status_detail": f"{type(err).__name__}: {err}", "generator": ""}
-        write_json_atomic(run_dir / "metrics.json", metrics)
-    info["task_wall_s"] = time.perf_counter() - start
-    info["task_cpu_s"] = time.thread_time() - cpu  # this thread's CPU: what a loaded machine does not inflate
-    write_json_atomic(run_dir / "task.json", info)
-    return {**info, "status": metrics["status"], "metrics": metrics}
 
 
 # ---------------------------------------------------------------- on the client

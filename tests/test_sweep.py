@@ -265,14 +265,15 @@ def test_the_sweep_command_rejects_bad_options(tmp_path: Path, capsys: pytest.Ca
 
 
 def test_example_sweep_files_load() -> None:
-    files = [*sorted((ROOT / "examples").glob("*sweep*.yaml")), ROOT / "examples" / "mismatch_study.yaml"]
+    files = sorted((ROOT / "examples" / "sweeps").glob("*.yaml"))
+    assert [f.name for f in files] == ["grid.yaml", "mismatch_study.yaml", "random.yaml"]
     for path in files:
         assert expand_runs(load_sweep(filename=path)), path
 
 
 def test_the_mismatch_study_file_runs_the_scenarios_of_the_former_script() -> None:
-    """examples/mismatch_study.yaml = `paper_scenario("etg", plant=case, duration=12, tracking on)` per case
-    (what examples/mismatch_study.py ran until 6c06c4a); the sweep = one by one is tested above."""
+    """examples/sweeps/mismatch_study.yaml = `paper_scenario("etg", plant=case, duration=12, tracking on)`
+    per case (what examples/mismatch_study.py ran until 6c06c4a); the sweep = one by one is tested above."""
     from etg_drake.params import ControllerParams, TrackingParams
     from etg_drake.plant.params import PlantParams
     from etg_drake.scenario import paper_scenario
@@ -285,7 +286,7 @@ def test_the_mismatch_study_file_runs_the_scenarios_of_the_former_script() -> No
         "friction2": PlantParams(friction_scale=2.0),
     }
     tracking = ControllerParams(tracking=TrackingParams(enabled=True))
-    runs = expand_runs(load_sweep(filename=ROOT / "examples" / "mismatch_study.yaml"))
+    runs = expand_runs(load_sweep(filename=ROOT / "examples" / "sweeps" / "mismatch_study.yaml"))
     assert [r.label for r in runs] == list(cases)
     for r, plant in zip(runs, cases.values(), strict=True):
         assert load_scenario(data=r.scenario_json) == paper_scenario(

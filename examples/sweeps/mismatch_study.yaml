@@ -1,7 +1,7 @@
 # The paper's experiment on robots that are not the controller's model (docs/controller.md,
 # "Tracking the reference"): ETG with tracking, 12 s, on five plants.  The four plant fields
 # form one zipped group, so there are five runs, one per case.
-#   etg-drake sweep examples/mismatch_study.yaml --out out/mismatch
+#   etg-drake sweep examples/sweeps/mismatch_study.yaml --out out/mismatch
 # The paper's loop without tracking (the arm cases diverge): set
 # base.controller.tracking.enabled to false.  TG: base.generator: tg.
 base:

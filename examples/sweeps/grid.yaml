@@ -1,6 +1,6 @@
 # A grid: both generators on the paper's task, the safety margin ε_τ of Eq. (19) from 0.05 to 0.3
 # and the wheel torque limit ±τ_max at two values: 2 × 6 × 2 = 24 runs (product of the axes).
-#   etg-drake sweep examples/grid_sweep.yaml --out out/grid --workers 2
+#   etg-drake sweep examples/sweeps/grid.yaml --out out/grid --workers 2
 base:
   duration: 12.0
 combine: product

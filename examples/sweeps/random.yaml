@@ -1,8 +1,8 @@
 # Monte-Carlo: random point-to-point tasks (a target 0.8-2.8 m away at 0.3 m height, any
 # initial heading) on robots whose arm and platform masses and wheel friction are off the
 # model's by up to ±20% and ×0.5-2, ETG with tracking.  n draws; the same seed gives the same runs.
-#   etg-drake sweep examples/random_sweep.yaml --out out/monte-carlo
-#   etg-drake sweep examples/random_sweep.yaml --random 200 --seed 3 --out out/mc200   # N and seed from the command
+#   etg-drake sweep examples/sweeps/random.yaml --out out/monte-carlo
+#   etg-drake sweep examples/sweeps/random.yaml --random 200 --seed 3 --out out/mc200   # N and seed from the command
 base:
   generator: etg
   duration: 15.0
