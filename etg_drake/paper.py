@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.scenario import Scenario, paper_scenario
+from etg_drake.params import RobotParams
+from etg_drake.scenario import Scenario, experiment_controller, paper_scenario
 from etg_drake.simulate import RunOutcome, StopRequest, run, terminal_progress, write_outputs
 
 PAPER_FIGURES = {"task_time_s": {"tg": 7.13, "etg": 7.34}, "tau_limit": 0.2}
@@ -270,7 +270,7 @@ def run_variants(
         if stop.requested:
             break
         robot = RobotParams(r=v.wheel_radius)
-        ctrl = ControllerParams(u_initial=v.u_initial, u0=v.u0)
+        ctrl = dataclasses.replace(experiment_controller(), u_initial=v.u_initial, u0=v.u0)
         if progress:
             progress(v.name)
         if v.wheel_radius not in tg_cache:
