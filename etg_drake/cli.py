@@ -147,7 +147,11 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     simulate.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
-    simulate.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
+    simulate.add_argument(
+        "--generator",
+        choices=("tg", "etg", "etg_timewarp"),
+        help="override the scenario's generator (etg_timewarp: the time-warped ETG, not in the paper)",
+    )
     simulate.add_argument(
         "--out", metavar="DIR", help="output directory (default out/<scenario>-<generator>)"
     )

@@ -4,6 +4,8 @@
                                         └──► RigidDynamics (M, c, N, B)
     tg:   TG.q̈' ───────────────────────────────────────────► DM (Eq. 15) ─► ZOH ─► τ ─► plant
     etg:  TG ─► DP (Eq. 18) ─► VCC (Eqs. 19–22) ─► TS (Eq. 17) ─► DM ─► ZOH ─► τ ─► plant
+    etg_timewarp (not in the paper): e's terms ─► WarpDirections ─► DP ─► VCC (σ, β) ─► TS ─► DM …,
+          with a LookAhead (prediction from the state, σ cap and β_des) into VCC
 
 With ``controller.tracking.enabled`` (not in the paper) the generator reads a
 reference model instead of the plant, and a tracking PID makes the robot follow it:
@@ -20,10 +22,11 @@ therefore applies at step k the τ computed from the state of step k − 1.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
@@ -49,6 +52,7 @@ from etg_drake.systems import (
     VirtualControlCalculator,
 )
 from etg_drake.systems._ports import as_drake
+from etg_drake.systems.time_warp import LookAhead, WarpControl, WarpDirections, WarpParameters, WarpScaling
 
 LOGGED = ("q", "qdot", "tau", "u", "error", "accel")
 """Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``); with tracking also
@@ -68,6 +72,38 @@ class BuiltDiagram:
     loggers: dict[str, VectorLogSink]
     """One logger per entry of :data:`LOGGED`."""
     rigid_model: RigidModel
+
+
+def _add_time_warp(
+    builder: DiagramBuilder,
+    add: Callable[[str, LeafSystem], LeafSystem],
+    blocks: dict[str, LeafSystem],
+    scenario: Scenario,
+    rigid: RigidModel,
+) -> OutputPort:
+    """The blocks of ``etg_timewarp`` (docs/controller.md, "The time-warped generator"); returns u."""
+    robot, ctrl, target = scenario.robot, scenario.controller, scenario.target_array
+    paper_damping = ctrl.time_warp.paper_damping
+    dirs = add("TW_directions", WarpDirections(target, robot, ctrl))
+    dp = add("DP", WarpParameters(paper_damping))
+    vcc = add("VCC", WarpControl(ctrl))
+    look = add("look_ahead", LookAhead(target, robot, ctrl, rigid))
+    ts = add("TS", WarpScaling(paper_damping))
+    proj, err, dyn = blocks["projection"], blocks["error"], blocks["dynamics"]
+    blocks.update(warp_directions=dirs, dp=dp, vcc=vcc, lookahead=look, ts=ts)
+    builder.Connect(err.GetOutputPort("terms"), dirs.GetInputPort("terms"))
+    builder.Connect(dirs.GetOutputPort("directions"), dp.GetInputPort("directions"))
+    builder.Connect(dyn.GetOutputPort("dynamics"), dp.GetInputPort("dynamics"))
+    builder.Connect(proj.GetOutputPort("state"), dp.GetInputPort("state"))
+    builder.Connect(dp.GetOutputPort("coef"), vcc.GetInputPort("coef"))
+    builder.Connect(err.GetOutputPort("e"), vcc.GetInputPort("e"))
+    builder.Connect(look.GetOutputPort("bound"), vcc.GetInputPort("bound"))
+    builder.Connect(proj.GetOutputPort("state"), look.GetInputPort("state"))
+    builder.Connect(vcc.GetOutputPort("state"), look.GetInputPort("vcc_state"))
+    builder.Connect(dirs.GetOutputPort("directions"), ts.GetInputPort("directions"))
+    builder.Connect(proj.GetOutputPort("state"), ts.GetInputPort("state"))
+    builder.Connect(vcc.GetOutputPort("warp"), ts.GetInputPort("warp"))
+    return vcc.GetOutputPort("u")
 
 
 def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
@@ -111,7 +147,9 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     else:
         builder.Connect(proj.GetOutputPort("state"), err.GetInputPort("state"))
 
-    if scenario.generator == "etg":
+    if scenario.generator == "etg_timewarp":
+        u_port = _add_time_warp(builder, add, blocks, scenario, rigid)
+    elif scenario.generator == "etg":
         dp = add("DP", DynamicParameters())
         vcc = add("VCC", VirtualControlCalculator(ctrl))
         blocks.update(dp=dp, vcc=vcc)
@@ -122,7 +160,9 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         u_port = vcc.GetOutputPort("u")
     else:
         u_port = add("u_identically_one", ConstantVectorSource(as_drake([1.0]))).get_output_port()
-    if scenario.generator == "etg" or tracking:
+    if scenario.generator == "etg_timewarp":
+        builder.Connect(blocks["ts"].GetOutputPort("qddot"), dm.GetInputPort("qddot"))
+    elif scenario.generator == "etg" or tracking:
         ts = add("TS", TrajectoryScaling())
         blocks["ts"] = ts
         builder.Connect(directions, ts.GetInputPort("directions"))
@@ -148,6 +188,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
         "error": LogVectorOutput(err.GetOutputPort("e"), builder, period),
     }
+    if "lookahead" in blocks:
+        loggers["warp"] = LogVectorOutput(blocks["vcc"].GetOutputPort("warp"), builder, period)
     if tracking:
         loggers["reference"] = LogVectorOutput(ref.GetOutputPort("state"), builder, period)
         loggers["nu_ddot"] = LogVectorOutput(track.GetOutputPort("nu_ddot"), builder, period)

@@ -5,7 +5,7 @@ key is optional and defaults to the paper's experiment (Section 5.2).
 
     q0: [0, 0, 0, 0, 0, 0, -0.3927, 0.3927, 0]
     target: [2.0, 1.0, 0.3]
-    generator: etg          # or tg
+    generator: etg          # or tg, etg_timewarp
     duration: 12.0
     robot: {r: 0.05}
     controller: {eps_tau: 0.1}
@@ -31,7 +31,7 @@ from etg_drake.params import (
 )
 from etg_drake.plant.params import PlantParams
 
-GENERATORS = ("tg", "etg")
+GENERATORS = ("tg", "etg", "etg_timewarp")
 
 
 @dataclasses.dataclass
@@ -43,7 +43,8 @@ class Scenario:
     target: list[float] = dataclasses.field(default_factory=lambda: list(PAPER_TARGET))
     """The end-effector goal p_f, m."""
     generator: str = "etg"
-    """"tg" (Eq. 12, u ≡ 1, Fig. 1) or "etg" (Eq. 17 with the virtual control, Fig. 2)."""
+    """"tg" (Eq. 12, u ≡ 1, Fig. 1), "etg" (Eq. 17 with the virtual control, Fig. 2) or "etg_timewarp"
+    (not in the paper: the time-warped ETG that can brake and looks ahead, docs/controller.md)."""
     duration: float = 12.0
     """Simulated time, s."""
     tolerance_m: float = DEFAULT_TOLERANCE_M
@@ -61,6 +62,11 @@ class Scenario:
         check_vector("target", self.target, N_TASK)
         if self.generator not in GENERATORS:
             raise ConfigError("generator", f"must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
+        if self.generator == "etg_timewarp" and self.controller.tracking.enabled:
+            raise ConfigError(
+                "controller.tracking.enabled",
+                "tracking is available with generator tg or etg, not etg_timewarp; set it to false",
+            )
         check_positive("duration", self.duration)
         check_positive("tolerance_m", self.tolerance_m)
         ratio = self.controller.period / self.plant.time_step

@@ -7,6 +7,7 @@ Fixed-step classical Runge–Kutta (RK4) on x = (q, q̇).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,14 +52,18 @@ def simulate_ideal(
     u: float = 1.0,
     record_every: int = 10,
     with_condition: bool = False,
+    acceleration: Callable[[FloatArray, FloatArray], FloatArray] | None = None,
 ) -> IdealRun:
-    """Integrate q̈ = −E⁻¹(v₁ + u v₂) from (q₀, q̇₀) for ``duration`` s with RK4 steps of ``dt``."""
+    """Integrate q̈ = −E⁻¹(v₁ + u v₂) from (q₀, q̇₀) for ``duration`` s with RK4 steps of ``dt``
+    (or q̈ = ``acceleration(q, q̇)``, another generator's, e.g. the time warp's)."""
     q = np.array(q0, dtype=float)
     v = np.zeros(N_Q) if qdot0 is None else np.array(qdot0, dtype=float)
     target = np.asarray(target, dtype=float)
     n_steps = round(duration / dt)
 
     def acc(qq: FloatArray, vv: FloatArray) -> FloatArray:
+        if acceleration is not None:
+            return acceleration(qq, vv)
         return tg_acceleration(qq, vv, target, robot, controller, u)
 
     rows: list[tuple[float, FloatArray, FloatArray]] = []

@@ -1,0 +1,70 @@
+"""etg_timewarp in the closed loop: braking from a state whose velocity terms alone break the limits."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from etg_drake.metrics import compute_metrics
+from etg_drake.params import ControllerParams, TimeWarpParams
+from etg_drake.scenario import paper_scenario
+from etg_drake.simulate import RunOutcome, run
+from etg_drake.systems._ports import as_drake
+
+V, W = 0.5, 1.0
+"""Platform speed (m/s) and turning rate (rad/s) at the start: b ≈ 0.43 N·m on both wheels (margin 0.18)."""
+
+
+def moving_start(built: Any, sim: Any) -> None:
+    """Set the settled robot in motion: forward V, turning W, wheels rolling (A q̇ = 0)."""
+    yb, robot = built.youbot, built.scenario.robot
+    pctx = yb.plant.GetMyMutableContextFromRoot(sim.get_mutable_context())
+    x = np.asarray(yb.plant.GetPositionsAndVelocities(pctx), dtype=float)
+    q, _ = yb.to_paper(x)
+    th = q[2]
+    qdot = np.zeros(9)
+    qdot[:5] = [V * np.cos(th), V * np.sin(th), W, (V + robot.d * W) / robot.r, (V - robot.d * W) / robot.r]
+    yb.plant.SetPositionsAndVelocities(pctx, as_drake(yb.state_map.from_paper(q, qdot, x_base=x)))
+
+
+def moving_run(generator: str, **time_warp: Any) -> tuple[RunOutcome, dict[str, Any]]:
+    ctrl = ControllerParams(time_warp=TimeWarpParams(**time_warp))
+    sc = paper_scenario(generator, duration=0.6, controller=ctrl)
+    outcome = run(sc, before_start=moving_start)
+    return outcome, compute_metrics(outcome.log, sc.robot, vcc_infeasible_steps=outcome.vcc_infeasible_steps)
+
+
+@pytest.fixture(scope="module")
+def warp() -> tuple[RunOutcome, dict[str, Any]]:
+    return moving_run("etg_timewarp")
+
+
+def test_the_start_state_breaks_the_limits_through_its_velocity_terms_alone(
+    warp: tuple[RunOutcome, dict[str, Any]],
+) -> None:
+    outcome, _ = warp
+    vcc = outcome.built.blocks["vcc"]
+    warp_log = outcome.log["warp"]
+    # in the first steps the robot brakes (β < 0): no σ ∈ [0, σ_max] alone keeps the wheels inside
+    assert np.min(warp_log[:50, 1]) < 0.0
+    assert vcc is not None
+
+
+def test_time_warp_brakes_with_no_excess(warp: tuple[RunOutcome, dict[str, Any]]) -> None:
+    outcome, m = warp
+    assert outcome.status in ("ok", "not_reached")  # 0.6 s: the task is not done, the loop is sound
+    assert m["tau_limit_excess"] == 0.0
+    assert m["tau_margin_excess"] <= 1e-9
+    assert m["vcc_infeasible_steps"] == 0
+    speed = np.hypot(outcome.log["qdot"][:, 0], outcome.log["qdot"][:, 1])
+    assert speed[-1] < 0.8 * V  # it slowed down
+
+
+@pytest.mark.parametrize(("generator", "time_warp"), [("etg", {}), ("etg_timewarp", {"brake_rate_max": 0.0})])
+def test_without_braking_the_same_start_breaks_the_limits(generator: str, time_warp: dict[str, Any]) -> None:
+    """Ablation: the paper's ETG, and the time warp with braking switched off, exceed the limits."""
+    _, m = moving_run(generator, **time_warp)
+    assert m["tau_limit_excess"] > 0.05
+    assert m["vcc_infeasible_steps"] > 0
