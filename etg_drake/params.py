@@ -251,7 +251,8 @@ class TimeWarpParams:
         if self.lookahead_horizon_s > 0.0 and self.lookahead_step_s > self.lookahead_horizon_s:
             raise ConfigError(
                 f"{prefix}.lookahead_step_s",
-                f"must lie in (0, lookahead_horizon_s = {self.lookahead_horizon_s}], got {self.lookahead_step_s!r}",
+                f"must lie in (0, lookahead_horizon_s = {self.lookahead_horizon_s}], "
+                f"got {self.lookahead_step_s!r}",
             )
         check_in_range(f"{prefix}.lookahead_torque_fraction", self.lookahead_torque_fraction, 1e-6, 1.0)
         check_positive(f"{prefix}.brake_time_s", self.brake_time_s)

@@ -165,8 +165,8 @@ def feasible_scales_into(
     their roots; the candidates are 0, 1 and every root in (0, 1) (at most 4 per control), and
     the set is read off by testing each candidate and each gap's midpoint, with ``tol`` N·m of
     slack at the candidates (the roots are exact up to rounding).  x_max is 1 in the paper's
-    reading (u ≤ 1); the time warp may run faster than the TG (``TimeWarpParams.sigma_max``).  ``out`` needs 2 (4 k + 2)
-    entries.  ``coef`` = [g; a_V; a_P; b] (4 n_c).  Compiled by numba.
+    reading (u ≤ 1); the time warp may run faster than the TG (``TimeWarpParams.sigma_max``).
+    ``out`` needs 2 (4 k + 2) entries.  ``coef`` = [g; a_V; a_P; b] (4 n_c).  Compiled by numba.
     """
     n_c = coef.shape[0] // 4
     k = idx.shape[0]

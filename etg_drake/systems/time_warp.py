@@ -1,9 +1,9 @@
 """The blocks of ``generator: etg_timewarp`` (not in the paper; docs/controller.md, "The time-warped
 generator"): the TG's directions split for the time warp, DP, VCC and TS of (TW), and the look-ahead.
 
-    terms ─► WarpDirections (27) ─► WarpParameters ([g; a_V; a_P; b]) ─► WarpControl (σ, β) ─► WarpScaling ─► q̈
-                                      state ─► LookAhead (σ cap, β_des) ─────┘  ▲
-                                                 ▲──────── VCC state (σ) ───────┘
+    terms ─► WarpDirections (27) ─► WarpParameters ([g; a_V; a_P; b]) ─► WarpControl (σ, β) ─► WarpScaling
+                          state ─► LookAhead (σ cap, β_des) ─────────────────┘  │
+                                      ▲──────── VCC state (σ) ──────────────────┘
 
 The math is :mod:`etg_drake.model.time_warp`; each block is the thin wrapper of one function.
 """
