@@ -228,10 +228,10 @@ class TimeWarpParams:
     period, so the horizon is refreshed every horizon / step periods."""
     lookahead_torque_fraction: float = 0.8
     """The predicted velocity-dependent torque must stay inside this fraction of the margins, (0, 1]."""
-    sigma_max: float = 1.0
+    sigma_max: float = 2.0
     """Largest warp speed σ, [1, 4]: 1 is the TG's own speed (the paper's u ≤ 1); above 1 the warp
     may run the TG's trajectory faster where the torques allow (the gains become σ Λ_V, σ² Λ_P)."""
-    sigma_max_distance_m: float = 0.2
+    sigma_max_distance_m: float = 0.05
     """Within this distance of the target (‖k − p_f‖, m) the ceiling of σ falls linearly from
     ``sigma_max`` to 1, so that at the goal the gains are Eq. (11)'s; 0 keeps ``sigma_max`` everywhere."""
     rho_scale: float = 1.0

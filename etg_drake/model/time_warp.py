@@ -55,36 +55,52 @@ N_COEF_ROWS = 4
 """Rows of the coefficient array [g; a_V; a_P; b] (each N_CONTROLS long)."""
 
 
-def warp_rhs(rhs: FloatArray, e: FloatArray, lambda_p: float, lambda_ii: float) -> FloatArray:
-    """[v₁ + v_II; v_V; v_P] (3 × 9) of (TW) from the TG's [v₁; v₂] (Eq. 12) and e (Eq. 10).
+@kernel
+def warp_rhs_into(rhs: FloatArray, e: FloatArray, lambda_p: float, lambda_ii: float, out: FloatArray) -> None:
+    """[v₁ + v_II; v_V; v_P] (3 × 9) of (TW) into ``out`` from the TG's [v₁; v₂] (Eq. 12) and e (Eq. 10).
 
-    v_P = [Λ_P e_I; 0] and v_II = [0; Λ_II e_II] are read off e; v_V = v₂ − v_P − v_II.
+    v_P = [Λ_P e_I; 0] and v_II = [0; Λ_II e_II] are read off e; v_V = v₂ − v_P − v_II.  Compiled by numba.
     """
-    out = np.zeros((3, N_Q))
-    out[0] = rhs[0]
-    out[0, N_TASK_ROWS:] += lambda_ii * e[N_TASK_ROWS:]
-    out[2, :N_TASK_ROWS] = lambda_p * e[:N_TASK_ROWS]
-    out[1, :N_TASK_ROWS] = rhs[1, :N_TASK_ROWS] - out[2, :N_TASK_ROWS]
-    return out
+    n = e.shape[0]
+    n_i = n - 3  # the rows of e_I; the last three are A q̇
+    for i in range(n):
+        if i < n_i:
+            vp = lambda_p * e[i]
+            out[0, i] = rhs[0, i]
+            out[1, i] = rhs[1, i] - vp
+            out[2, i] = vp
+        else:
+            out[0, i] = rhs[0, i] + lambda_ii * e[i]
+            out[1, i] = 0.0
+            out[2, i] = 0.0
+
+
+def warp_directions_into(
+    terms: ErrorTerms, target: FloatArray, robot: RobotParams, controller: ControllerParams, out: FloatArray
+) -> None:
+    """[E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P] (27) of (TW) into ``out`` from the error block's terms.
+
+    The block-structured solve of the TG (default split), else a dense solve of the assembled E.
+    """
+    lp, lii = controller.lambda_p, controller.lambda_ii
+    rhs3 = np.empty((3, N_Q))
+    if terms.rhs is not None and terms.raw is not None:
+        warp_rhs_into.impl(terms.rhs, terms.error, lp, lii, rhs3)
+        c, s, w = terms.platform
+        if block_solve.impl(terms.raw, c, s, w, rhs3, out):
+            return
+    dense = terms.dense or generator_terms(terms.q, terms.qdot, target, robot, controller)
+    warp_rhs_into.impl(np.vstack([dense.v1, dense.v2]), dense.error, lp, lii, rhs3)
+    out[:] = _solve(dense.E, rhs3.T).T.reshape(-1)
 
 
 def warp_directions(
     terms: ErrorTerms, target: FloatArray, robot: RobotParams, controller: ControllerParams
 ) -> FloatArray:
-    """[E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P] (27) of (TW) from the error block's terms.
-
-    The block-structured solve of the TG (default split), else a dense solve of the assembled E.
-    """
-    lp, lii = controller.lambda_p, controller.lambda_ii
-    if terms.rhs is not None and terms.raw is not None:
-        rhs3 = warp_rhs(terms.rhs, terms.error, lp, lii)
-        out = np.empty(N_DIRECTIONS)
-        c, s, w = terms.platform
-        if block_solve.impl(terms.raw, c, s, w, rhs3, out):
-            return out
-    dense = terms.dense or generator_terms(terms.q, terms.qdot, target, robot, controller)
-    rhs3 = warp_rhs(np.vstack([dense.v1, dense.v2]), dense.error, lp, lii)
-    return _solve(dense.E, rhs3.T).T.reshape(-1)
+    """:func:`warp_directions_into` as a new array (27)."""
+    out = np.empty(N_DIRECTIONS)
+    warp_directions_into(terms, target, robot, controller, out)
+    return out
 
 
 @kernel
@@ -292,7 +308,7 @@ def select_warp(
        least-violating rule over β for each candidate σ); counted as infeasible.
     """
     k = idx.shape[0]
-    work = np.empty(2 * (4 * k + 2))
+    work = np.empty(4 * (2 * k + 1))
     n = feasible_scales_into.impl(coef, idx, lo, hi, beta_des, x_max, tol, work)
     if n > 0:
         return WarpControl(pick_scale(work, n, x_rec), beta_des, True, False)

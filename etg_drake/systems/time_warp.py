@@ -28,6 +28,7 @@ from etg_drake.model.time_warp import (
     warp_ceiling,
     warp_coefficients_into,
     warp_directions,
+    warp_directions_into,
     warped_acceleration_into,
 )
 from etg_drake.model.tracking import reference_step
@@ -55,7 +56,7 @@ class WarpDirections(LeafSystem):
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)
-        set_vector(output, warp_directions(terms, self._target, self._robot, self._controller))
+        warp_directions_into(terms, self._target, self._robot, self._controller, storage(output))
 
 
 class WarpParameters(LeafSystem):
@@ -128,7 +129,8 @@ class WarpControl(LeafSystem):
         c = self._c
         x_prev = float(context.get_discrete_state(self._state_i).GetAtIndex(0))
         e = vector(self._e, context)
-        dist = float(np.linalg.norm(e[:3]))
+        ex, ey, ez = e[:3].tolist()
+        dist = math.sqrt(ex * ex + ey * ey + ez * ez)  # ‖k − p_f‖
         rho = self._rho_scale * growth_coefficient(dist, c.rho_min, c.rho_max)
         x_max = warp_ceiling(dist, self._x_max, self._blend)
         # Eq. (21) on the warp speed σ (u for the paper's damping), towards its ceiling
