@@ -197,10 +197,11 @@ class LookAhead(LeafSystem):
     along the prediction stays inside ``lookahead_torque_fraction`` of the margins.
 
     Inputs ``state`` (18, the measured [q; q̇]) and ``vcc_state`` (VCC's state, for σ); output
-    ``bound`` = [σ cap, β_des] (from the state only: no feedthrough).  When a horizon ends with the
-    speed bound λ < 1 (:func:`~etg_drake.model.time_warp.speed_bound`, the smallest over the
-    horizon), σ cap = λ σ(start of the horizon) and β_des = ln(λ)/``brake_time_s``; otherwise
-    [1, 0].  State: [x_p (18), step index, λ so far, σ at the horizon's start, σ cap, β_des].
+    ``bound`` = [σ cap, β_des] (from the state only: no feedthrough).  When the speed bound
+    λ < 1 (:func:`~etg_drake.model.time_warp.speed_bound`, the smallest over the last horizon and
+    over this one so far), σ cap = λ σ(start of the horizon) and
+    β_des = ln(λ)/``brake_time_s``; otherwise [σ_max, 0].  State: [x_p (18), step index, λ so far,
+    σ at the horizon's start, λ of the last horizon, σ cap, β_des].
     """
 
     def __init__(
@@ -219,8 +220,8 @@ class LookAhead(LeafSystem):
         )
         self._x = self.DeclareVectorInputPort("state", 2 * N_Q)
         self._vcc = self.DeclareVectorInputPort("vcc_state", 3)
-        init = np.zeros(2 * N_Q + 5)
-        init[2 * N_Q + 1 :] = [1.0, 1.0, tw.sigma_max, 0.0]
+        init = np.zeros(2 * N_Q + 6)
+        init[2 * N_Q + 1 :] = [1.0, 1.0, 1.0, tw.sigma_max, 0.0]
         self._state = self.DeclareDiscreteState(as_drake(init))
         if self._k_max > 0:
             self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
@@ -228,7 +229,7 @@ class LookAhead(LeafSystem):
         self.DeclareVectorOutputPort("bound", 2, self._calc, prerequisites_of_calc={self.xd_ticket()})
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, discrete(context, self._state)[2 * N_Q + 3 :])
+        set_vector(output, discrete(context, self._state)[2 * N_Q + 4 :])
 
     def predict(self, x_p: np.ndarray, sigma: float) -> tuple[np.ndarray, float]:
         """One predicted step from x_p at the scale σ: (the next x_p, the speed bound λ at x_p)."""
@@ -246,7 +247,7 @@ class LookAhead(LeafSystem):
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         s = discrete(context, self._state)
         n = 2 * N_Q
-        k, lam_run, sigma0, cap, beta_des = s[n:].tolist()
+        k, lam_run, sigma0, lam_done, cap, beta_des = s[n:].tolist()
         if k == 0.0:
             s[:n] = vector(self._x, context)
             sigma0 = float(vector(self._vcc, context)[0])
@@ -254,11 +255,14 @@ class LookAhead(LeafSystem):
         x_next, lam = self.predict(s[:n], sigma0)
         lam_run = min(lam_run, lam)
         k += 1.0
+        # the bound holds the smallest λ of the last horizon until this one is done, and this one's
+        # so far (the first predicted step is the measured state: a bound there acts at once)
+        lam_eff = min(lam_done, lam_run)
+        cap = lam_eff * sigma0 if lam_eff < 1.0 else self._x_max
+        beta_des = braking_rate(lam_eff, self._brake_time)
         if k >= self._k_max:
-            cap = lam_run * sigma0 if lam_run < 1.0 else self._x_max
-            beta_des = braking_rate(lam_run, self._brake_time)
-            k = 0.0
+            lam_done, k = lam_run, 0.0
         s[:n] = x_next
-        s[n:] = [k, lam_run, sigma0, cap, beta_des]
+        s[n:] = [k, lam_run, sigma0, lam_done, cap, beta_des]
         set_discrete(state, self._state, s)
         return EventStatus.Succeeded()
