@@ -67,3 +67,20 @@ def test_without_braking_the_same_start_breaks_the_limits(generator: str, time_w
     _, m = moving_run(generator, **time_warp)
     assert m["tau_limit_excess"] > 0.0
     assert m["vcc_infeasible_steps"] > 0
+
+
+def test_command_line_selects_etg_timewarp(tmp_path: Any, capsys: Any) -> None:
+    import json
+
+    from etg_drake.cli import main
+
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("duration: 0.2\n")
+    assert main(["simulate", str(scenario), "--generator", "etg_timewarp", "--out", str(tmp_path / "o")]) == 1
+    metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert metrics["generator"] == "etg_timewarp" and metrics["status"] == "not_reached"
+    assert metrics["tau_limit_excess"] == 0.0
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("generator: etg_timewarp\ncontroller: {time_warp: {damping: none}}\n")
+    assert main(["simulate", str(bad)]) == 2
+    assert "controller.time_warp.damping" in capsys.readouterr().err

@@ -8,6 +8,7 @@ One equation group per file:
 * :mod:`~etg_drake.model.transversality` — Eq. (9) and its exact derivatives
 * :mod:`~etg_drake.model.generator` — e (Eq. 10), E, v₁, v₂, q̈ (Eqs. 12, 17)
 * :mod:`~etg_drake.model.ideal` — Eq. (12) integrated with no dynamics
+* :mod:`~etg_drake.model.time_warp` — the time-warped ETG of ``generator: etg_timewarp`` (not in the paper)
 """
 
 from etg_drake.model.constraints import actuation_matrix, null_space_basis, pfaffian

@@ -19,11 +19,14 @@ TS (Eq. 17)                ``trajectory_scaling.py``   q̈ = −E⁻¹v₁ − u
 DM (Eq. 15)                ``dynamic_model.py``        ``model.dynamics.controls_projected``
 reference model x_r        ``reference_model.py``      ``model.tracking.reference_step``
 tracking PID (ν̈_fb)        ``joint_tracking.py``       ``model.tracking``
+etg_timewarp blocks        ``time_warp.py``            ``model.time_warp``
 =========================  ==========================  ==============================
 
 The last two are not in the paper: with ``controller.tracking.enabled`` the
 generator runs on its own reference model and the robot tracks it
-(docs/controller.md, "Tracking the reference").
+(docs/controller.md, "Tracking the reference").  The ``time_warp.py`` blocks (DP, VCC, TS of the
+time-warped generator and its look-ahead) are ``generator: etg_timewarp``'s, not the paper's
+(docs/controller.md, "The time-warped generator").
 """
 
 from etg_drake.systems.dynamic_model import DynamicModel

@@ -1,0 +1,44 @@
+"""etg_timewarp on the paper's scenario (12 s): the README's figures, within bands."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from etg_drake.scenario import paper_scenario
+from etg_drake.simulate import outcome_metrics, run
+
+ETG_TASK_TIME_S = 7.319
+"""The paper ETG's task time (README, `etg-drake paper`)."""
+ETG_RMS = (0.109, 0.043, 0.040)
+ETG_BAND = (0.0028, 0.0020)
+
+
+@pytest.fixture(scope="module")
+def warp() -> dict[str, Any]:
+    return outcome_metrics(run(paper_scenario("etg_timewarp", duration=12.0)))
+
+
+def test_limits_held_and_every_step_feasible(warp: dict[str, Any]) -> None:
+    assert warp["status"] == "ok"
+    assert warp["tau_limit_excess"] == 0.0 and warp["tau_margin_excess"] <= 1e-9
+    assert warp["vcc_infeasible_steps"] == 0
+
+
+def test_the_tip_does_not_leave_the_ball_after_its_first_entry(warp: dict[str, Any]) -> None:
+    assert warp["task_time_s"] == pytest.approx(warp["task_time_first_reach_s"], abs=1e-9)
+
+
+def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any]) -> None:
+    assert warp["task_time_s"] == pytest.approx(7.995, abs=0.1)  # README table
+    assert warp["task_time_s"] <= 1.1 * ETG_TASK_TIME_S
+
+
+def test_vibration_no_worse_than_the_paper_etg_except_z_band(warp: dict[str, Any]) -> None:
+    """RMS X/Y/Z and the 10–20 Hz band X/Y at or below the paper ETG's; the Z band is not (README)."""
+    for ours, etg in zip(warp["tip_accel_rms"], ETG_RMS, strict=True):
+        assert ours <= etg
+    for ours, etg in zip(warp["tip_accel_band_10_20hz"][:2], ETG_BAND, strict=True):
+        assert ours <= etg
+    assert warp["tip_accel_band_10_20hz"][2] < 2e-4
