@@ -114,6 +114,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--generators", nargs="+", default=["etg", "etg_timewarp"])
     parser.add_argument("--out", default="out/random_suite")
+    parser.add_argument("--first", type=int, default=0, help="skip the tasks before this index (default 0)")
     parser.add_argument("--table", action="store_true", help="only print the table of the runs already done")
     args = parser.parse_args()
     from etg_drake.random_tasks import draw_random_tasks
@@ -122,10 +123,9 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "runs.jsonl"
     if not args.table:
-        done = {(r["generator"], r["index"]) for r in load(path)}
-        for task in draw_random_tasks(args.seed, args.n):
+        for task in draw_random_tasks(args.seed, args.n)[args.first :]:
             for g in args.generators:
-                if (g, task.index) in done:
+                if (g, task.index) in {(r["generator"], r["index"]) for r in load(path)}:
                     continue
                 t0 = time.perf_counter()
                 row = run_one(task, g)
