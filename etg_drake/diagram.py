@@ -91,18 +91,22 @@ def _add_time_warp(
     ts = add("TS", WarpScaling(paper_damping))
     proj, err, dyn = blocks["projection"], blocks["error"], blocks["dynamics"]
     blocks.update(warp_directions=dirs, dp=dp, vcc=vcc, lookahead=look, ts=ts)
-    builder.Connect(err.GetOutputPort("terms"), dirs.GetInputPort("terms"))
-    builder.Connect(dirs.GetOutputPort("directions"), dp.GetInputPort("directions"))
-    builder.Connect(dyn.GetOutputPort("dynamics"), dp.GetInputPort("dynamics"))
-    builder.Connect(proj.GetOutputPort("state"), dp.GetInputPort("state"))
-    builder.Connect(dp.GetOutputPort("coef"), vcc.GetInputPort("coef"))
-    builder.Connect(err.GetOutputPort("e"), vcc.GetInputPort("e"))
-    builder.Connect(look.GetOutputPort("bound"), vcc.GetInputPort("bound"))
-    builder.Connect(proj.GetOutputPort("state"), look.GetInputPort("state"))
-    builder.Connect(vcc.GetOutputPort("state"), look.GetInputPort("vcc_state"))
-    builder.Connect(dirs.GetOutputPort("directions"), ts.GetInputPort("directions"))
-    builder.Connect(proj.GetOutputPort("state"), ts.GetInputPort("state"))
-    builder.Connect(vcc.GetOutputPort("warp"), ts.GetInputPort("warp"))
+    wiring = (  # (from block, its output port, to block, its input port)
+        (err, "terms", dirs, "terms"),
+        (dirs, "directions", dp, "directions"),
+        (dyn, "dynamics", dp, "dynamics"),
+        (proj, "state", dp, "state"),
+        (dp, "coef", vcc, "coef"),
+        (err, "e", vcc, "e"),
+        (look, "bound", vcc, "bound"),
+        (proj, "state", look, "state"),
+        (vcc, "state", look, "vcc_state"),
+        (dirs, "directions", ts, "directions"),
+        (proj, "state", ts, "state"),
+        (vcc, "warp", ts, "warp"),
+    )
+    for src, out, dst, inp in wiring:
+        builder.Connect(src.GetOutputPort(out), dst.GetInputPort(inp))
     return vcc.GetOutputPort("u")
 
 
