@@ -71,7 +71,7 @@ def measure_lookahead(updates: int, batches: int) -> float:
     qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
     x = np.concatenate([built.scenario.q0_array, qd])
     look.get_input_port(0).FixValue(lctx, x)
-    look.get_input_port(1).FixValue(lctx, np.array([0.5, 0.0, 0.0]))
+    look.get_input_port(1).FixValue(lctx, np.array([0.5, 0.0, 2.0]))
     out = look.AllocateDiscreteVariables()
 
     def batch() -> float:

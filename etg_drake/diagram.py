@@ -100,7 +100,7 @@ def _add_time_warp(
         (err, "e", vcc, "e"),
         (look, "bound", vcc, "bound"),
         (proj, "state", look, "state"),
-        (vcc, "state", look, "vcc_state"),
+        (vcc, "warp", look, "warp"),
         (dirs, "directions", ts, "directions"),
         (proj, "state", ts, "state"),
         (vcc, "warp", ts, "warp"),

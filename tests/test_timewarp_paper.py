@@ -30,16 +30,17 @@ def test_the_tip_does_not_leave_the_ball_after_its_first_entry(warp: dict[str, A
     assert warp["task_time_s"] == pytest.approx(warp["task_time_first_reach_s"], abs=1e-9)
 
 
-def test_task_time_is_the_readme_figure(warp: dict[str, Any]) -> None:
-    """8.294 s in the README table: 13 % above the paper ETG's 7.319 s (the issue asks for 10 %)."""
-    assert warp["task_time_s"] == pytest.approx(8.294, abs=0.1)
-    assert warp["task_time_s"] <= 1.2 * ETG_TASK_TIME_S
+def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any]) -> None:
+    assert warp["task_time_s"] == pytest.approx(7.994, abs=0.1)  # README table
+    assert warp["task_time_s"] <= 1.1 * ETG_TASK_TIME_S
 
 
-def test_vibration_rms_below_the_paper_etg_band_as_in_the_readme(warp: dict[str, Any]) -> None:
-    """RMS X/Y/Z at or below the paper ETG's; the 10–20 Hz band X/Y is above it (README table)."""
+def test_vibration_no_worse_than_the_paper_etg(warp: dict[str, Any]) -> None:
+    """RMS X/Y/Z at or below the paper ETG's, the 10–20 Hz band within 5 % of it (README table:
+    0.0028 / 0.0019 / 0.0000 against the ETG's 0.0028 / 0.0020 / 0.0000)."""
     for ours, etg in zip(warp["tip_accel_rms"], ETG_RMS, strict=True):
         assert ours <= etg
     band = warp["tip_accel_band_10_20hz"]
-    assert 0.0030 <= band[0] <= 0.0048 and 0.0022 <= band[1] <= 0.0034 and band[2] < 2e-4
-    assert band[0] > ETG_BAND[0] and band[1] > ETG_BAND[1]
+    for ours, etg in zip(band[:2], ETG_BAND, strict=True):
+        assert ours <= 1.05 * etg
+    assert band[2] < 1e-4

@@ -3,7 +3,7 @@ generator"): the TG's directions split for the time warp, DP, VCC and TS of (TW)
 
     terms ─► WarpDirections (27) ─► WarpParameters ([g; a_V; a_P; b]) ─► WarpControl (σ, β) ─► WarpScaling
                           state ─► LookAhead (σ cap, β_des) ─────────────────┘  │
-                                      ▲──────── VCC state (σ) ──────────────────┘
+                                      ▲──────── VCC warp (σ) ───────────────────┘
 
 The math is :mod:`etg_drake.model.time_warp`; each block is the thin wrapper of one function.
 """
@@ -196,7 +196,8 @@ class LookAhead(LeafSystem):
     controller period, and bounds the speed so that the velocity-dependent torque b of (TW-18)
     along the prediction stays inside ``lookahead_torque_fraction`` of the margins.
 
-    Inputs ``state`` (18, the measured [q; q̇]) and ``vcc_state`` (VCC's state, for σ); output
+    Inputs ``state`` (18, the measured [q; q̇]) and ``warp`` (VCC's, for this step's σ: read in the
+    update only, so there is no loop through the output); output
     ``bound`` = [σ cap, β_des] (from the state only: no feedthrough).  When the speed bound
     λ < 1 (:func:`~etg_drake.model.time_warp.speed_bound`, the smallest over the last horizon and
     over this one so far), σ cap = λ σ(start of the horizon) and
@@ -219,7 +220,7 @@ class LookAhead(LeafSystem):
             tw.sigma_max,
         )
         self._x = self.DeclareVectorInputPort("state", 2 * N_Q)
-        self._vcc = self.DeclareVectorInputPort("vcc_state", 3)
+        self._vcc = self.DeclareVectorInputPort("warp", N_WARP)
         init = np.zeros(2 * N_Q + 6)
         init[2 * N_Q + 1 :] = [1.0, 1.0, 1.0, tw.sigma_max, 0.0]
         self._state = self.DeclareDiscreteState(as_drake(init))
@@ -250,7 +251,7 @@ class LookAhead(LeafSystem):
         k, lam_run, sigma0, lam_done, cap, beta_des = s[n:].tolist()
         if k == 0.0:
             s[:n] = vector(self._x, context)
-            sigma0 = float(vector(self._vcc, context)[0])
+            sigma0 = float(vector(self._vcc, context)[0])  # σ of this step (VCC's output)
             lam_run = 1.0
         x_next, lam = self.predict(s[:n], sigma0)
         lam_run = min(lam_run, lam)
