@@ -244,3 +244,27 @@ def test_time_warp_parameters_load_and_are_validated_by_field() -> None:
         load_scenario(data="generator: etg_timewarp\ncontroller: {tracking: {enabled: true}}\n")
     with pytest.raises(ConfigError, match="generator"):
         load_scenario(data="generator: warp\n")
+
+
+def test_the_other_kernels_compiled_and_interpreted_agree() -> None:
+    from etg_drake.model.time_warp import warp_rhs_into, warped_acceleration_into
+
+    rng = np.random.default_rng(11)
+    rhs, e = rng.normal(size=(2, N_Q)), rng.normal(size=N_Q)
+    pm, pc = rng.normal(size=(N_CONTROLS, N_Q)), rng.normal(size=N_CONTROLS)
+    d, qdot = rng.normal(size=3 * N_Q), rng.normal(size=N_Q)
+    for k, args in (
+        (warp_rhs_into, (rhs, e, 1.75, 1.0)),
+        (warp_coefficients_into, (pm, pc, d, qdot, False)),
+        (warped_acceleration_into, (d, qdot, 0.7, -0.3, False)),
+    ):
+        shape = (
+            (3, N_Q)
+            if k is warp_rhs_into
+            else (N_COEF_ROWS * N_CONTROLS if k is warp_coefficients_into else N_Q)
+        )
+        a, b = np.full(shape, np.nan), np.full(shape, np.nan)
+        k.impl(*args, a)  # type: ignore[operator]
+        k.interpreted(*args, b)  # type: ignore[operator]
+        np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)
+        assert np.all(np.isfinite(a))
