@@ -28,13 +28,20 @@ ABLATIONS: dict[str, tuple[str, dict[str, Any]]] = {
 
 
 def run_variant(generator: str, time_warp: dict[str, Any], duration: float) -> dict[str, Any]:
-    """metrics.json of the paper scenario for ``generator`` with these ``TimeWarpParams`` fields."""
+    """metrics.json of the paper scenario for ``generator`` with these ``TimeWarpParams`` fields.
+
+    On the paper's loop (no tracking: ``etg_timewarp`` has none yet) and therefore on the welded
+    plant (``plant: {rigid_arm: true}``): the paper's loop cannot hold the elastic arm at the
+    target (README, "The elastic arm"), so both generators run where it can.
+    """
     from etg_drake.params import ControllerParams, TimeWarpParams
+    from etg_drake.plant.params import PlantParams
     from etg_drake.scenario import paper_scenario
     from etg_drake.simulate import outcome_metrics, run
 
     ctrl = ControllerParams(time_warp=TimeWarpParams(**time_warp))
-    outcome = run(paper_scenario(generator, duration=duration, controller=ctrl))
+    plant = PlantParams(rigid_arm=True)
+    outcome = run(paper_scenario(generator, duration=duration, controller=ctrl, plant=plant))
     m = outcome_metrics(outcome)
     if "warp" in outcome.log:
         m["braking_steps"] = int((outcome.log["warp"][:, 1] < 0.0).sum())

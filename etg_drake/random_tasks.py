@@ -1,9 +1,9 @@
 """Random point-to-point tasks: the distribution of issue 14's suite (and of ``etg-drake sweep --random``).
 
-One draw per task from a seed-fixed ``numpy`` Generator, in this order: the heading θ₀ uniform in
-[−π, π), the target's distance ρ uniform in [0.8, 2.8] m and its direction α uniform in [0, 2π);
-the start is the paper's q₀ (Section 5.2) with x = y = 0 and θ = θ₀, the target
-(ρ cos α, ρ sin α, 0.3 m), the duration 15 s.
+The draw is :func:`etg_drake.sweep_spec.draw_tasks` with its default ranges: per task, from a
+seed-fixed ``numpy`` Generator, the heading θ₀ uniform in [−π, π), the target's distance ρ uniform
+in [0.8, 2.8] m and its direction α uniform in [0, 2π); the start is the paper's q₀ (Section 5.2)
+with x = y = 0 and θ = θ₀, the target (ρ cos α, ρ sin α, 0.3 m), the duration 15 s.
 """
 
 from __future__ import annotations
@@ -11,15 +11,12 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numpy as np
-
 from etg_drake.coordinates import THETA, X_C, Y_C
 from etg_drake.ideal_report import PAPER_Q0
 from etg_drake.scenario import Scenario
+from etg_drake.sweep_spec import draw_tasks
 
 RANDOM_TASK_DURATION_S = 15.0
-RANDOM_TASK_HEIGHT_M = 0.3
-RANDOM_TASK_DISTANCE_M = (0.8, 2.8)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -31,6 +28,8 @@ class RandomTask:
     """ρ, m (from the platform's start position to the target, horizontally)."""
     direction: float
     """α, rad."""
+    height: float
+    """z of the target, m."""
 
     @property
     def q0(self) -> list[float]:
@@ -43,7 +42,7 @@ class RandomTask:
         return [
             self.distance * math.cos(self.direction),
             self.distance * math.sin(self.direction),
-            RANDOM_TASK_HEIGHT_M,
+            self.height,
         ]
 
     def scenario(self, generator: str, **changes: object) -> Scenario:
@@ -56,11 +55,4 @@ class RandomTask:
 
 def draw_random_tasks(seed: int, n: int) -> list[RandomTask]:
     """The first ``n`` tasks of the suite for ``seed`` (a task's draw does not depend on ``n``)."""
-    rng = np.random.default_rng(seed)
-    tasks = []
-    for i in range(n):
-        heading = float(rng.uniform(-math.pi, math.pi))
-        distance = float(rng.uniform(*RANDOM_TASK_DISTANCE_M))
-        direction = float(rng.uniform(0.0, 2.0 * math.pi))
-        tasks.append(RandomTask(i, heading, distance, direction))
-    return tasks
+    return [RandomTask(i, *draw) for i, draw in enumerate(draw_tasks(n, seed))]
