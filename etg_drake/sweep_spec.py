@@ -69,7 +69,7 @@ class Axis:
     """One scenario field and the values it takes (``values`` or ``grid``, not both)."""
 
     field: str = ""
-    """Dotted path into the scenario, e.g. ``controller.eps_tau``, ``plant.mount_pitch.frequency_hz``,
+    """Dotted path into the scenario, e.g. ``controller.eps_tau``, ``plant.arm_mass_scale``,
     ``target`` or ``target[0]``."""
     values: list[AxisValue] = dataclasses.field(default_factory=list)
     grid: Grid | None = None
