@@ -75,7 +75,7 @@ def test_command_line_selects_etg_timewarp(tmp_path: Any, capsys: Any) -> None:
     from etg_drake.cli import main
 
     scenario = tmp_path / "s.yaml"
-    scenario.write_text("duration: 0.2\n")
+    scenario.write_text("duration: 0.2\ncontroller: {tracking: {enabled: false}}\n")  # the loop it has
     assert main(["simulate", str(scenario), "--generator", "etg_timewarp", "--out", str(tmp_path / "o")]) == 1
     metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
     assert metrics["generator"] == "etg_timewarp" and metrics["status"] == "not_reached"
