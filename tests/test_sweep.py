@@ -195,7 +195,10 @@ def test_an_interrupted_sweep_resumed_runs_only_what_is_missing(client: Client, 
         stop.requested = True
 
     first = run_sweep(runs, out, client=client, stop=stop, on_result=stop_after_first, show_progress=False)
-    assert first.interrupted and 1 <= first.n_done < len(runs)
+    # the runs already started when the stop came end as interrupted (and count as done here);
+    # what matters for --resume is that some, not all, are complete
+    assert first.interrupted and first.n_done >= 1
+    assert any(r["status"] == "interrupted" for r in first.rows) or first.n_done < len(runs)
     complete = [r.id for r in runs if run_is_complete(out / "runs" / r.id)]
     assert 1 <= len(complete) < len(runs)
     summary = json.loads((out / "summary.json").read_text())  # the tables were written for what finished
@@ -272,9 +275,10 @@ def test_example_sweep_files_load() -> None:
 
 
 def test_the_mismatch_study_file_runs_the_scenarios_of_the_former_script() -> None:
-    """examples/sweeps/mismatch_study.yaml = `paper_scenario("etg", plant=case, duration=12, tracking on)`
-    per case (what examples/mismatch_study.py ran until 6c06c4a); the sweep = one by one is tested above."""
-    from etg_drake.params import ControllerParams, TrackingParams
+    """examples/sweeps/mismatch_study.yaml = `paper_scenario("etg", plant=case, duration=12)` per case:
+    the cases of examples/mismatch_study.py (until 6c06c4a), on the experiment's controller (tracking
+    on, arm at 1 Hz since issue 10; the script had 3 Hz on the plant of its day); the sweep = one by
+    one is tested above."""
     from etg_drake.plant.params import PlantParams
     from etg_drake.scenario import paper_scenario
 
@@ -285,13 +289,10 @@ def test_the_mismatch_study_file_runs_the_scenarios_of_the_former_script() -> No
         "x0.8": PlantParams(arm_mass_scale=0.8, platform_mass_scale=0.8),
         "friction2": PlantParams(friction_scale=2.0),
     }
-    tracking = ControllerParams(tracking=TrackingParams(enabled=True))
     runs = expand_runs(load_sweep(filename=ROOT / "examples" / "sweeps" / "mismatch_study.yaml"))
     assert [r.label for r in runs] == list(cases)
     for r, plant in zip(runs, cases.values(), strict=True):
-        assert load_scenario(data=r.scenario_json) == paper_scenario(
-            "etg", plant=plant, duration=12.0, controller=tracking
-        )
+        assert load_scenario(data=r.scenario_json) == paper_scenario("etg", plant=plant, duration=12.0)
 
 
 def test_ctrl_c_stops_the_sweep_command_cleanly_and_resume_finishes_it(
