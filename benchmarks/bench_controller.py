@@ -63,7 +63,9 @@ def measure(generator: str, updates: int, batches: int, tracking: bool = False) 
 def measure_lookahead(updates: int, batches: int) -> float:
     """Median µs of one update of etg_timewarp's look-ahead (one predicted step: e's terms, the warp
     directions, M and c, the speed bound, the Euler step), through its forced discrete update."""
-    built = build_diagram(paper_scenario("etg_timewarp"))
+    built = build_diagram(
+        paper_scenario("etg_timewarp", controller=ControllerParams())
+    )  # its loop: no tracking
     ctx = built.diagram.CreateDefaultContext()
     look = built.blocks["lookahead"]
     lctx = look.GetMyMutableContextFromRoot(ctx)
