@@ -150,7 +150,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_paper(args: argparse.Namespace) -> int:
     from etg_drake.live import realtime_rate, serve_until_stopped
-    from etg_drake.paper import run_paper, run_variants, summary_table, variants_table
+    from etg_drake.paper import run_paper, run_variants, summary_markdown, variants_table
     from etg_drake.simulate import StopRequest, stop_on_signals
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
@@ -159,10 +159,10 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     with stop_on_signals(StopRequest()) as stop:
         result = run_paper(out, meshcat=meshcat, stop=stop, realtime_rate=rate)
         for name in result.metrics:
-            print(_summary_line(result.metrics[name]))
+            print(_summary_line(result.metrics[name], label=name))
         if result.status != "interrupted":
             print()
-            print(summary_table(result.summary))
+            print(summary_markdown(result.summary), end="")
         if args.variants and result.status != "interrupted":
             print("\nReadings of the paper (etg-drake paper --variants):")
             rows = run_variants(
@@ -217,13 +217,13 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0 if result.status in ("ok", "not_reached") else 1
 
 
-def _summary_line(m: dict[str, Any]) -> str:
+def _summary_line(m: dict[str, Any], label: str | None = None) -> str:
     tt = m.get("task_time_s")
     task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
     peak = m.get("tau_peak") or [float("nan")] * 2
     detail = f" ({m['status_detail']})" if m.get("status_detail") else ""
     return (
-        f"{m['generator']}: status {m['status']}{detail}; task time {task}; "
+        f"{label or m['generator']}: status {m['status']}{detail}; task time {task}; "
         f"final error {m['final_position_error_m']:.2e} m; "
         f"wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
         f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
@@ -288,11 +288,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     paper = sub.add_parser(
         "paper",
-        help="reproduce Section 5.3: TG vs ETG on the compliant youBot; figures, metrics, replay.html",
+        help="reproduce Section 5.3: TG vs ETG, elastic and welded; figures, metrics, replay.html",
         description=(
-            "Run the paper's experiment (Section 5.2) with TG and ETG on the compliant youBot and write "
-            "per-run metrics.json and log.npz, summary.json/summary.md, the PNG figures of Figs. 5-9 and "
-            "replay.html (offline Meshcat recording of both runs) into --out. Headless by default."
+            "Run the paper's experiment (Section 5.2) with TG and ETG on the elastic youBot and on it with "
+            "the gears welded, and write per-run metrics.json and log.npz, summary.json/summary.md (the "
+            "results, elastic against welded, and the paper against these runs), the PNG figures of "
+            "Figs. 5-9 and replay.html (offline Meshcat recording of the two elastic runs) into --out. "
+            "Headless by default."
         ),
     )
     paper.add_argument(

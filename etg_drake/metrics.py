@@ -140,7 +140,7 @@ def compute_metrics(
     ``n_samples``, ``accel_rate_hz``; with tracking (a ``reference`` signal in the log)
     ``tracking_error_max`` (max |ν_r − ν| per driven coordinate φ₁, φ₂, q₁…q₄, rad) and
     ``reference_final_position_error_m`` (‖k(q_r) − p_f‖ at the end: where the generator thinks
-    the tip is).
+    the tip is); with the link-side tip logged, the task figures on it (:func:`true_tip_task`).
     """
     q_t, q = signal(log, "q", 9)
     _, qdot = signal(log, "qdot", 9)
@@ -162,6 +162,7 @@ def compute_metrics(
     else:
         t_task = t_first = final_err = margin_min = manip0 = manip1 = NAN
     reached = bool(math.isfinite(final_err) and final_err < tolerance_m and math.isfinite(t_task))
+    true_tip = true_tip_task(log, target, tolerance_m)
 
     # Controls: peaks, and excess over the limits and over the ε margins (Eq. 19).
     if tau.shape[0]:
@@ -247,11 +248,30 @@ def compute_metrics(
         "n_samples": int(q.shape[0]),
         "accel_rate_hz": rate,
         **tracking,
+        **true_tip,
         **residual,
     }
     out = to_jsonable(metrics)
     assert isinstance(out, dict)
     return out
+
+
+def true_tip_task(log: Mapping[str, Any], target: FloatArray, tolerance_m: float) -> dict[str, Any]:
+    """The task rules of :func:`compute_metrics` on the link-side tip (``tip_true``) instead of k(q).
+
+    ``task_time_true_tip_s``, ``task_time_first_reach_true_tip_s`` and
+    ``final_position_error_true_tip_m``: where the tip really is, gear sag included (the encoders
+    see only k(q) of the motor angles); {} without the signal.  On the welded plant the two tips agree.
+    """
+    p_t, tip = signal(log, "tip_true", 3)
+    if p_t.size == 0:
+        return {}
+    distance = np.linalg.norm(tip - target[None, :], axis=1)
+    return {
+        "task_time_true_tip_s": task_time(p_t, distance, tolerance_m),
+        "task_time_first_reach_true_tip_s": first_reach_time(p_t, distance, tolerance_m),
+        "final_position_error_true_tip_m": float(distance[-1]),
+    }
 
 
 RESIDUAL_WINDOW_S = 1.0
@@ -315,4 +335,5 @@ __all__ = [
     "residual_vibration",
     "signal",
     "tip_positions",
+    "true_tip_task",
 ]

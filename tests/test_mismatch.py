@@ -39,12 +39,12 @@ def test_etg_with_tracking_reaches_the_target_and_holds_the_wheel_limits(plant: 
     assert outcome.built.rigid_model.total_mass() == pytest.approx(27.807, abs=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the paper's loop (no tracking) holds the arm only through Eq. (11), stiffness ~ M Λ_P: "
-    "an arm heavier than the model sags until the loop diverges (docs/controller.md, Known limits)",
-)
 def test_the_papers_loop_alone_does_not_hold_a_payload() -> None:
+    """The paper's loop (no tracking) holds the arm only through Eq. (11), stiffness ~ M Λ_P: an arm
+    heavier than the model sags until the loop diverges (docs/controller.md, Known limits); measured on
+    the elastic arm: ``diverged`` at 0.45 s."""
     paper_loop = ControllerParams()  # tracking off (the experiment's default has it on)
     sc = paper_scenario("etg", plant=CASES["payload +0.5 kg"], duration=1.0, controller=paper_loop)
-    assert run(sc).status == "ok"
+    outcome = run(sc)
+    assert outcome.status == "diverged", (outcome.status, outcome.detail)
+    assert 0.3 < float(outcome.log["q_t"][-1]) < 0.6

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -12,11 +13,10 @@ from etg_drake.analysis import VIBRATION_BAND_HZ, amplitude_spectrum, band_pass,
 from etg_drake.metrics import compute_metrics
 from etg_drake.model.kinematics import end_effector_position
 from etg_drake.modes import ModesResult, dominant_mode, identify_modes, matrix_pencil
+from etg_drake.paper import PaperResult
 from etg_drake.params import RobotParams
-from etg_drake.plant.params import PlantParams
 from etg_drake.plots import tip_acceleration
 from etg_drake.scenario import paper_scenario
-from etg_drake.simulate import run
 
 
 def _decay(t: np.ndarray, f: float, zeta: float, amp: float, phase: float = 0.3) -> np.ndarray:
@@ -106,18 +106,19 @@ def test_the_closed_loop_modes_are_real(modes_tg: ModesResult) -> None:
 
 
 @pytest.fixture(scope="module")
-def paper_tg_runs() -> dict[str, dict[str, np.ndarray]]:
-    """The full 12 s paper TG run with the elastic gears and with them welded (``rigid_arm``)."""
+def paper_tg_runs(paper_run: PaperResult) -> dict[str, Mapping[str, np.ndarray]]:
+    """The full 12 s paper TG run with the elastic gears and with them welded (``rigid_arm``): the
+    shared `etg-drake paper` run (tests/conftest.py)."""
     logs = {}
-    for name, plant in (("elastic", PlantParams()), ("welded", PlantParams(rigid_arm=True))):
-        outcome = run(paper_scenario("tg", plant=plant))
+    for name, run_name in (("elastic", "tg"), ("welded", "tg_rigid")):
+        outcome = paper_run.outcomes[run_name]
         assert outcome.status == "ok", (name, outcome.detail)
         logs[name] = outcome.log
     return logs
 
 
 def test_the_band_measures_vibration(
-    paper_tg_runs: dict[str, dict[str, np.ndarray]], modes_tg: ModesResult
+    paper_tg_runs: dict[str, Mapping[str, np.ndarray]], modes_tg: ModesResult
 ) -> None:
     robot = RobotParams()
     band = {n: compute_metrics(log, robot)["tip_accel_band_10_20hz"] for n, log in paper_tg_runs.items()}

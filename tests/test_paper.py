@@ -1,4 +1,5 @@
-"""`etg-drake paper` in small: both generators, summary, figures and a replay that a browser renders."""
+"""`etg-drake paper`: its files, the figures and a replay that a browser renders (on the shared full run,
+tests/conftest.py::paper_run), and a run too short to reach the target, which says so."""
 
 from __future__ import annotations
 
@@ -9,24 +10,22 @@ import browser
 import numpy as np
 import pytest
 
-from etg_drake.paper import PaperResult, run_paper, summary_table
+from etg_drake.paper import RUNS, PaperResult, run_paper, summary_table
 from etg_drake.scenario import paper_scenario
 
 ORANGE = (0.95, 0.55, 0.1)  # the arm links' colour in models/youbot.sdf
 
 
 @pytest.fixture(scope="module")
-def result(tmp_path_factory: pytest.TempPathFactory) -> PaperResult:
-    out = tmp_path_factory.mktemp("paper")
-    scenarios = {g: paper_scenario(g, duration=1.5) for g in ("tg", "etg")}
-    return run_paper(out, scenarios=scenarios, show_progress=False)
+def result(paper_run: PaperResult) -> PaperResult:
+    return paper_run
 
 
 def test_writes_every_output(result: PaperResult) -> None:
     out = result.files[0].parents[1]
-    for name in ("tg", "etg"):
+    for name in RUNS:
         m = json.loads((out / name / "metrics.json").read_text())
-        assert m["generator"] == name and m["sim_time_s"] == pytest.approx(1.5)
+        assert m["generator"] == name.split("_")[0] and m["sim_time_s"] == pytest.approx(12.0)
         assert np.load(out / name / "log.npz")["tau"].shape[1] == 6
     for fig in (
         "fig5_wheel_controls",
@@ -37,9 +36,17 @@ def test_writes_every_output(result: PaperResult) -> None:
     ):
         assert (out / f"{fig}.png").stat().st_size > 10_000
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "failed"  # 1.5 s is too short to reach the target: said, not hidden
-    assert summary["wheel_tau_peak"]["tg_over_limit"] > 5
-    assert "| task time" in summary_table(result.summary)
+    assert summary["status"] == "ok" and summary["wheel_tau_peak"]["tg_over_limit"] > 5
+    assert (out / "summary.md").read_text().startswith(summary_table(summary))
+
+
+def test_a_run_that_does_not_reach_the_target_says_so(tmp_path: Path) -> None:
+    scenarios = {g: paper_scenario(g, duration=0.3) for g in ("tg", "etg")}
+    result = run_paper(tmp_path, scenarios=scenarios, show_progress=False, figures=False, replay=False)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert result.status == summary["status"] == "failed"  # 0.3 s is too short: said, not hidden
+    assert summary["task_time_s"]["etg"] is None and "plants" not in summary
+    assert "| task time, s (stays below 3.7 mm) | — | — |" in (tmp_path / "summary.md").read_text()
 
 
 def test_replay_html_renders_both_robots_offline(result: PaperResult, tmp_path: Path) -> None:

@@ -127,7 +127,6 @@ def test_tip_point_matches_eq24() -> None:
     configs = [Q0] + [rng.uniform(-1.2, 1.2, 9) for _ in range(10)]
     for q in configs:
         yb.plant.SetPositionsAndVelocities(pc, yb.from_paper(q, np.zeros(9)))
-        np.testing.assert_allclose(yb.tip_position(pc), end_effector_position(q, yb.robot), atol=1e-3)
         np.testing.assert_allclose(yb.tip_position(pc), end_effector_position(q, yb.robot), atol=1e-12)
 
 

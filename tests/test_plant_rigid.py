@@ -124,9 +124,9 @@ def _admissible_qdd(q: np.ndarray, qd: np.ndarray, nu_dot: np.ndarray, robot: Ro
 
 def test_eq15_reproduces_commanded_accelerations_on_the_contact_plant() -> None:
     """τ from Eq. (15) at each 1 ms step, no feedback on the error: the rigid-arm contact plant
-    accelerates as commanded.  The contact is stiffened here (10⁸ N/m): with the default 10⁶ N/m the
-    platform tilts 0.4 mrad on its contacts, which changes the q₂ gravity torque by 8·10⁻⁴ N·m, and
-    the small distal inertia turns that into 5–15 % errors in q̈₂…q̈₄ (docs/plant.md)."""
+    accelerates as commanded.  The contact is stiffened here (10⁸ N/m): with the default 10⁷ N/m the
+    platform tilts 0.04 mrad on its contacts, which changes the q₂ gravity torque by ~10⁻⁴ N·m, and
+    the small distal inertia turns that into 1–2 % errors in q̈₂…q̈₄ (6–15 % at 10⁶ N/m; docs/plant.md)."""
     params = PlantParams(rigid_arm=True, contact_stiffness=1e8)
     diagram, yb = build_plant_diagram(params=params, accelerometer=False)
     robot = yb.robot
