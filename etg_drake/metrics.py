@@ -135,6 +135,8 @@ def compute_metrics(
     ``sim_time_s`` defaults to the last logged time of q.  Missing signals
     give None for the figures that need them (a run that failed early
     still gets a metrics file).  Extra keys: ``task_time_first_reach_s``,
+    ``max_error_after_first_reach_m`` (the largest ‖k(q) − p_f‖ after the first entry: how far the
+    tip leaves the tolerance ball again),
     ``tip_accel_peak``, ``nonholonomic_residual_max_rows``,
     ``tau_limited_index``, ``eps_tau``, ``gravity_removal``,
     ``n_samples``, ``accel_rate_hz``; with tracking (a ``reference`` signal in the log)
@@ -155,12 +157,13 @@ def compute_metrics(
         distance = np.linalg.norm(tip_positions(q, robot) - target[None, :], axis=1)
         t_task = task_time(q_t, distance, tolerance_m)
         t_first = first_reach_time(q_t, distance, tolerance_m)
+        excursion = float(np.max(distance[q_t >= t_first])) if math.isfinite(t_first) else NAN
         final_err = float(distance[-1])
         margin_min = float(np.min([np.min(joint_limit_distances(row, robot)) for row in q]))
         manip0 = manipulability(q[0, ARM], robot)
         manip1 = manipulability(q[-1, ARM], robot)
     else:
-        t_task = t_first = final_err = margin_min = manip0 = manip1 = NAN
+        t_task = t_first = excursion = final_err = margin_min = manip0 = manip1 = NAN
     reached = bool(math.isfinite(final_err) and final_err < tolerance_m and math.isfinite(t_task))
     true_tip = true_tip_task(log, target, tolerance_m)
 
@@ -239,6 +242,7 @@ def compute_metrics(
         "wall_time_s": None if wall_time_s is None else float(wall_time_s),
         # Extras.
         "task_time_first_reach_s": t_first,
+        "max_error_after_first_reach_m": excursion,
         "tip_accel_peak": acc_peak,
         "vibration_band_hz": list(VIBRATION_BAND_HZ),
         "nonholonomic_residual_max_rows": nh_rows,

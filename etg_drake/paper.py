@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from etg_drake.analysis import DEFAULT_TOLERANCE_M, band_rms, first_reach_time, rms
+from etg_drake.analysis import DEFAULT_TOLERANCE_M, band_rms, rms
 from etg_drake.metrics import signal, tip_positions
 from etg_drake.params import RobotParams
 from etg_drake.plant.params import PlantParams
@@ -139,10 +139,12 @@ PLANT_KEYS = (
     "status",
     "task_time_s",
     "task_time_first_reach_s",
+    "max_error_after_first_reach_m",
     "task_time_true_tip_s",
     "final_position_error_m",
     "final_position_error_true_tip_m",
     "tip_deflection_static_m",
+    "residual_tip_deflection_rms_m",
     "tau_limit_excess",
     "u_initial",
     "tip_accel_rms",
@@ -187,10 +189,14 @@ def plants_table(plants: Mapping[str, Any]) -> str:
         row("run status", "status"),
         row("task time on k(q) (encoder side), s", "task_time_s"),
         row("first time within tolerance on k(q), s", "task_time_first_reach_s"),
+        row("largest error on k(q) after that first entry, mm", "max_error_after_first_reach_m", ".2f", 1e3),
         row("task time on the true (link-side) tip, s", "task_time_true_tip_s"),
         row("final error on k(q), mm", "final_position_error_m", ".2f", 1e3),
         row("final error of the true tip, mm", "final_position_error_true_tip_m", ".2f", 1e3),
         row("gears' static sag at the tip after the task, mm", "tip_deflection_static_m", ".2f", 1e3),
+        row(
+            "residual tip vibration RMS over the next second, µm", "residual_tip_deflection_rms_m", ".1f", 1e6
+        ),
         row("peak wheel torque τ_φ₁ / τ_φ₂, N·m", "wheel_tau_peak"),
         row("largest excess over the limits, N·m", "tau_limit_excess"),
         row("u(0)", "u_initial"),
@@ -278,15 +284,6 @@ def u_rate_by_headroom(log: Mapping[str, Any]) -> tuple[float, float]:
     return mean(far), mean(near)
 
 
-def excursion_after_first_reach(log: Mapping[str, Any], robot: RobotParams, tolerance: float) -> float:
-    """Largest ‖k(q) − p_f‖ after the tip first came within ``tolerance``, m (NaN if it never did)."""
-    t, q = signal(log, "q", 9)
-    target = np.asarray(log["target"], dtype=float).reshape(3)
-    dist = np.linalg.norm(tip_positions(q, robot) - target, axis=1)
-    t1 = first_reach_time(t, dist, tolerance)
-    return float(np.max(dist[t >= t1])) if math.isfinite(t1) else float("nan")
-
-
 def _pct(x: float) -> str:
     return f"{100.0 * x:+.1f} %"
 
@@ -336,11 +333,7 @@ def paper_comparison(
 
     t_etg, t_etgr = _num(etg["task_time_s"]), _num(etgr.get("task_time_s"))
     first_r = _num(etgr.get("task_time_first_reach_s"))
-    out_r = (
-        excursion_after_first_reach(logs["etg_rigid"], robot, tol_mm * 1e-3)
-        if "etg_rigid" in logs
-        else math.nan
-    )
+    out_r = _num(etgr.get("max_error_after_first_reach_m"))
     measured = f"{_fmt(t_etgr)} s welded (first entry {_fmt(first_r)} s), {_fmt(t_etg)} s elastic"
     ratio_r = _ratio(t_etgr, t_tgr)
     if _within(t_etgr, paper_t["etg"], PAPER_TIME_BAND):
