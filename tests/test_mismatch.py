@@ -34,7 +34,8 @@ def test_etg_with_tracking_reaches_the_target_and_holds_the_wheel_limits(plant: 
     assert m["vcc_infeasible_steps"] == 0
     # the generator's reference reaches the target too, and the robot stayed near it
     assert m["reference_final_position_error_m"] < sc.tolerance_m
-    assert max(m["tracking_error_max"][2:]) < 0.5  # arm joints, rad (the payload's initial sag: 0.30)
+    # arm joints, rad: measured 0.024 (payload, q₄), 0.002–0.007 otherwise (elastic arm, tracking at 3 Hz)
+    assert max(m["tracking_error_max"][2:]) < 0.05
     # the controller's model is nominal: the plant's own perturbed parameters never reach it
     assert outcome.built.rigid_model.total_mass() == pytest.approx(27.807, abs=1e-6)
 
