@@ -59,6 +59,8 @@ def test_split_invariance_at_the_zeros_of_eq9(run: IdealRun) -> None:
 
 
 def test_task_time_matches_paper_tg_time_with_default_tolerance(run: IdealRun) -> None:
+    """By construction: the 3.7 mm tolerance was chosen to give the paper's 7.13 s here (paper-notes 11);
+    the test guards that choice, not an agreement with the paper."""
     dist = np.linalg.norm(run.tip - TARGET, axis=1)
     assert task_time(run.t, dist) == pytest.approx(7.13, abs=0.011)
 
