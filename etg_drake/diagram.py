@@ -7,11 +7,18 @@
     etg_timewarp (not in the paper): e's terms ─► WarpDirections ─► DP ─► VCC (σ, β) ─► TS ─► DM …,
           with a LookAhead (prediction from the state, σ cap and β_des) into VCC
 
-With ``controller.tracking.enabled`` (not in the paper) the generator reads a
-reference model instead of the plant, and a tracking PID makes the robot follow it:
+What the generator closes on is the reference seam (:func:`add_reference`, one builder per
+variant of the scenario's ``reference``, etg_drake/reference.py).  The paper's loop is
+``StateFeedback`` (above).  With ``OnlineReference`` (not in the paper; what
+``controller.tracking.enabled`` selects) the generator reads a reference model instead of the
+plant, and a tracking PID makes the robot follow it:
 
     ReferenceModel x_r ─► ErrorBlock ─► TG ─► JointTracking (+ N ν̈_fb from x_r − x) ─► DP / TS ─► DM
           ▲───────────────── q̈ of Eq. (17) at x_r (TG's directions, u) ◄──┘
+
+With ``TrajectoryReference`` an offline q(t) replaces the generator:
+
+    TrajectoryReferenceSource [q; q̇](t), [−q̈(t); 0] ─► JointTracking ─► TS (u ≡ 1) ─► DM
 
 The controller blocks are direct-feedthrough functions of the sampled plant
 state; the zero-order holds sample the chain every ``controller.period`` and
@@ -26,7 +33,7 @@ from collections.abc import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
@@ -39,6 +46,7 @@ from etg_drake.coordinates import N_CONTROLS
 from etg_drake.plant.elastic_log import ElasticSignals
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.plant.youbot import YoubotPlant, actuation_gain_matrix, add_youbot_plant
+from etg_drake.reference import OnlineReference, ReferenceSource, StateFeedback, TrajectoryReference
 from etg_drake.scenario import Scenario
 from etg_drake.systems import (
     DynamicModel,
@@ -49,6 +57,7 @@ from etg_drake.systems import (
     RigidDynamics,
     StateProjection,
     TrajectoryGenerator,
+    TrajectoryReferenceSource,
     TrajectoryScaling,
     VirtualControlCalculator,
 )
@@ -56,7 +65,8 @@ from etg_drake.systems._ports import as_drake
 from etg_drake.systems.time_warp import LookAhead, WarpControl, WarpDirections, WarpParameters, WarpScaling
 
 LOGGED = ("q", "qdot", "tau", "u", "error", "accel", "deflection", "tip_true")
-"""Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``); with tracking also
+"""Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``; ``error`` only where a
+generator is built); with a tracking reference also
 ``reference`` (x_r, 18) and ``nu_ddot`` (the feedback acceleration, 6).  ``deflection`` is the
 gears' δ (4), ``tip_true`` the link-side tip (3), next to the encoder-side k(q) of ``q``."""
 
@@ -70,10 +80,16 @@ class BuiltDiagram:
     youbot: YoubotPlant
     blocks: dict[str, LeafSystem]
     """The controller's blocks by their Fig. 1–2 names: projection, error, tg, dynamics, dp, vcc, ts, dm
-    (and reference, tracking when tracking is enabled)."""
+    (reference, tracking with a tracking reference; no error, tg, dp, vcc with ``TrajectoryReference``)."""
     loggers: dict[str, VectorLogSink]
     """One logger per entry of :data:`LOGGED`."""
     rigid_model: RigidModel
+
+    def start_reference(self, context: Context, x: np.ndarray) -> None:
+        """Start a reference that has state (the reference model) at [q; q̇] = ``x``, where the robot rests."""
+        ref = self.blocks.get("reference")
+        if isinstance(ref, ReferenceModel):
+            ref.GetMyMutableContextFromRoot(context).SetDiscreteState(as_drake(x))
 
 
 PLANT_BOX = "youBot"
@@ -97,50 +113,161 @@ def _add_plant_box(builder: DiagramBuilder, scenario: Scenario) -> tuple[YoubotP
     return yb, box
 
 
-def _add_time_warp(
-    builder: DiagramBuilder,
-    add: Callable[[str, LeafSystem], LeafSystem],
-    blocks: dict[str, LeafSystem],
-    scenario: Scenario,
-    rigid: RigidModel,
-) -> OutputPort:
-    """The blocks of ``etg_timewarp`` (docs/controller.md, "The time-warped generator"); returns u."""
+def _add_time_warp(parts: _Parts, state: OutputPort) -> OutputPort:
+    """The blocks of ``etg_timewarp`` (docs/controller.md, "The time-warped generator") on ``state``
+    (the generator's [q; q̇]); returns u."""
+    add, blocks, scenario = parts.add, parts.blocks, parts.scenario
     robot, ctrl, target = scenario.robot, scenario.controller, scenario.target_array
     paper_damping = ctrl.time_warp.paper_damping
     dirs = add("TW_directions", WarpDirections(target, robot, ctrl))
     dp = add("DP", WarpParameters(paper_damping))
     vcc = add("VCC", WarpControl(ctrl))
-    look = add("look_ahead", LookAhead(target, robot, ctrl, rigid))
+    look = add("look_ahead", LookAhead(target, robot, ctrl, parts.rigid))
     ts = add("TS", WarpScaling(paper_damping))
-    proj, err, dyn = blocks["projection"], blocks["error"], blocks["dynamics"]
+    err, dyn = blocks["error"], blocks["dynamics"]
     blocks.update(warp_directions=dirs, dp=dp, vcc=vcc, lookahead=look, ts=ts)
     wiring = (  # (from block, its output port, to block, its input port)
         (err, "terms", dirs, "terms"),
         (dirs, "directions", dp, "directions"),
         (dyn, "dynamics", dp, "dynamics"),
-        (proj, "state", dp, "state"),
         (dp, "coef", vcc, "coef"),
         (err, "e", vcc, "e"),
         (look, "bound", vcc, "bound"),
-        (proj, "state", look, "state"),
         (vcc, "warp", look, "warp"),
         (dirs, "directions", ts, "directions"),
-        (proj, "state", ts, "state"),
         (vcc, "warp", ts, "warp"),
     )
     for src, out, dst, inp in wiring:
-        builder.Connect(src.GetOutputPort(out), dst.GetInputPort(inp))
+        parts.builder.Connect(src.GetOutputPort(out), dst.GetInputPort(inp))
+    for dst in (dp, look, ts):
+        parts.builder.Connect(state, dst.GetInputPort("state"))
     return vcc.GetOutputPort("u")
+
+
+@dataclasses.dataclass
+class _Parts:
+    """What the reference seam's builders wire into: the builder and the blocks every variant shares."""
+
+    builder: DiagramBuilder
+    add: Callable[[str, LeafSystem], LeafSystem]
+    blocks: dict[str, LeafSystem]
+    scenario: Scenario
+    rigid: RigidModel
+
+    def port(self, block: str, name: str) -> OutputPort:
+        return self.blocks[block].GetOutputPort(name)
+
+    def connect(self, src: OutputPort, block: str, name: str) -> None:
+        self.builder.Connect(src, self.blocks[block].GetInputPort(name))
+
+
+def _add_generator(parts: _Parts, state: OutputPort) -> OutputPort:
+    """The error block and TG on ``state`` (the robot's or the reference's [q; q̇]); returns directions."""
+    sc = parts.scenario
+    err = parts.add("error_e", ErrorBlock(sc.target_array, sc.robot, sc.controller))
+    tg = parts.add("TG", TrajectoryGenerator(sc.target_array, sc.robot, sc.controller))
+    parts.blocks.update(error=err, tg=tg)
+    parts.builder.Connect(state, err.GetInputPort("state"))
+    parts.builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
+    return tg.GetOutputPort("directions")
+
+
+def _add_virtual_control(parts: _Parts, directions: OutputPort) -> OutputPort:
+    """u: DP and VCC (Eqs. 18–22) reading ``directions`` for the ETG, u ≡ 1 for the TG; returns u."""
+    if parts.scenario.generator != "etg":
+        return parts.add("u_identically_one", ConstantVectorSource(as_drake([1.0]))).get_output_port()
+    dp = parts.add("DP", DynamicParameters())
+    vcc = parts.add("VCC", VirtualControlCalculator(parts.scenario.controller))
+    parts.blocks.update(dp=dp, vcc=vcc)
+    parts.builder.Connect(directions, dp.GetInputPort("directions"))
+    parts.connect(parts.port("dynamics", "dynamics"), "dp", "dynamics")
+    parts.builder.Connect(dp.GetOutputPort("ab"), vcc.GetInputPort("ab"))
+    parts.connect(parts.port("error", "e"), "vcc", "e")
+    return vcc.GetOutputPort("u")
+
+
+def _add_scaling(parts: _Parts, directions: OutputPort, u: OutputPort) -> None:
+    """TS (Eq. 17) from ``directions`` and u into DM."""
+    ts = parts.add("TS", TrajectoryScaling())
+    parts.blocks["ts"] = ts
+    parts.builder.Connect(directions, ts.GetInputPort("directions"))
+    parts.builder.Connect(u, ts.GetInputPort("u"))
+    parts.connect(ts.GetOutputPort("qddot"), "dm", "qddot")
+
+
+def _add_tracking(parts: _Parts, reference: OutputPort, directions: OutputPort) -> OutputPort:
+    """The joint-level loop on ``reference`` (x_r, 18) shifting ``directions``; returns the shifted ones."""
+    ctrl = parts.scenario.controller
+    track = parts.add("joint_tracking", JointTracking(ctrl.tracking, ctrl.period))
+    parts.blocks["tracking"] = track
+    parts.builder.Connect(reference, track.GetInputPort("reference"))
+    parts.connect(parts.port("projection", "state"), "tracking", "state")
+    parts.connect(parts.port("dynamics", "dynamics"), "tracking", "dynamics")
+    parts.builder.Connect(directions, track.GetInputPort("directions"))
+    return track.GetOutputPort("directions")
+
+
+def _close_on_robot(source: StateFeedback, parts: _Parts) -> OutputPort:
+    """The paper's loop: the generator on the robot's state (Figs. 1–2); returns u."""
+    robot_state = parts.port("projection", "state")
+    directions = _add_generator(parts, robot_state)
+    if parts.scenario.generator == "etg_timewarp":
+        u = _add_time_warp(parts, robot_state)
+        parts.connect(parts.port("ts", "qddot"), "dm", "qddot")
+        return u
+    u = _add_virtual_control(parts, directions)
+    if parts.scenario.generator == "etg":
+        _add_scaling(parts, directions, u)
+    else:
+        parts.connect(parts.port("tg", "qddot"), "dm", "qddot")
+    return u
+
+
+def _track_reference_model(source: OnlineReference, parts: _Parts) -> OutputPort:
+    """The generator on a reference model x_r, which the robot tracks; returns u."""
+    sc = parts.scenario
+    x_init = np.concatenate([sc.q0_array, np.zeros(len(sc.q0))])
+    ref = parts.add("reference_model", ReferenceModel(x_init, sc.controller.period))
+    parts.blocks["reference"] = ref
+    raw = _add_generator(parts, ref.GetOutputPort("state"))
+    directions = _add_tracking(parts, ref.GetOutputPort("state"), raw)
+    u = _add_virtual_control(parts, directions)
+    _add_scaling(parts, directions, u)
+    parts.builder.Connect(raw, ref.GetInputPort("directions"))
+    parts.builder.Connect(u, ref.GetInputPort("u"))
+    return u
+
+
+def _track_trajectory(source: TrajectoryReference, parts: _Parts) -> OutputPort:
+    """An offline q(t) tracked by the joint-level loop, q̈(t) the feed-forward; no generator; returns u ≡ 1."""
+    ref = parts.add("reference_trajectory", TrajectoryReferenceSource(source.load()))
+    parts.blocks["reference"] = ref
+    directions = _add_tracking(parts, ref.GetOutputPort("state"), ref.GetOutputPort("directions"))
+    u = parts.add("u_identically_one", ConstantVectorSource(as_drake([1.0]))).get_output_port()
+    _add_scaling(parts, directions, u)
+    return u
+
+
+def add_reference(source: ReferenceSource, parts: _Parts) -> OutputPort:
+    """The reference seam: build the scenario's variant (etg_drake.reference) into ``parts``; returns u.
+
+    Each variant wires what drives DM's ``qddot`` and returns the port of u (what ``u_hold`` logs).
+    """
+    if isinstance(source, StateFeedback):
+        return _close_on_robot(source, parts)
+    if isinstance(source, OnlineReference):
+        return _track_reference_model(source, parts)
+    if isinstance(source, TrajectoryReference):
+        return _track_trajectory(source, parts)
+    raise TypeError(f"unknown reference variant {type(source).__name__}")
 
 
 def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
     """The closed loop of the scenario's generator on the simulated youBot, with loggers (and Meshcat)."""
     period = scenario.controller.period
-    target = scenario.target_array
-    robot, ctrl = scenario.robot, scenario.controller
     builder = DiagramBuilder()
     yb, plant_box = _add_plant_box(builder, scenario)
-    rigid = RigidModel(robot, scenario.plant)
+    rigid = RigidModel(scenario.robot, scenario.plant)
 
     def add(name: str, system: LeafSystem) -> LeafSystem:
         builder.AddSystem(system)
@@ -148,57 +275,14 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         return system
 
     proj = add("state_projection", StateProjection(yb.state_map, period))
-    err = add("error_e", ErrorBlock(target, robot, ctrl))
-    tg = add("TG", TrajectoryGenerator(target, robot, ctrl))
     dyn = add("rigid_dynamics", RigidDynamics(rigid))
     dm = add("DM", DynamicModel())
-    blocks: dict[str, LeafSystem] = {"projection": proj, "error": err, "tg": tg, "dynamics": dyn, "dm": dm}
+    blocks: dict[str, LeafSystem] = {"projection": proj, "dynamics": dyn, "dm": dm}
     builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
-    builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
-    tracking = ctrl.tracking.enabled
-    directions = tg.GetOutputPort("directions")  # what DP and TS scale
-    if tracking:
-        x_init = np.concatenate([scenario.q0_array, np.zeros(len(scenario.q0))])
-        ref = add("reference_model", ReferenceModel(x_init, period))
-        track = add("joint_tracking", JointTracking(ctrl.tracking, period))
-        blocks.update(reference=ref, tracking=track)
-        builder.Connect(ref.GetOutputPort("state"), err.GetInputPort("state"))
-        builder.Connect(tg.GetOutputPort("directions"), ref.GetInputPort("directions"))
-        builder.Connect(ref.GetOutputPort("state"), track.GetInputPort("reference"))
-        builder.Connect(proj.GetOutputPort("state"), track.GetInputPort("state"))
-        builder.Connect(dyn.GetOutputPort("dynamics"), track.GetInputPort("dynamics"))
-        builder.Connect(tg.GetOutputPort("directions"), track.GetInputPort("directions"))
-        directions = track.GetOutputPort("directions")
-    else:
-        builder.Connect(proj.GetOutputPort("state"), err.GetInputPort("state"))
-
-    if scenario.generator == "etg_timewarp":
-        u_port = _add_time_warp(builder, add, blocks, scenario, rigid)
-    elif scenario.generator == "etg":
-        dp = add("DP", DynamicParameters())
-        vcc = add("VCC", VirtualControlCalculator(ctrl))
-        blocks.update(dp=dp, vcc=vcc)
-        builder.Connect(directions, dp.GetInputPort("directions"))
-        builder.Connect(dyn.GetOutputPort("dynamics"), dp.GetInputPort("dynamics"))
-        builder.Connect(dp.GetOutputPort("ab"), vcc.GetInputPort("ab"))
-        builder.Connect(err.GetOutputPort("e"), vcc.GetInputPort("e"))
-        u_port = vcc.GetOutputPort("u")
-    else:
-        u_port = add("u_identically_one", ConstantVectorSource(as_drake([1.0]))).get_output_port()
-    if scenario.generator == "etg_timewarp":
-        builder.Connect(blocks["ts"].GetOutputPort("qddot"), dm.GetInputPort("qddot"))
-    elif scenario.generator == "etg" or tracking:
-        ts = add("TS", TrajectoryScaling())
-        blocks["ts"] = ts
-        builder.Connect(directions, ts.GetInputPort("directions"))
-        builder.Connect(u_port, ts.GetInputPort("u"))
-        builder.Connect(ts.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
-    else:
-        builder.Connect(tg.GetOutputPort("qddot"), dm.GetInputPort("qddot"))
-    if tracking:
-        builder.Connect(u_port, ref.GetInputPort("u"))
+    source = scenario.reference_source
+    u_port = add_reference(source, _Parts(builder, add, blocks, scenario, rigid))
 
     tau_hold = add("tau_hold", ZeroOrderHold(period, N_CONTROLS))
     u_hold = add("u_hold", ZeroOrderHold(period, 1))
@@ -213,13 +297,14 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         "qdot": LogVectorOutput(proj.GetOutputPort("qdot"), builder, period),
         "tau": LogVectorOutput(tau_hold.get_output_port(), builder, period),
         "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
-        "error": LogVectorOutput(err.GetOutputPort("e"), builder, period),
     }
+    if "error" in blocks:
+        loggers["error"] = LogVectorOutput(blocks["error"].GetOutputPort("e"), builder, period)
     if "lookahead" in blocks:
         loggers["warp"] = LogVectorOutput(blocks["vcc"].GetOutputPort("warp"), builder, period)
-    if tracking:
-        loggers["reference"] = LogVectorOutput(ref.GetOutputPort("state"), builder, period)
-        loggers["nu_ddot"] = LogVectorOutput(track.GetOutputPort("nu_ddot"), builder, period)
+    if "tracking" in blocks:
+        loggers["reference"] = LogVectorOutput(blocks["reference"].GetOutputPort("state"), builder, period)
+        loggers["nu_ddot"] = LogVectorOutput(blocks["tracking"].GetOutputPort("nu_ddot"), builder, period)
     elastic = add("elastic_signals", ElasticSignals(yb.plant, yb.state_map))
     builder.Connect(plant_box.GetOutputPort("state"), elastic.GetInputPort("plant_state"))
     builder.Connect(plant_box.GetOutputPort("body_poses"), elastic.GetInputPort("body_poses"))

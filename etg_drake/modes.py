@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from etg_drake.reference import is_tracking
+
 FloatArray = NDArray[np.float64]
 
 REST_S = 0.6
@@ -326,7 +328,7 @@ def identify_modes(scenario: Any) -> ModesResult:
     identified = [fit_axis(t, accel[:, a]) for a in range(3)] if t.size > 50 else [[], [], []]
     return ModesResult(
         scenario.generator,
-        bool(scenario.controller.tracking.enabled),
+        is_tracking(scenario.reference_source),
         t,
         accel,
         identified,

@@ -31,6 +31,7 @@ from etg_drake.params import (
     load_params,
 )
 from etg_drake.plant.params import PlantParams
+from etg_drake.reference import ReferenceSource, TrajectoryReference, is_tracking, resolve_reference
 
 GENERATORS = ("tg", "etg", "etg_timewarp")
 
@@ -65,6 +66,15 @@ class Scenario:
     controller: ControllerParams = dataclasses.field(default_factory=experiment_controller)
     """Defaults to :func:`experiment_controller` (tracking on), not to ``ControllerParams()``."""
     plant: PlantParams = dataclasses.field(default_factory=PlantParams)
+    reference: ReferenceSource | None = None
+    """What the generator closes on (etg_drake/reference.py): ``!StateFeedback {}`` (the paper's loop),
+    ``!OnlineReference {}`` (the tracked reference model) or ``!TrajectoryReference {file: q.npz}`` (an
+    offline q(t), no generator).  None (the default) follows ``controller.tracking.enabled``."""
+
+    @property
+    def reference_source(self) -> ReferenceSource:
+        """The reference variant this scenario builds (``reference``, or the one tracking.enabled names)."""
+        return resolve_reference(self.reference, self.controller.tracking.enabled)
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` naming the first bad field and its allowed range."""
@@ -75,11 +85,16 @@ class Scenario:
         check_vector("target", self.target, N_TASK)
         if self.generator not in GENERATORS:
             raise ConfigError("generator", f"must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
-        if self.generator == "etg_timewarp" and self.controller.tracking.enabled:
+        source = self.reference_source
+        if self.generator == "etg_timewarp" and is_tracking(source):
+            field = "reference" if self.reference is not None else "controller.tracking.enabled"
             raise ConfigError(
-                "controller.tracking.enabled",
-                "tracking is available with generator tg or etg, not etg_timewarp; set it to false",
+                field,
+                "tracking is available with generator tg or etg, not etg_timewarp; "
+                + ("use !StateFeedback {}" if self.reference is not None else "set it to false"),
             )
+        if isinstance(source, TrajectoryReference):
+            source.load()
         check_positive("duration", self.duration)
         check_positive("tolerance_m", self.tolerance_m)
         ratio = self.controller.period / self.plant.time_step

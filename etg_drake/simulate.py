@@ -134,7 +134,9 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
     from etg_drake.model.generator import generator_terms
 
-    err = built.blocks["error"]  # E where the generator evaluates it: the robot, or the reference model
+    err = built.blocks.get("error")  # E where the generator evaluates it: the robot, or the reference model
+    if err is None:  # an offline reference: no generator, no E
+        return 1.0
     x = vector(err.GetInputPort("state"), err.GetMyContextFromRoot(context))
     q, qdot = x[:N_Q], x[N_Q:]
     sc = built.scenario
@@ -164,10 +166,7 @@ def run(
     plant_ctx = built.youbot.plant.GetMyMutableContextFromRoot(ctx)
     x_settled = settled_plant_state(scenario)
     built.youbot.plant.SetPositionsAndVelocities(plant_ctx, as_drake(x_settled))
-    ref = built.blocks.get("reference")
-    if ref is not None:  # the reference model starts where the robot rests
-        q0, qdot0 = built.youbot.to_paper(x_settled)
-        ref.GetMyMutableContextFromRoot(ctx).SetDiscreteState(as_drake(np.concatenate([q0, qdot0])))
+    built.start_reference(ctx, np.concatenate(built.youbot.to_paper(x_settled)))
     _prime_holds(built, ctx)
     if before_start is not None:
         before_start(built, sim)

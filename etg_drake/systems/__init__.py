@@ -6,27 +6,29 @@ Every output declares what it depends on (its inputs, and its discrete state
 where it has one, never time), so a value computed for a controller update is
 reused by the loggers that sample it, instead of being computed again.
 
-=========================  ==========================  ==============================
-block (paper)              file                        function
-=========================  ==========================  ==============================
-state → (q, q̇)             ``state_projection.py``     plant ``StateMap.to_paper_state``
-error e, k/HC/AC (Eq. 10)  ``error_block.py``          ``model.generator.ErrorModel``
-TG (Eq. 12)                ``trajectory_generator.py`` ``model.generator.directions_from_terms``
-M(q), c(q, q̇) (Eq. 13)     ``rigid_dynamics.py``       ``RigidModel.controller_terms``
-DP (Eq. 18)                ``dynamic_parameters.py``   ``dynamic_parameters_projected``
-VCC (Eqs. 19–22)           ``virtual_control.py``      ``model.virtual_control``
-TS (Eq. 17)                ``trajectory_scaling.py``   q̈ = −E⁻¹v₁ − u E⁻¹v₂
-DM (Eq. 15)                ``dynamic_model.py``        ``model.dynamics.controls_projected``
-reference model x_r        ``reference_model.py``      ``model.tracking.reference_step``
-tracking PID (ν̈_fb)        ``joint_tracking.py``       ``model.tracking``
-etg_timewarp blocks        ``time_warp.py``            ``model.time_warp``
-=========================  ==========================  ==============================
+=========================  ============================  ==============================
+block (paper)              file                          function
+=========================  ============================  ==============================
+state → (q, q̇)             ``state_projection.py``       plant ``StateMap.to_paper_state``
+error e, k/HC/AC (Eq. 10)  ``error_block.py``            ``model.generator.ErrorModel``
+TG (Eq. 12)                ``trajectory_generator.py``   ``model.generator.directions_from_terms``
+M(q), c(q, q̇) (Eq. 13)     ``rigid_dynamics.py``         ``RigidModel.controller_terms``
+DP (Eq. 18)                ``dynamic_parameters.py``     ``dynamic_parameters_projected``
+VCC (Eqs. 19–22)           ``virtual_control.py``        ``model.virtual_control``
+TS (Eq. 17)                ``trajectory_scaling.py``     q̈ = −E⁻¹v₁ − u E⁻¹v₂
+DM (Eq. 15)                ``dynamic_model.py``          ``model.dynamics.controls_projected``
+reference model x_r        ``reference_model.py``        ``model.tracking.reference_step``
+tracking PID (ν̈_fb)        ``joint_tracking.py``         ``model.tracking``
+offline reference q(t)     ``trajectory_reference.py``   a pydrake ``Trajectory``
+etg_timewarp blocks        ``time_warp.py``              ``model.time_warp``
+=========================  ============================  ==============================
 
-The last two are not in the paper: with ``controller.tracking.enabled`` the
-generator runs on its own reference model and the robot tracks it
-(docs/controller.md, "Tracking the reference").  The ``time_warp.py`` blocks (DP, VCC, TS of the
-time-warped generator and its look-ahead) are ``generator: etg_timewarp``'s, not the paper's
-(docs/controller.md, "The time-warped generator").
+The last four are not in the paper: with the ``OnlineReference`` variant of the scenario's
+``reference`` (what ``controller.tracking.enabled`` selects) the generator runs on its own
+reference model and the robot tracks it (docs/controller.md, "Tracking the reference"); with
+``TrajectoryReference`` it tracks an offline q(t) ("The reference seam").  The
+``time_warp.py`` blocks (DP, VCC, TS of the time-warped generator and its look-ahead) are
+``generator: etg_timewarp``'s, not the paper's (docs/controller.md, "The time-warped generator").
 """
 
 from etg_drake.systems.dynamic_model import DynamicModel
@@ -37,6 +39,7 @@ from etg_drake.systems.reference_model import ReferenceModel
 from etg_drake.systems.rigid_dynamics import RigidDynamics
 from etg_drake.systems.state_projection import StateProjection
 from etg_drake.systems.trajectory_generator import TrajectoryGenerator
+from etg_drake.systems.trajectory_reference import TrajectoryReferenceSource
 from etg_drake.systems.trajectory_scaling import TrajectoryScaling
 from etg_drake.systems.virtual_control import VirtualControlCalculator
 
@@ -49,6 +52,7 @@ __all__ = [
     "RigidDynamics",
     "StateProjection",
     "TrajectoryGenerator",
+    "TrajectoryReferenceSource",
     "TrajectoryScaling",
     "VirtualControlCalculator",
 ]
