@@ -141,6 +141,7 @@ def _add_time_warp(parts: _Parts, state: OutputPort) -> OutputPort:
         parts.builder.Connect(src.GetOutputPort(out), dst.GetInputPort(inp))
     for dst in (dp, look, ts):
         parts.builder.Connect(state, dst.GetInputPort("state"))
+    parts.logged["warp"] = vcc.GetOutputPort("warp_held")
     return vcc.GetOutputPort("u")
 
 
@@ -153,6 +154,8 @@ class _Parts:
     blocks: dict[str, LeafSystem]
     scenario: Scenario
     rigid: RigidModel
+    logged: dict[str, OutputPort] = dataclasses.field(default_factory=dict)
+    """The signals a variant adds to the loggers (error, reference, nu_ddot, warp), by log name."""
 
     def port(self, block: str, name: str) -> OutputPort:
         return self.blocks[block].GetOutputPort(name)
@@ -169,6 +172,10 @@ def _add_generator(parts: _Parts, state: OutputPort) -> OutputPort:
     parts.blocks.update(error=err, tg=tg)
     parts.builder.Connect(state, err.GetInputPort("state"))
     parts.builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
+    # e beside the logged q: the robot's is held like q (StateProjection); a reference model's
+    # state is discrete, so its e at the logger's instant is this step's, already computed
+    robot = state is parts.port("projection", "state")
+    parts.logged["error"] = err.GetOutputPort("e_held" if robot else "e")
     return tg.GetOutputPort("directions")
 
 
@@ -204,6 +211,8 @@ def _add_tracking(parts: _Parts, reference: OutputPort, directions: OutputPort) 
     parts.connect(parts.port("projection", "state"), "tracking", "state")
     parts.connect(parts.port("dynamics", "dynamics"), "tracking", "dynamics")
     parts.builder.Connect(directions, track.GetInputPort("directions"))
+    parts.logged["reference"] = reference
+    parts.logged["nu_ddot"] = track.GetOutputPort("nu_ddot_held")
     return track.GetOutputPort("directions")
 
 
@@ -281,8 +290,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
-    source = scenario.reference_source
-    u_port = add_reference(source, _Parts(builder, add, blocks, scenario, rigid))
+    parts = _Parts(builder, add, blocks, scenario, rigid)
+    u_port = add_reference(scenario.reference_source, parts)
 
     tau_hold = add("tau_hold", ZeroOrderHold(period, N_CONTROLS))
     u_hold = add("u_hold", ZeroOrderHold(period, 1))
@@ -298,13 +307,9 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         "tau": LogVectorOutput(tau_hold.get_output_port(), builder, period),
         "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
     }
-    if "error" in blocks:
-        loggers["error"] = LogVectorOutput(blocks["error"].GetOutputPort("e"), builder, period)
-    if "lookahead" in blocks:
-        loggers["warp"] = LogVectorOutput(blocks["vcc"].GetOutputPort("warp"), builder, period)
-    if "tracking" in blocks:
-        loggers["reference"] = LogVectorOutput(blocks["reference"].GetOutputPort("state"), builder, period)
-        loggers["nu_ddot"] = LogVectorOutput(blocks["tracking"].GetOutputPort("nu_ddot"), builder, period)
+    for name in ("error", "warp", "reference", "nu_ddot"):  # the order of the logs before the seam
+        if name in parts.logged:
+            loggers[name] = LogVectorOutput(parts.logged[name], builder, period)
     elastic = add("elastic_signals", ElasticSignals(yb.plant, yb.state_map))
     builder.Connect(plant_box.GetOutputPort("state"), elastic.GetInputPort("plant_state"))
     builder.Connect(plant_box.GetOutputPort("body_poses"), elastic.GetInputPort("body_poses"))

@@ -134,10 +134,10 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
     from etg_drake.model.generator import generator_terms
 
-    err = built.blocks.get("error")  # E where the generator evaluates it: the robot, or the reference model
+    err = built.blocks.get("error")  # E where the generator evaluated it last: the robot, or the reference
     if err is None:  # an offline reference: no generator, no E
         return 1.0
-    x = vector(err.GetInputPort("state"), err.GetMyContextFromRoot(context))
+    x = vector(err.GetOutputPort("state_held"), err.GetMyContextFromRoot(context))
     q, qdot = x[:N_Q], x[N_Q:]
     sc = built.scenario
     return float(np.linalg.cond(generator_terms(q, qdot, sc.target_array, sc.robot, sc.controller).E))

@@ -171,7 +171,7 @@ def test_joint_tracking_block_equals_the_kernels_and_integrates() -> None:
     blk.GetInputPort("dynamics").FixValue(ctx, DynamicsTerms(z9, np.zeros(N_Q), n, n, z6, z6, np.zeros(6)))
     blk.GetInputPort("directions").FixValue(ctx, d)
     s0 = RNG.normal(size=2 * N_CONTROLS)
-    ctx.SetDiscreteState(s0)
+    ctx.SetDiscreteState(0, s0)
     fb, w, ep = _expected_feedback(tracking_gains(PARAMS, H), x_r, x, s0)
     np.testing.assert_allclose(blk.GetOutputPort("nu_ddot").Eval(ctx), fb)
     out = blk.GetOutputPort("directions").Eval(ctx)
@@ -180,6 +180,7 @@ def test_joint_tracking_block_equals_the_kernels_and_integrates() -> None:
     state = blk.AllocateDiscreteVariables()
     blk.CalcForcedDiscreteVariableUpdate(ctx, state)
     np.testing.assert_allclose(state.get_vector(0).CopyToVector(), [*(s0[:N_CONTROLS] + H * ep), *w])
+    np.testing.assert_allclose(state.get_vector(1).CopyToVector(), fb)  # the held ν̈_fb, for the logger
 
 
 def test_tracking_loop_follows_its_reference_on_the_nominal_robot() -> None:

@@ -6,16 +6,20 @@ from typing import Any
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, Context, LeafSystem
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import N_Q
 from etg_drake.model.generator import ErrorModel, ErrorTerms
 from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.systems._ports import set_vector, value, vector
+from etg_drake.systems._ports import set_discrete, set_vector, value, vector
 
 
 class ErrorBlock(LeafSystem):
-    """Input ``state`` = [q; q̇] (18); outputs ``e`` (9) and ``terms`` (:class:`ErrorTerms`, for TG).
+    """Input ``state`` = [q; q̇] (18); outputs ``e`` (9), ``terms`` (:class:`ErrorTerms`, for TG),
+    and ``e_held`` (9), ``state_held`` (18): the e and the [q; q̇] of the last controller step, held
+    in discrete state (sampled every ``period`` and at initialization), for a logger of the
+    robot's e beside the held q of :class:`~etg_drake.systems.StateProjection` and for the run's
+    fault check on cond(E).
 
     ``terms`` carries, besides e, the derivative pieces from which TG builds
     E, v₁ and v₂, so they are computed once per step.
@@ -32,9 +36,15 @@ class ErrorBlock(LeafSystem):
             self._calc_terms,
             prerequisites_of_calc={self.all_input_ports_ticket()},
         )
-        self.DeclareVectorOutputPort(
+        self._e = self.DeclareVectorOutputPort(
             "e", N_Q, self._calc_e, prerequisites_of_calc={self.all_input_ports_ticket()}
         )
+        self._held = self.DeclareDiscreteState(N_Q)
+        self._state_held = self.DeclareDiscreteState(2 * N_Q)
+        self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareStateOutputPort("e_held", self._held)
+        self.DeclareStateOutputPort("state_held", self._state_held)
 
     def _calc_terms(self, context: Any, output: Any) -> None:
         output.set_value(self._model(vector(self._state, context)))
@@ -42,3 +52,8 @@ class ErrorBlock(LeafSystem):
     def _calc_e(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)
         set_vector(output, terms.error)
+
+    def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
+        set_discrete(state, self._held, vector(self._e, context))
+        set_discrete(state, self._state_held, vector(self._state, context))
+        return EventStatus.Succeeded()

@@ -9,7 +9,7 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Even
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.model.tracking import feedback_into, shifted_directions_into, tracking_gains
 from etg_drake.params import TrackingParams
-from etg_drake.systems._ports import discrete, discrete_view, set_discrete, storage, value, vector
+from etg_drake.systems._ports import discrete, discrete_view, set_discrete, set_vector, storage, value, vector
 from etg_drake.systems.rigid_dynamics import DynamicsTerms
 
 
@@ -19,9 +19,13 @@ class JointTracking(LeafSystem):
 
     * ``directions`` (18): [E⁻¹v₁ − N ν̈_fb, E⁻¹v₂], what DP and TS read instead of TG's, so that
       the feedback is part of b (Eq. 18) and VCC limits the torque with it;
-    * ``nu_ddot`` (6): the feedback acceleration ν̈_fb on (φ₁, φ₂, q₁…q₄).
+    * ``nu_ddot`` (6): the feedback acceleration ν̈_fb on (φ₁, φ₂, q₁…q₄);
+    * ``feedback`` (18): [ν̈_fb, w, ν_r − ν] (6 each), computed once per step, what the other two
+      outputs and the update read;
+    * ``nu_ddot_held`` (6): the ν̈_fb of the last controller step (discrete state, for the logger).
 
-    State: [∫(ν_r − ν) dt (6), the low-passed velocity error w (6)], updated every ``period``.
+    State: [∫(ν_r − ν) dt (6), the low-passed velocity error w (6)] and the held ν̈_fb, updated
+    every ``period`` from ``feedback`` (the held ν̈_fb also at initialization).
     """
 
     def __init__(self, params: TrackingParams, period: float) -> None:
@@ -34,18 +38,25 @@ class JointTracking(LeafSystem):
         self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
         self._state = self.DeclareDiscreteState(2 * N_CONTROLS)
         self._state_i = int(self._state)
+        self._held = self.DeclareDiscreteState(N_CONTROLS)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
-        deps = {self.all_input_ports_ticket(), self.xd_ticket()}
+        self.DeclareInitializationDiscreteUpdateEvent(self._hold)
+        deps = {self.all_input_ports_ticket(), self.discrete_state_ticket(self._state)}
         self._fb = self.DeclareVectorOutputPort(
-            "nu_ddot", N_CONTROLS, self._calc_fb, prerequisites_of_calc=deps
+            "feedback", 3 * N_CONTROLS, self._calc_feedback, prerequisites_of_calc=deps
+        )
+        self._nu_ddot = self.DeclareVectorOutputPort(
+            "nu_ddot", N_CONTROLS, self._calc_nu_ddot, prerequisites_of_calc=deps
         )
         self.DeclareVectorOutputPort("directions", 2 * N_Q, self._calc_directions, prerequisites_of_calc=deps)
+        self.DeclareStateOutputPort("nu_ddot_held", self._held)
 
-    def _feedback(self, context: Context, nu_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """ν̈_fb for this step into ``nu_ddot`` (``feedback_into``); returns (w, ν_r − ν)."""
-        w, ep = np.empty(N_CONTROLS), np.empty(N_CONTROLS)
+    def _calc_feedback(self, context: Context, output: BasicVector) -> None:
+        """[ν̈_fb, w, ν_r − ν] of this step (``feedback_into``)."""
+        out = storage(output)
         g = self._gains
+        n = N_CONTROLS
         feedback_into.impl(
             vector(self._ref, context),
             vector(self._x, context),
@@ -54,22 +65,27 @@ class JointTracking(LeafSystem):
             g.kd,
             g.ki,
             g.alpha,
-            nu_ddot,
-            w,
-            ep,
+            out[:n],
+            out[n : 2 * n],
+            out[2 * n :],
         )
-        return w, ep
 
-    def _calc_fb(self, context: Context, output: BasicVector) -> None:
-        self._feedback(context, storage(output))
+    def _calc_nu_ddot(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, vector(self._fb, context)[:N_CONTROLS])
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
-        fb = vector(self._fb, context)
+        fb = vector(self._fb, context)[:N_CONTROLS]
         shifted_directions_into.impl(vector(self._dirs, context), dyn.n, fb, storage(output))
 
+    def _hold(self, context: Context, state: DiscreteValues) -> EventStatus:
+        set_discrete(state, self._held, vector(self._fb, context)[:N_CONTROLS])
+        return EventStatus.Succeeded()
+
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        w, ep = self._feedback(context, np.empty(N_CONTROLS))
-        integral = discrete(context, self._state)[:N_CONTROLS] + self._h * ep
-        set_discrete(state, self._state, np.concatenate([integral, w]))
+        fb = vector(self._fb, context)
+        n = N_CONTROLS
+        integral = discrete(context, self._state)[:n] + self._h * fb[2 * n :]
+        set_discrete(state, self._state, np.concatenate([integral, fb[n : 2 * n]]))
+        set_discrete(state, self._held, fb[:n])
         return EventStatus.Succeeded()

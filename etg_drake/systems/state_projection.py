@@ -2,22 +2,23 @@
 
 from __future__ import annotations
 
-import numpy as np
-from numpy.typing import NDArray
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import N_Q, THETA
 from etg_drake.plant.youbot import StateMap
-from etg_drake.systems._ports import set_discrete, set_vector, vector
+from etg_drake.systems._ports import discrete_view, set_discrete, set_vector, vector
 
 
 class StateProjection(LeafSystem):
     """Input ``plant_state``; outputs ``state`` = [q; q̇] (18, what the controller blocks read, like
     the ``estimated_state`` input of Drake's own controllers) and ``q``, ``qdot`` (9 each, for
-    loggers and users).
+    loggers and users): the [q; q̇] of the last controller step, held in discrete state.
 
-    The heading θ is unwrapped against the last sampled θ (discrete state,
-    updated every ``period``), so it stays continuous over full turns.
+    Every ``period`` (and at initialization) the update samples ``state`` into the held q and q̇,
+    and the heading θ of ``state`` is unwrapped against the held θ, so it stays continuous over
+    full turns.  The loggers read the held values, so a logged sample costs no projection: it is
+    the [q; q̇] the controller used at the step before, the same as evaluating ``state`` at the
+    logger's instant (the plant's state has changed before the controller's update reads it).
     """
 
     def __init__(self, state_map: StateMap, period: float) -> None:
@@ -25,39 +26,26 @@ class StateProjection(LeafSystem):
         self._map = state_map
         n_x = state_map.num_positions + state_map.num_velocities
         self._x = self.DeclareVectorInputPort("plant_state", n_x)
-        self._theta = self.DeclareDiscreteState(1)
-        self._theta_i = int(self._theta)
+        self._q = self.DeclareDiscreteState(N_Q)
+        self._qdot = self.DeclareDiscreteState(N_Q)
+        self._q_i = int(self._q)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        # q and qdot read this one cached projection, computed once per step
-        self._both = self.DeclareVectorOutputPort(
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self._state = self.DeclareVectorOutputPort(
             "state",
             2 * N_Q,
-            self._calc_both,
-            prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
+            self._calc_state,
+            prerequisites_of_calc={self.all_input_ports_ticket(), self.discrete_state_ticket(self._q)},
         )
-        self.DeclareVectorOutputPort(
-            "q", N_Q, self._calc_q, prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()}
-        )
-        self.DeclareVectorOutputPort(
-            "qdot",
-            N_Q,
-            self._calc_qdot,
-            prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()},
-        )
+        self.DeclareStateOutputPort("q", self._q)
+        self.DeclareStateOutputPort("qdot", self._qdot)
 
-    def _project(self, context: Context) -> NDArray[np.float64]:
-        theta_ref = float(context.get_discrete_state(self._theta_i).GetAtIndex(0))
-        return self._map.to_paper_state(vector(self._x, context), theta_ref)
-
-    def _calc_both(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, self._project(context))
-
-    def _calc_q(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, vector(self._both, context)[:N_Q])
-
-    def _calc_qdot(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, vector(self._both, context)[N_Q:])
+    def _calc_state(self, context: Context, output: BasicVector) -> None:
+        theta_ref = float(discrete_view(context, self._q_i)[THETA])
+        set_vector(output, self._map.to_paper_state(vector(self._x, context), theta_ref))
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        set_discrete(state, self._theta, [self._project(context)[THETA]])
+        x = vector(self._state, context)
+        set_discrete(state, self._q, x[:N_Q])
+        set_discrete(state, self._qdot, x[N_Q:])
         return EventStatus.Succeeded()

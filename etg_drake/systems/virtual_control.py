@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import CONTROL_NAMES, N_CONTROLS, N_Q
@@ -18,14 +19,19 @@ from etg_drake.model.virtual_control import (
     virtual_control_step,
 )
 from etg_drake.params import ControllerParams
-from etg_drake.systems._ports import as_drake, discrete, set_discrete, vector
+from etg_drake.systems._ports import as_drake, discrete, discrete_view, set_discrete, storage, vector
+
+VccState = namedview("VccState", ["u", "infeasible_steps"])
+"""VCC's discrete state: u of the last step and the count of steps with an empty Eq. (20) set."""
+Selection = namedview("Selection", ["u", "feasible"])
+"""VCC's ``selection`` output: this step's u and 1.0 if Eq. (20)'s intersection was non-empty, else 0.0."""
 
 
 class VirtualControlCalculator(LeafSystem):
-    """Inputs ``ab`` (12 = [a; b] of Eq. 18, from DP) and ``e`` (9, Eq. 10); outputs ``u`` (1) and
-    ``infeasible_steps`` (1, the count of steps whose Eq. (20) intersection was empty).
+    """Inputs ``ab`` (12 = [a; b] of Eq. 18, from DP) and ``e`` (9, Eq. 10); outputs ``selection``
+    (:data:`Selection`, computed once per step), ``u`` (1, its u) and ``state`` (:data:`VccState`).
 
-    State: [u of the last step, infeasible-step count], updated every ``period``.
+    State :data:`VccState`, updated every ``period`` from ``selection``.
     The output ``u`` is this step's value, from the last u, this step's a, b and
     ‖k − p_f‖ = ‖e[0:3]‖: u_rec by Eqs. (21)–(22), then Eq. (20).  The initial
     state is u = 1 for ``u_initial = "largest_feasible"`` (so u(0) is the largest
@@ -51,13 +57,15 @@ class VirtualControlCalculator(LeafSystem):
         self._state_i = int(self._state)
         self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)  # lets a caller (or a test) step it
-        self.DeclareVectorOutputPort(
-            "u", 1, self._calc_u, prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()}
+        deps = {self.all_input_ports_ticket(), self.xd_ticket()}
+        self._selection = self.DeclareVectorOutputPort(
+            "selection", len(Selection.get_fields()), self._calc_selection, prerequisites_of_calc=deps
         )
+        self.DeclareVectorOutputPort("u", 1, self._calc_u, prerequisites_of_calc=deps)
         self.DeclareStateOutputPort("state", self._state)
 
     def _select(self, context: Context) -> VirtualControl:
-        u_prev = float(context.get_discrete_state(self._state_i).GetAtIndex(0))
+        u_prev = float(VccState(discrete_view(context, self._state_i)).u)
         ab, e = vector(self._ab, context), vector(self._e, context)
         u, found = virtual_control_step.impl(
             ab, e, u_prev, self._idx, self._lo, self._hi, self._rho_min, self._rho_max, self._period
@@ -78,11 +86,18 @@ class VirtualControlCalculator(LeafSystem):
         b = [ab[i] for i in self._b_list]
         return select_virtual_control(a, b, self._lo_list, self._hi_list, u_rec)
 
+    def _calc_selection(self, context: Context, output: BasicVector) -> None:
+        vc = self._select(context)
+        out = Selection(storage(output))
+        out.u, out.feasible = vc.u, 1.0 if vc.feasible else 0.0
+
     def _calc_u(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, self._select(context).u)
+        output.SetAtIndex(0, Selection(vector(self._selection, context)).u)
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        vc = self._select(context)
-        count = float(discrete(context, self._state)[1])
-        set_discrete(state, self._state, [vc.u, count + (0.0 if vc.feasible else 1.0)])
+        sel = Selection(vector(self._selection, context))
+        new = VccState(discrete(context, self._state))
+        new.u = sel.u
+        new.infeasible_steps += 1.0 - sel.feasible
+        set_discrete(state, self._state, new[:])
         return EventStatus.Succeeded()

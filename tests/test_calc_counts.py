@@ -1,0 +1,90 @@
+"""Each block computes once per controller step: calc and update calls counted over short runs."""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import functools
+import inspect
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import LeafSystem
+from pydrake.trajectories import PiecewisePolynomial
+
+import etg_drake.plant.elastic_log
+import etg_drake.systems
+import etg_drake.systems.time_warp
+from etg_drake.params import ControllerParams
+from etg_drake.reference import TrajectoryReference
+from etg_drake.scenario import Scenario, paper_scenario
+from etg_drake.simulate import run
+
+DURATION = 0.1
+WORK = ("_calc", "_update", "_hold", "_select")
+"""Prefixes of the block methods that do a step's work (the calcs, the updates and what they call)."""
+
+
+def block_classes() -> set[type]:
+    modules = (etg_drake.systems, etg_drake.systems.time_warp, etg_drake.plant.elastic_log)
+    return {
+        obj
+        for mod in modules
+        for obj in vars(mod).values()
+        if inspect.isclass(obj) and issubclass(obj, LeafSystem) and obj.__module__.startswith("etg_drake")
+    }
+
+
+@pytest.fixture
+def counts(monkeypatch: pytest.MonkeyPatch) -> collections.Counter[str]:
+    """Calls of every work method of every block by ``Class.method`` (patched before the build)."""
+    counter: collections.Counter[str] = collections.Counter()
+
+    def counted(fn: Callable[..., Any], key: str) -> Callable[..., Any]:
+        @functools.wraps(fn)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            counter[key] += 1
+            return fn(*args, **kwargs)
+
+        return wrapper
+
+    for cls in block_classes():
+        for name, fn in list(vars(cls).items()):
+            if callable(fn) and name.startswith(WORK):
+                monkeypatch.setattr(cls, name, counted(fn, f"{cls.__name__}.{name}"))
+    return counter
+
+
+def offline() -> Scenario:
+    sc = paper_scenario("etg", duration=DURATION)
+    q0 = sc.q0_array
+    zero = np.zeros((9, 1))
+    traj = PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
+        [0.0, 0.1], [q0.reshape(9, 1), (q0 + 0.01).reshape(9, 1)], zero, zero
+    )
+    return dataclasses.replace(sc, reference=TrajectoryReference(trajectory=traj))
+
+
+SCENARIOS: dict[str, Callable[[], Scenario]] = {
+    "etg_tracking": lambda: paper_scenario("etg", duration=DURATION),
+    "etg_paper_loop": lambda: paper_scenario("etg", duration=DURATION, controller=ControllerParams()),
+    "tg_tracking": lambda: paper_scenario("tg", duration=DURATION),
+    "tg_paper_loop": lambda: paper_scenario("tg", duration=DURATION, controller=ControllerParams()),
+    "etg_timewarp": lambda: paper_scenario("etg_timewarp", duration=DURATION, controller=ControllerParams()),
+    "offline_trajectory": offline,
+}
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_no_block_computes_more_than_once_per_step(name: str, counts: collections.Counter[str]) -> None:
+    sc = SCENARIOS[name]()
+    outcome = run(sc)
+    assert outcome.status in ("ok", "not_reached"), outcome.detail
+    steps = round(DURATION / sc.controller.period)
+    assert counts["DynamicModel._calc"] >= steps  # the counting sees the run
+    # one call per step, at most two more at the ends: the initialization (or the run's priming) at
+    # t = 0 and the logger's sample at the end time (a time-dependent source there)
+    over = {key: n for key, n in counts.items() if n > steps + 2}
+    assert not over, f"more than once per step over {steps} steps: {over}"
