@@ -192,7 +192,7 @@ def test_the_interpreted_generated_dynamics_equal_the_compiled() -> None:
     rng = np.random.default_rng(3)
     q, v = rng.normal(size=9), rng.normal(size=9)
     outs = []
-    for fn in (_generated_rigid.controller_dynamics_into, rigid_model._GENERATED.impl):
+    for fn in (_generated_rigid.controller_dynamics_into, rigid_model._GENERATED):
         arrays = (np.empty((9, 9)), np.empty(9), np.empty((9, 6)), np.empty((6, 9)), np.empty(6))
         fn(q, v, 0.05, 0.15, 0.01, 50.0, 0.002, *arrays)
         outs.append(arrays)

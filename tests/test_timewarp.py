@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from etg_drake._jit import interpreted
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.errors import ConfigError
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
@@ -93,8 +94,8 @@ def test_feasible_set_compiled_and_interpreted_agree() -> None:
     for _ in range(100):
         coef = rng.normal(scale=0.3, size=N_COEF_ROWS * N_CONTROLS)
         a, b = np.empty(20), np.empty(20)
-        na = feasible_scales_into.impl(coef, IDX, LO, HI, -0.2, 1.0, 1e-12, a)
-        nb = feasible_scales_into.interpreted(coef, IDX, LO, HI, -0.2, 1.0, 1e-12, b)
+        na = feasible_scales_into(coef, IDX, LO, HI, -0.2, 1.0, 1e-12, a)
+        nb = interpreted(feasible_scales_into)(coef, IDX, LO, HI, -0.2, 1.0, 1e-12, b)
         assert na == nb
         np.testing.assert_allclose(a[: 2 * na], b[: 2 * nb], rtol=0, atol=1e-14)
 
@@ -265,7 +266,7 @@ def test_the_other_kernels_compiled_and_interpreted_agree() -> None:
             else (N_COEF_ROWS * N_CONTROLS if k is warp_coefficients_into else N_Q)
         )
         a, b = np.full(shape, np.nan), np.full(shape, np.nan)
-        k.impl(*args, a)  # type: ignore[operator]
-        k.interpreted(*args, b)  # type: ignore[operator]
+        k(*args, a)  # type: ignore[operator]
+        interpreted(k)(*args, b)  # type: ignore[operator]
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)
         assert np.all(np.isfinite(a))

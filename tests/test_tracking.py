@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from etg_drake._jit import compile_function
+from etg_drake._jit import compile_function, interpreted
 from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.model.dynamics import control_projection, controls
@@ -71,11 +71,11 @@ def _shifted(d: np.ndarray, n: np.ndarray, fb: np.ndarray) -> np.ndarray:
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "interpreted"])
 def test_the_tracking_kernels_are_the_pid_on_the_driven_coordinates(compiled: bool) -> None:
     """What the block runs every step (one loop each), compiled and interpreted."""
-    fb_k = compile_function(feedback_into.interpreted) if compiled else feedback_into.interpreted
+    fb_k = compile_function(interpreted(feedback_into)) if compiled else interpreted(feedback_into)
     shift_k = (
-        compile_function(shifted_directions_into.interpreted)
+        compile_function(interpreted(shifted_directions_into))
         if compiled
-        else shifted_directions_into.interpreted
+        else interpreted(shifted_directions_into)
     )
     g = tracking_gains(PARAMS, H)
     for _ in range(10):

@@ -25,7 +25,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from etg_drake._jit import JIT_ENV, LazyKernel, compile_function, jit_enabled
+from etg_drake._jit import JIT_ENV, compile_function, jit_enabled, kernel
 from etg_drake.model import _generated
 
 __all__ = ["ARRAY_KERNELS", "JIT_ENV", "KERNELS", "compiled", "interpreted", "jit_enabled"]
@@ -43,28 +43,15 @@ def interpreted(name: str) -> Any:
     return getattr(_generated, name)
 
 
-class _Lazy:
-    """Stands for a kernel until its first call, then puts the real one in this module's namespace
-    (callers look it up as ``_kernels.name`` on every call, so later calls go straight to it)."""
-
-    def __init__(self, name: str) -> None:
-        self.name = name
-
-    def __call__(self, *args: Any) -> Any:
-        fn = LazyKernel(interpreted(self.name)).impl  # compiled, or interpreted under ETG_DRAKE_JIT=0
-        globals()[self.name] = fn
-        return fn(*args)
-
-
 def compiled(name: str) -> Any:
-    """The compiled kernel ``name`` (compiling or loading it now), whatever ``ETG_DRAKE_JIT`` says."""
+    """The compiled kernel ``name`` (compiled on its first call), whatever ``ETG_DRAKE_JIT`` says."""
     return compile_function(interpreted(name))
 
 
-null_space_terms: Kernel = _Lazy("null_space_terms")
+null_space_terms: Kernel = kernel(_generated.null_space_terms)
 """See :func:`etg_drake.model._generated.null_space_terms`."""
-objective_terms: Kernel = _Lazy("objective_terms")
+objective_terms: Kernel = kernel(_generated.objective_terms)
 """See :func:`etg_drake.model._generated.objective_terms`."""
-tg_terms_into: Callable[..., None] = _Lazy("tg_terms_into")
+tg_terms_into: Callable[..., None] = kernel(_generated.tg_terms_into)
 """See :func:`etg_drake.model._generated.tg_terms_into`: the TG's generated terms from x = [q; q̇]
 and a constant array, written into an output array."""

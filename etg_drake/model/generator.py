@@ -237,7 +237,7 @@ class ErrorModel:
         e = np.empty(N_Q)
         rhs = np.empty((2, N_Q))
         lp, lv, lii = self.gains
-        assemble_error.impl(raw, qdot, self.target, c, s, self.w, lp, lv, lii, e, rhs)
+        assemble_error(raw, qdot, self.target, c, s, self.w, lp, lv, lii, e, rhs)
         return ErrorTerms(e, q, qdot, raw, rhs, (c, s, self.w), None)
 
 
@@ -316,7 +316,7 @@ def directions_into(terms: ErrorTerms, out: FloatArray) -> bool:
     if terms.raw is None or terms.rhs is None:
         return False
     c, s, w = terms.platform
-    return bool(block_solve.impl(terms.raw, c, s, w, terms.rhs, out))
+    return bool(block_solve(terms.raw, c, s, w, terms.rhs, out))
 
 
 def directions_from_terms(

@@ -85,12 +85,12 @@ def warp_directions_into(
     lp, lii = controller.lambda_p, controller.lambda_ii
     rhs3 = np.empty((3, N_Q))
     if terms.rhs is not None and terms.raw is not None:
-        warp_rhs_into.impl(terms.rhs, terms.error, lp, lii, rhs3)
+        warp_rhs_into(terms.rhs, terms.error, lp, lii, rhs3)
         c, s, w = terms.platform
-        if block_solve.impl(terms.raw, c, s, w, rhs3, out):
+        if block_solve(terms.raw, c, s, w, rhs3, out):
             return
     dense = terms.dense or generator_terms(terms.q, terms.qdot, target, robot, controller)
-    warp_rhs_into.impl(np.vstack([dense.v1, dense.v2]), dense.error, lp, lii, rhs3)
+    warp_rhs_into(np.vstack([dense.v1, dense.v2]), dense.error, lp, lii, rhs3)
     out[:] = _solve(dense.E, rhs3.T).T.reshape(-1)
 
 
@@ -309,7 +309,7 @@ def select_warp(
     """
     k = idx.shape[0]
     work = np.empty(4 * (2 * k + 1))
-    n = feasible_scales_into.impl(coef, idx, lo, hi, beta_des, x_max, tol, work)
+    n = feasible_scales_into(coef, idx, lo, hi, beta_des, x_max, tol, work)
     if n > 0:
         return WarpControl(pick_scale(work, n, x_rec), beta_des, True, False)
     cands = [x_rec, 0.0, x_max]

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,7 +41,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 
-from etg_drake._jit import LazyKernel
+from etg_drake._jit import kernel
 from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.model.dynamics import control_projection, controls, projected_dynamics
@@ -61,18 +62,18 @@ def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _load_generated() -> tuple[str, LazyKernel[..., None] | None]:
+def _load_generated() -> tuple[str, Callable[..., None] | None]:
     """(fingerprint, kernel) of the generated module; no kernel while the generator itself runs."""
     from etg_drake.plant import _generated_rigid
 
     fn = getattr(_generated_rigid, "controller_dynamics_into", None)
-    return _generated_rigid.MODEL_FINGERPRINT, None if fn is None else LazyKernel(fn)
+    return _generated_rigid.MODEL_FINGERPRINT, None if fn is None else kernel(fn)
 
 
 _GENERATED_FINGERPRINT, _GENERATED = _load_generated()
 
 
-def _generated_kernel(fingerprint: str) -> LazyKernel[..., None] | None:
+def _generated_kernel(fingerprint: str) -> Callable[..., None] | None:
     """The generated M, c writer if it was generated for this model, else None."""
     return _GENERATED if fingerprint == _GENERATED_FINGERPRINT else None
 
@@ -204,7 +205,7 @@ class RigidModel:
         pc = np.empty(6)
         coulomb, gain, viscous = self._fric
         r, d = self._rd
-        self._generated.impl(
+        self._generated(
             np.asarray(q, dtype=np.float64), np.asarray(qdot, dtype=np.float64), r, d, coulomb, gain, viscous,
             m, c, n, pm, pc,
         )  # fmt: skip

@@ -32,7 +32,7 @@ class DynamicParameters(LeafSystem):
     def _calc_ab(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
         # Eq. (18), written into the output's own storage
-        affine_controls_into.impl(dyn.pm, dyn.pc, vector(self._dirs, context), storage(output))
+        affine_controls_into(dyn.pm, dyn.pc, vector(self._dirs, context), storage(output))
 
     def _calc_a(self, context: Context, output: BasicVector) -> None:
         set_vector(output, vector(self._ab, context)[:N_CONTROLS])

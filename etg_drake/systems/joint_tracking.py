@@ -57,7 +57,7 @@ class JointTracking(LeafSystem):
         out = storage(output)
         g = self._gains
         n = N_CONTROLS
-        feedback_into.impl(
+        feedback_into(
             vector(self._ref, context),
             vector(self._x, context),
             discrete_view(context, self._state_i),
@@ -76,7 +76,7 @@ class JointTracking(LeafSystem):
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
         fb = vector(self._fb, context)[:N_CONTROLS]
-        shifted_directions_into.impl(vector(self._dirs, context), dyn.n, fb, storage(output))
+        shifted_directions_into(vector(self._dirs, context), dyn.n, fb, storage(output))
 
     def _hold(self, context: Context, state: DiscreteValues) -> EventStatus:
         set_discrete(state, self._held, vector(self._fb, context)[:N_CONTROLS])

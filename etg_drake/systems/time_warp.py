@@ -79,7 +79,7 @@ class WarpParameters(LeafSystem):
     def _calc(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
         qdot = vector(self._state, context)[N_Q:]
-        warp_coefficients_into.impl(
+        warp_coefficients_into(
             dyn.pm, dyn.pc, vector(self._dirs, context), qdot, self._paper, storage(output)
         )
 
@@ -196,9 +196,7 @@ class WarpScaling(LeafSystem):
     def _calc(self, context: Context, output: BasicVector) -> None:
         sigma, beta, _ = vector(self._warp, context).tolist()
         qdot = vector(self._state, context)[N_Q:]
-        warped_acceleration_into.impl(
-            vector(self._dirs, context), qdot, sigma, beta, self._paper, storage(output)
-        )
+        warped_acceleration_into(vector(self._dirs, context), qdot, sigma, beta, self._paper, storage(output))
 
 
 class LookAhead(LeafSystem):
@@ -249,10 +247,10 @@ class LookAhead(LeafSystem):
         d = warp_directions(self._model(x_p), self._target, self._robot, self._c)
         _, _, _, pm, pc = self._rigid.controller_terms(q, qdot)
         coef = np.empty(N_COEF_ROWS * N_CONTROLS)
-        warp_coefficients_into.impl(pm, pc, d, qdot, self._paper, coef)
+        warp_coefficients_into(pm, pc, d, qdot, self._paper, coef)
         lam = speed_bound(coef[3 * N_CONTROLS + self._lim.idx], self._lim.lo, self._lim.hi, self._fraction)
         qddot = np.empty(N_Q)
-        warped_acceleration_into.impl(d, qdot, sigma, 0.0, self._paper, qddot)
+        warped_acceleration_into(d, qdot, sigma, 0.0, self._paper, qddot)
         # semi-implicit Euler: reference_step with q̈ = −(E⁻¹v₁ + u E⁻¹v₂) for E⁻¹v₁ = −q̈, u = 0
         return reference_step(x_p, -qddot, qddot, 0.0, self._h), lam
 

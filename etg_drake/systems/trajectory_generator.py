@@ -49,4 +49,4 @@ class TrajectoryGenerator(LeafSystem):
 
     def _calc_qddot(self, context: Context, output: BasicVector) -> None:
         # −(E⁻¹v₁ + E⁻¹v₂): Eq. (17) at u = 1
-        scaled_acceleration_into.impl(vector(self._dirs, context), 1.0, storage(output))
+        scaled_acceleration_into(vector(self._dirs, context), 1.0, storage(output))

@@ -22,4 +22,4 @@ class TrajectoryScaling(LeafSystem):
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         u = float(vector(self._u, context)[0])
-        scaled_acceleration_into.impl(vector(self._dirs, context), u, storage(output))
+        scaled_acceleration_into(vector(self._dirs, context), u, storage(output))

@@ -67,7 +67,7 @@ class VirtualControlCalculator(LeafSystem):
     def _select(self, context: Context) -> VirtualControl:
         u_prev = float(VccState(discrete_view(context, self._state_i)).u)
         ab, e = vector(self._ab, context), vector(self._e, context)
-        u, found = virtual_control_step.impl(
+        u, found = virtual_control_step(
             ab, e, u_prev, self._idx, self._lo, self._hi, self._rho_min, self._rho_max, self._period
         )
         if found:
