@@ -111,7 +111,7 @@ def test_least_violating_prefers_larger_u_on_ties() -> None:
 
 @pytest.mark.parametrize("seed", range(4))
 def test_virtual_control_step_is_the_plain_chain_of_eqs20_to_22(seed: int) -> None:
-    """The VCC's compiled step (ρ, u_rec, Eq. 20 selection) against the plain functions it mirrors."""
+    """The VCC's compiled step (ρ, u_rec, Eq. 20 selection) against select_virtual_control."""
     from etg_drake.model.virtual_control import (
         growth_coefficient,
         recover,

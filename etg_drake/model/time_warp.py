@@ -325,7 +325,7 @@ def select_warp(
     for x in cands:
         g, f = torque_terms(coef, idx, x)
         # β = −brake_max w, w ∈ [0, 1]: Eq. (20)'s interval in w
-        w_lo, w_hi = feasible_interval((-brake_max * g).tolist(), f.tolist(), lo.tolist(), hi.tolist())
+        w_lo, w_hi = feasible_interval(-brake_max * g, f, lo, hi)
         if w_lo > w_hi:
             continue
         w_des = min(max(-beta_des / brake_max, w_lo), w_hi) if brake_max > 0.0 else 0.0

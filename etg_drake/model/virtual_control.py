@@ -41,39 +41,47 @@ def safety_margins(tau_min: FloatArray, tau_max: FloatArray, eps: float) -> tupl
     return lo + 0.5 * eps * span, hi - 0.5 * eps * span
 
 
+@kernel
 def growth_coefficient(distance: float, rho_min: float, rho_max: float) -> float:
     """ρ(t) of Eq. (22) for the task distance ‖k(q) − p_f‖."""
     return rho_max - (rho_max - rho_min) * math.exp(-distance)
 
 
+@kernel
 def recover(u: float, rho: float, dt: float) -> float:
     """u after one period of u̇ = (1 − u)/ρ (Eq. 21), integrated exactly."""
     return 1.0 - (1.0 - u) * math.exp(-dt / rho)
 
 
-def _floats(x: FloatArray | list[float]) -> list[float]:
-    """Python floats of an array or list (the per-step loops below run on Python floats)."""
-    return x if isinstance(x, list) else np.asarray(x, dtype=float).tolist()
-
-
-def feasible_interval(
-    a: FloatArray | list[float],
-    b: FloatArray | list[float],
-    lo: FloatArray | list[float],
-    hi: FloatArray | list[float],
-) -> tuple[float, float]:
+@kernel
+def feasible_interval(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> tuple[float, float]:
     """[u_lo, u_hi] = {u ∈ [0, 1] : lo ≤ a u + b ≤ hi for every i} (Eq. 20); u_lo > u_hi if empty."""
     u_lo, u_hi = U_MIN, U_MAX
-    for ai, bi, li, hi_i in zip(_floats(a), _floats(b), _floats(lo), _floats(hi), strict=True):
+    for i in range(a.shape[0]):
+        ai, bi, li, hi_i = a[i], b[i], lo[i], hi[i]
         if ai > 0.0:
-            u_lo = max(u_lo, (li - bi) / ai)
-            u_hi = min(u_hi, (hi_i - bi) / ai)
+            lo_i, up_i = (li - bi) / ai, (hi_i - bi) / ai
         elif ai < 0.0:
-            u_lo = max(u_lo, (hi_i - bi) / ai)
-            u_hi = min(u_hi, (li - bi) / ai)
+            lo_i, up_i = (hi_i - bi) / ai, (li - bi) / ai
         elif not li <= bi <= hi_i:
             return 1.0, 0.0
+        else:
+            continue
+        if lo_i > u_lo:  # Python's max/min: keep the first unless exceeded
+            u_lo = lo_i
+        if up_i < u_hi:
+            u_hi = up_i
     return u_lo, u_hi
+
+
+@kernel
+def clamp_recovering(u_lo: float, u_hi: float, u_rec: float) -> float:
+    """The u of a non-empty Eq. (20) set [u_lo, u_hi]: u_rec if inside, else the nearer end."""
+    if u_rec > u_hi:
+        return u_hi
+    if u_rec < u_lo:
+        return u_lo
+    return u_rec
 
 
 def worst_violation(u: float, a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> float:
@@ -111,22 +119,15 @@ class VirtualControl(NamedTuple):
 
 
 def select_virtual_control(
-    a: FloatArray | list[float],
-    b: FloatArray | list[float],
-    lo_eps: FloatArray | list[float],
-    hi_eps: FloatArray | list[float],
-    u_rec: float,
+    a: FloatArray, b: FloatArray, lo_eps: FloatArray, hi_eps: FloatArray, u_rec: float
 ) -> VirtualControl:
     """u for this step, given the recovering value u_rec (Eqs. 20, 21); see the module docstring."""
-    u_lo, u_hi = feasible_interval(a, b, lo_eps, hi_eps)
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    lo, hi = np.asarray(lo_eps, dtype=float), np.asarray(hi_eps, dtype=float)
+    u_lo, u_hi = feasible_interval(a, b, lo, hi)
     if u_lo > u_hi:
-        lo, hi = np.asarray(lo_eps, dtype=float), np.asarray(hi_eps, dtype=float)
-        return VirtualControl(least_violating(np.asarray(a), np.asarray(b), lo, hi), False)
-    if u_rec > u_hi:
-        return VirtualControl(u_hi, True)
-    if u_rec < u_lo:
-        return VirtualControl(u_lo, True)
-    return VirtualControl(u_rec, True)
+        return VirtualControl(least_violating(a, b, lo, hi), False)
+    return VirtualControl(clamp_recovering(u_lo, u_hi, u_rec), True)
 
 
 @kernel
@@ -142,36 +143,17 @@ def virtual_control_step(
     dt: float,
 ) -> tuple[float, bool]:
     """(u, True) for this step from ``ab`` = [a; b] (Eq. 18), e (Eq. 10) and the last u — what VCC
-    runs: ‖k − p_f‖ = ‖e[0:3]‖, ρ (Eq. 22), u_rec (Eq. 21), then :func:`select_virtual_control`
-    for the limited controls ``idx`` (Eq. 20), the same operations in the same order.
+    runs: ‖k − p_f‖ = ‖e[0:3]‖, ρ (Eq. 22), u_rec (Eq. 21), then Eq. (20) for the limited
+    controls ``idx``, by the functions above.
 
-    Returns (nan, False) when the intersection of Eq. (20) is empty: the caller then takes the
-    least-violating u by :func:`select_virtual_control`.  Compiled by numba (:mod:`etg_drake._jit`).
+    Returns (nan, False) when the intersection of Eq. (20) is empty: the caller then takes
+    :func:`least_violating` (as :func:`select_virtual_control` does).
     """
     ex, ey, ez = e[0], e[1], e[2]
-    dist = math.sqrt(ex * ex + ey * ey + ez * ez)
-    rho = rho_max - (rho_max - rho_min) * math.exp(-dist)  # growth_coefficient
-    u_rec = 1.0 - (1.0 - u_prev) * math.exp(-dt / rho)  # recover
+    rho = growth_coefficient(math.sqrt(ex * ex + ey * ey + ez * ez), rho_min, rho_max)
+    u_rec = recover(u_prev, rho, dt)
     n_c = ab.shape[0] // 2
-    u_lo, u_hi = U_MIN, U_MAX
-    for k in range(idx.shape[0]):  # feasible_interval (Python's max/min: keep the first unless exceeded)
-        ai, bi, li, hi_k = ab[idx[k]], ab[n_c + idx[k]], lo_eps[k], hi_eps[k]
-        if ai > 0.0:
-            lo_k, up_k = (li - bi) / ai, (hi_k - bi) / ai
-        elif ai < 0.0:
-            lo_k, up_k = (hi_k - bi) / ai, (li - bi) / ai
-        elif not li <= bi <= hi_k:
-            return math.nan, False
-        else:
-            continue
-        if lo_k > u_lo:
-            u_lo = lo_k
-        if up_k < u_hi:
-            u_hi = up_k
+    u_lo, u_hi = feasible_interval(ab[idx], ab[n_c + idx], lo_eps, hi_eps)
     if u_lo > u_hi:
         return math.nan, False
-    if u_rec > u_hi:
-        return u_hi, True
-    if u_rec < u_lo:
-        return u_lo, True
-    return u_rec, True
+    return clamp_recovering(u_lo, u_hi, u_rec), True

@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import CONTROL_NAMES, N_CONTROLS, N_Q
 from etg_drake.model.virtual_control import (
-    FloatArray,
     VirtualControl,
-    growth_coefficient,
-    recover,
+    least_violating,
     safety_margins,
-    select_virtual_control,
     virtual_control_step,
 )
 from etg_drake.params import ControllerParams
@@ -46,11 +41,7 @@ class VirtualControlCalculator(LeafSystem):
             np.array(controller.tau_min), np.array(controller.tau_max), controller.eps_tau
         )
         self._ab = self.DeclareVectorInputPort("ab", 2 * N_CONTROLS)
-        self._idx_list: list[int] = self._idx.tolist()
-        self._b_list: list[int] = [i + N_CONTROLS for i in self._idx_list]
         self._rho_min, self._rho_max, self._period = controller.rho_min, controller.rho_max, controller.period
-        self._lo_list: list[float] = self._lo.tolist()
-        self._hi_list: list[float] = self._hi.tolist()
         self._e = self.DeclareVectorInputPort("e", N_Q)
         u_init = 1.0 if controller.u_initial == "largest_feasible" else controller.u0
         self._state = self.DeclareDiscreteState(as_drake([u_init, 0.0]))
@@ -72,19 +63,10 @@ class VirtualControlCalculator(LeafSystem):
         )
         if found:
             return VirtualControl(u, True)
-        return self._select_plain(u_prev, ab, e)  # empty intersection: least violation
-
-    def _select_plain(self, u_prev: float, ab_arr: FloatArray, e: FloatArray) -> VirtualControl:
-        """What :func:`virtual_control_step` computes, by the plain functions (and for an empty
-        intersection of Eq. (20), which it leaves to them)."""
-        ex, ey, ez = e[:3].tolist()
-        dist = math.sqrt(ex * ex + ey * ey + ez * ez)  # ‖k − p_f‖
-        rho = growth_coefficient(dist, self._rho_min, self._rho_max)
-        u_rec = recover(u_prev, rho, self._period)
-        ab = ab_arr.tolist()
-        a = [ab[i] for i in self._idx_list]
-        b = [ab[i] for i in self._b_list]
-        return select_virtual_control(a, b, self._lo_list, self._hi_list, u_rec)
+        # empty intersection of Eq. (20): the least violation
+        return VirtualControl(
+            least_violating(ab[self._idx], ab[N_CONTROLS + self._idx], self._lo, self._hi), False
+        )
 
     def _calc_selection(self, context: Context, output: BasicVector) -> None:
         vc = self._select(context)
