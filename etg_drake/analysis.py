@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from etg_drake.coordinates import GRAVITY
 from etg_drake.model.virtual_control import safety_margins
 
 __all__ = [
@@ -44,7 +45,6 @@ the paper's q₀ and p_f (see docs/paper-notes.md).  We adopt it so that our
 times are comparable with the paper's.
 """
 
-GRAVITY = 9.81
 """Gravity used by the plant and by :func:`gravity_in_sensor`, m/s²."""
 
 VIBRATION_BAND_HZ = (10.0, 20.0)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -19,6 +18,7 @@ EXIT_BAD_INPUT = 2
 
 def _cmd_ideal(args: argparse.Namespace) -> int:
     from etg_drake.ideal_report import run_ideal_report
+    from etg_drake.io import write_json_atomic
     from etg_drake.params import ControllerParams, RobotParams, load_params
 
     robot = load_params(RobotParams, filename=args.robot) if args.robot else RobotParams()
@@ -34,9 +34,7 @@ def _cmd_ideal(args: argparse.Namespace) -> int:
     if args.json:
         path = Path(args.json)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_text(json.dumps(dataclasses.asdict(report), indent=2) + "\n")
-        tmp.replace(path)
+        write_json_atomic(path, dataclasses.asdict(report))
         print(f"wrote {path}")
     return 0
 

@@ -25,6 +25,10 @@ CONTROL_NAMES: tuple[str, ...] = ("phi1", "phi2", "q1", "q2", "q3", "q4")
 DRIVEN = (PHI1, PHI2, Q1, Q2, Q3, Q4)
 """Indices in q of the coordinates that τ drives."""
 
+GRAVITY = 9.81
+"""Gravitational acceleration, m/s², of the simulated plant, the controller's rigid model and the
+accelerometer's gravity removal (along −z of the world)."""
+
 
 def index_of(name: str, field: str = "coordinate") -> int:
     """Index in q of a coordinate given by name; a clear error otherwise."""

@@ -1,15 +1,13 @@
 """The generated scalar kernels of :mod:`etg_drake.model._generated`, compiled with numba.
 
 ``_generated.py`` is plain straight-line Python (about 2,500 float
-operations for ``tg_terms_into``), written by ``tools/generate_model.py``.  Run by
-the interpreter it costs 35–60 µs per call with scalar arguments (142–147 µs reading arrays),
-on the project's 2-core machine, more than the TG's 50 µs budget; compiled by numba it costs about
-3.5 µs (``benchmarks/bench_tg.py`` prints both).  Neither Drake nor numpy can
-compile scalar code (``pydrake.symbolic`` evaluation of the same derivatives
-takes ~1.2 ms), which is why numba is a dependency (docs/paper-notes.md).
+operations for ``tg_terms_into``), written by ``tools/generate_model.py``.  Interpreted it
+costs more than the TG's budget, and neither Drake nor numpy can compile scalar code, which is
+why numba is a dependency (the figures: docs/paper-notes.md, "Compiled with numba";
+``benchmarks/bench_tg.py`` prints both).
 
-Compilation is lazy and cached on disk (:mod:`etg_drake._jit`): nothing
-happens on ``import etg_drake``; the first call in a fresh install compiles
+Compilation is lazy and cached on disk (:mod:`etg_drake._jit`): nothing is compiled
+on ``import etg_drake``; the first call in a fresh install compiles
 (a few seconds), later processes load the cache (well under a second).  The
 interpreted functions stay the reference: ``ETG_DRAKE_JIT=0`` in the
 environment selects them, and the tests compare the compiled ones with them.

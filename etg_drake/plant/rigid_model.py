@@ -22,8 +22,8 @@ reference (``*_mbp`` methods).  For the default model (RobotParams() and
 nominal PlantParams(), recognised by :func:`model_fingerprint`) M and
 C q̇ − τ_g also exist as code generated from this very plant by
 ``tools/generate_rigid_dynamics.py`` (Drake's symbolic MultibodyPlant →
-sympy CSE → ``_generated_rigid.py``), compiled by numba: ≈ 3 µs against
-≈ 50 µs through pydrake.  :meth:`mass_matrix_and_bias` and the methods built
+sympy CSE → ``_generated_rigid.py``), compiled by numba (its cost against pydrake's:
+docs/plant.md, ``benchmarks/bench_rigid.py``).  :meth:`mass_matrix_and_bias` and the methods built
 on it use the generated code when the fingerprint matches, the plant
 otherwise; the tests check both agree at random states.
 """
@@ -42,7 +42,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 
 from etg_drake._jit import kernel
-from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake.coordinates import GRAVITY, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.model.dynamics import control_projection, controls, projected_dynamics
 from etg_drake.params import RobotParams
@@ -52,8 +52,6 @@ from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf import ARM_JOINTS, PLATFORM_BODY, WHEEL_JOINTS, render_sdf
 
 FloatArray = NDArray[np.float64]
-
-GRAVITY = 9.81
 
 
 def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:

@@ -30,13 +30,13 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from etg_drake.coordinates import GRAVITY
 from etg_drake.params import RobotParams
 from etg_drake.plant.params import PlantParams
 
 FloatArray = NDArray[np.float64]
 
 MODEL_NAME = "youbot"
-GRAVITY = 9.81
 PLATFORM_HEIGHT = 0.05
 """Thickness of the platform box below its top face, m."""
 WHEEL_WIDTH = 0.04

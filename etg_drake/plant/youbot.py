@@ -27,7 +27,7 @@ from pydrake.multibody.tree import ForceElementIndex, ModelInstanceIndex, Revolu
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from etg_drake.coordinates import N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake.coordinates import GRAVITY, N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.params import RobotParams
 from etg_drake.plant._typing import arr
 from etg_drake.plant.accelerometer import AccelerometerHandles, add_tip_accelerometer
@@ -286,7 +286,7 @@ def add_youbot_plant(
     plant, scene_graph = AddMultibodyPlant(config, builder)
     instance = Parser(plant).AddModelsFromString(render_sdf(robot, params), "sdf")[0]
     add_ground(plant, params)
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -9.81])
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -GRAVITY])
     plant.Finalize()
     state_map = StateMap(plant, robot.z_c)
     friction = CoulombFrictionSystem(
