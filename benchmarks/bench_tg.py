@@ -27,8 +27,8 @@ import numpy as np
 from _reference import reference_ns
 
 from etg_drake.model import _kernels
-from etg_drake.model.generator import generator_terms, tg_acceleration
 from etg_drake.model.objective import objective_derivatives
+from etg_drake.model.trajectory_generator import generator_terms, tg_acceleration
 from etg_drake.model.transversality import N_GENERATED, _call_generated, generated_constants
 from etg_drake.params import ControllerParams, RobotParams
 

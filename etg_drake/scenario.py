@@ -112,7 +112,7 @@ class Scenario:
                     f"{Q_NAMES[5 + i]} = {qi} lies outside the joint limits "
                     f"({lo:.4f}, {hi:.4f}) of robot.q_arm_lower/upper",
                 )
-        from etg_drake.model.generator import generator_terms
+        from etg_drake.model.trajectory_generator import generator_terms
         from etg_drake.model.transversality import check_split
 
         q0 = np.asarray(self.q0, dtype=float)

@@ -132,7 +132,7 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
 
 
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
-    from etg_drake.model.generator import generator_terms
+    from etg_drake.model.trajectory_generator import generator_terms
 
     err = built.blocks.get("error")  # E where the generator evaluated it last: the robot, or the reference
     if err is None:  # an offline reference: no generator, no E

@@ -21,8 +21,8 @@ from etg_drake.model import (
     tg_directions,
 )
 from etg_drake.model.constraints import pfaffian_rate_times_qdot
-from etg_drake.model.generator import _solve
 from etg_drake.model.objective import joint_limit_distances, objective_derivatives
+from etg_drake.model.trajectory_generator import _solve
 from etg_drake.model.transversality import (
     check_split,
     transversality_direct,
@@ -211,7 +211,7 @@ def test_error_of_eq10_is_the_same_on_both_paths(ctrl: ControllerParams) -> None
 def test_error_model_terms_equal_the_dense_assembly_of_eqs10_to_12(ctrl: ControllerParams) -> None:
     """The error block's per-step path (constants prepared once, tg_terms_into, the compiled
     assembly) gives the e, v₁ and v₂ that generator_terms assembles densely."""
-    from etg_drake.model.generator import ErrorModel
+    from etg_drake.model.trajectory_generator import ErrorModel
 
     model = ErrorModel(TARGET, ROBOT, ctrl)
     for q, qd in random_states(6, seed=11):
@@ -234,7 +234,7 @@ def test_error_model_terms_equal_the_dense_assembly_of_eqs10_to_12(ctrl: Control
 
 
 def test_error_model_reports_a_singular_configuration() -> None:
-    from etg_drake.model.generator import ErrorModel
+    from etg_drake.model.trajectory_generator import ErrorModel
 
     stretched = Q0.copy()
     stretched[Q3] = stretched[Q4] = 0.0  # elbow straight: a division by zero in the generated terms
@@ -246,7 +246,7 @@ def test_error_model_reports_a_singular_configuration() -> None:
 @pytest.mark.parametrize(("q", "qd"), random_states(4, seed=12))
 def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray, qd: np.ndarray) -> None:
     """directions_into / scaled_acceleration_into (what TG and TS run) against the plain functions."""
-    from etg_drake.model.generator import (
+    from etg_drake.model.trajectory_generator import (
         directions_from_terms,
         directions_into,
         error_terms,

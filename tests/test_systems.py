@@ -12,8 +12,8 @@ from pydrake.systems.framework import DiagramBuilder
 from etg_drake.coordinates import N_Q, THETA
 from etg_drake.model import error, tg_acceleration, tg_directions
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import control_projection, controls, dynamic_parameters
-from etg_drake.model.generator import error_terms, scaled_acceleration
+from etg_drake.model.dynamic_model import control_projection, controls, dynamic_parameters
+from etg_drake.model.trajectory_generator import error_terms, scaled_acceleration
 from etg_drake.model.virtual_control import (
     growth_coefficient,
     recover,
@@ -33,7 +33,7 @@ from etg_drake.systems import (
     TrajectoryScaling,
     VirtualControlCalculator,
 )
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 ROBOT, CTRL = RobotParams(), ControllerParams()
 TARGET = np.array([2.0, 1.0, 0.3])

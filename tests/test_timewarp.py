@@ -11,8 +11,7 @@ from etg_drake._jit import interpreted
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.errors import ConfigError
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
-from etg_drake.model.dynamics import controls_projected
-from etg_drake.model.generator import error_terms, generator_terms, tg_acceleration
+from etg_drake.model.dynamic_model import controls_projected
 from etg_drake.model.ideal import closed_form_error_profile, simulate_ideal
 from etg_drake.model.time_warp import (
     N_COEF_ROWS,
@@ -24,6 +23,7 @@ from etg_drake.model.time_warp import (
     warp_directions,
     warped_acceleration,
 )
+from etg_drake.model.trajectory_generator import error_terms, generator_terms, tg_acceleration
 from etg_drake.model.virtual_control import safety_margins
 from etg_drake.params import ControllerParams, RobotParams, TimeWarpParams, load_params
 from etg_drake.scenario import load_scenario

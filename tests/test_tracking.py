@@ -10,8 +10,7 @@ import pytest
 from etg_drake._jit import compile_function, interpreted
 from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import control_projection, controls
-from etg_drake.model.generator import scaled_acceleration
+from etg_drake.model.dynamic_model import control_projection, controls
 from etg_drake.model.tracking import (
     TrackingGains,
     feedback_into,
@@ -19,12 +18,13 @@ from etg_drake.model.tracking import (
     shifted_directions_into,
     tracking_gains,
 )
+from etg_drake.model.trajectory_generator import scaled_acceleration
 from etg_drake.params import ControllerParams, RobotParams, TrackingParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.scenario import paper_scenario
 from etg_drake.simulate import run
 from etg_drake.systems import JointTracking, ReferenceModel
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 ROBOT = RobotParams()
 PARAMS = TrackingParams(enabled=True)

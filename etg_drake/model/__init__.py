@@ -6,13 +6,12 @@ One equation group per file:
 * :mod:`~etg_drake.model.constraints` — A(q) (Eq. 25), (d/dt A) q̇, N(q), B
 * :mod:`~etg_drake.model.objective` — H = H_μ + Σκ (Eqs. 7, 8), joint-limit distances (Eq. 6)
 * :mod:`~etg_drake.model.transversality` — Eq. (9) and its exact derivatives
-* :mod:`~etg_drake.model.generator` — e (Eq. 10), E, v₁, v₂, q̈ (Eqs. 12, 17)
+* :mod:`~etg_drake.model.trajectory_generator` — e (Eq. 10), E, v₁, v₂, q̈ (Eqs. 12, 17)
 * :mod:`~etg_drake.model.ideal` — Eq. (12) integrated with no dynamics
 * :mod:`~etg_drake.model.time_warp` — the time-warped ETG of ``generator: etg_timewarp`` (not in the paper)
 """
 
 from etg_drake.model.constraints import actuation_matrix, null_space_basis, pfaffian
-from etg_drake.model.generator import error, generator_terms, tg_acceleration, tg_directions
 from etg_drake.model.kinematics import (
     arm_jacobian,
     arm_position,
@@ -20,6 +19,7 @@ from etg_drake.model.kinematics import (
     end_effector_position,
     manipulability,
 )
+from etg_drake.model.trajectory_generator import error, generator_terms, tg_acceleration, tg_directions
 from etg_drake.model.transversality import check_split, transversality
 
 __all__ = [

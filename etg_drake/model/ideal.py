@@ -15,8 +15,8 @@ from numpy.typing import NDArray
 
 from etg_drake.coordinates import ARM, N_Q
 from etg_drake.model.constraints import pfaffian
-from etg_drake.model.generator import generator_terms, tg_acceleration
 from etg_drake.model.kinematics import end_effector_position, manipulability
+from etg_drake.model.trajectory_generator import generator_terms, tg_acceleration
 from etg_drake.params import ControllerParams, RobotParams
 
 FloatArray = NDArray[np.float64]

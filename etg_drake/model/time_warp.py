@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.coordinates import N_CONSTRAINTS, N_Q
-from etg_drake.model.generator import ErrorTerms, _solve, block_solve, generator_terms
+from etg_drake.model.trajectory_generator import ErrorTerms, _solve, block_solve, generator_terms
 from etg_drake.model.virtual_control import feasible_interval, least_violating, worst_violation
 from etg_drake.params import ControllerParams, RobotParams
 

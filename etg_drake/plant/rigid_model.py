@@ -44,7 +44,7 @@ from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 from etg_drake._jit import kernel
 from etg_drake.coordinates import GRAVITY, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import control_projection, controls, projected_dynamics
+from etg_drake.model.dynamic_model import control_projection, controls, projected_dynamics
 from etg_drake.params import RobotParams
 from etg_drake.plant._typing import arr
 from etg_drake.plant.friction import wheel_friction_torque

@@ -10,13 +10,13 @@ reused by the loggers that sample it, instead of being computed again.
 block (paper)              file                          function
 =========================  ============================  ==============================
 state → (q, q̇)             ``state_projection.py``       plant ``StateMap.to_paper_state``
-error e, k/HC/AC (Eq. 10)  ``error_block.py``            ``model.generator.ErrorModel``
-TG (Eq. 12)                ``trajectory_generator.py``   ``model.generator.directions_from_terms``
-M(q), c(q, q̇) (Eq. 13)     ``rigid_dynamics.py``         ``RigidModel.controller_terms``
+error e, k/HC/AC (Eq. 10)  ``error_block.py``            ``model.trajectory_generator.ErrorModel``
+TG (Eq. 12)                ``trajectory_generator.py``   ``model.trajectory_generator.directions_from_terms``
+M(q), c(q, q̇) (Eq. 13)     ``rigid_model.py``            ``RigidModel.controller_terms``
 DP (Eq. 18)                ``dynamic_parameters.py``     ``dynamic_parameters_projected``
 VCC (Eqs. 19–22)           ``virtual_control.py``        ``model.virtual_control``
 TS (Eq. 17)                ``trajectory_scaling.py``     q̈ = −E⁻¹v₁ − u E⁻¹v₂
-DM (Eq. 15)                ``dynamic_model.py``          ``model.dynamics.controls_projected``
+DM (Eq. 15)                ``dynamic_model.py``          ``model.dynamic_model.controls_projected``
 reference model x_r        ``reference_model.py``        ``model.tracking.reference_step``
 tracking PID (ν̈_fb)        ``joint_tracking.py``         ``model.tracking``
 offline reference q(t)     ``trajectory_reference.py``   a pydrake ``Trajectory``
@@ -36,7 +36,7 @@ from etg_drake.systems.dynamic_parameters import DynamicParameters
 from etg_drake.systems.error_block import ErrorBlock
 from etg_drake.systems.joint_tracking import JointTracking
 from etg_drake.systems.reference_model import ReferenceModel
-from etg_drake.systems.rigid_dynamics import RigidDynamics
+from etg_drake.systems.rigid_model import RigidDynamics
 from etg_drake.systems.state_projection import StateProjection
 from etg_drake.systems.trajectory_generator import TrajectoryGenerator
 from etg_drake.systems.trajectory_reference import TrajectoryReferenceSource

@@ -6,9 +6,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
-from etg_drake.model.dynamics import controls_projected
+from etg_drake.model.dynamic_model import controls_projected
 from etg_drake.systems._ports import set_vector, value, vector
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 
 class DynamicModel(LeafSystem):

@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import ErrorModel, ErrorTerms
+from etg_drake.model.trajectory_generator import ErrorModel, ErrorTerms
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.systems._ports import set_discrete, set_vector, value, vector
 

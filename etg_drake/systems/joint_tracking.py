@@ -10,7 +10,7 @@ from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.model.tracking import feedback_into, shifted_directions_into, tracking_gains
 from etg_drake.params import TrackingParams
 from etg_drake.systems._ports import discrete, discrete_view, set_discrete, set_vector, storage, value, vector
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 
 class JointTracking(LeafSystem):

@@ -18,7 +18,6 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import CONTROL_NAMES, N_CONTROLS, N_Q
-from etg_drake.model.generator import ErrorModel, ErrorTerms
 from etg_drake.model.time_warp import (
     N_COEF_ROWS,
     N_DIRECTIONS,
@@ -32,11 +31,12 @@ from etg_drake.model.time_warp import (
     warped_acceleration_into,
 )
 from etg_drake.model.tracking import reference_step
+from etg_drake.model.trajectory_generator import ErrorModel, ErrorTerms
 from etg_drake.model.virtual_control import growth_coefficient, recover, safety_margins
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import as_drake, discrete, set_discrete, set_vector, storage, value, vector
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 N_WARP = 3
 """The ``warp`` port: [σ, β, σ cap of the look-ahead]."""

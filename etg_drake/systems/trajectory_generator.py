@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import (
+from etg_drake.model.trajectory_generator import (
     ErrorTerms,
     directions_from_terms,
     directions_into,

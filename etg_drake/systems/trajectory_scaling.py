@@ -5,7 +5,7 @@ from __future__ import annotations
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import scaled_acceleration_into
+from etg_drake.model.trajectory_generator import scaled_acceleration_into
 from etg_drake.systems._ports import storage, vector
 
 
