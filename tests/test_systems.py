@@ -12,8 +12,8 @@ from pydrake.systems.framework import DiagramBuilder
 from etg_drake.coordinates import N_Q, THETA
 from etg_drake.model import error, tg_acceleration, tg_directions
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import control_projection, controls, dynamic_parameters
-from etg_drake.model.generator import error_terms, scaled_acceleration
+from etg_drake.model.dynamic_model import control_projection, controls, dynamic_parameters
+from etg_drake.model.trajectory_generator import error_terms, scaled_acceleration
 from etg_drake.model.virtual_control import (
     growth_coefficient,
     recover,
@@ -33,7 +33,7 @@ from etg_drake.systems import (
     TrajectoryScaling,
     VirtualControlCalculator,
 )
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 ROBOT, CTRL = RobotParams(), ControllerParams()
 TARGET = np.array([2.0, 1.0, 0.3])
@@ -62,11 +62,17 @@ def test_state_projection_maps_and_unwraps_heading() -> None:
     q[THETA] = 2 * math.pi + 0.4  # one full turn plus 0.4
     x = yb.from_paper(q, QD)
     proj.GetInputPort("plant_state").FixValue(ctx, x)
-    ctx.SetDiscreteState(np.array([2 * math.pi]))  # last sampled heading: a turn already made
+    held = np.zeros(len(Q))
+    held[THETA] = 2 * math.pi  # last sampled heading: a turn already made
+    ctx.SetDiscreteState(0, held)
+    np.testing.assert_allclose(proj.GetOutputPort("state").Eval(ctx), np.concatenate([q, QD]), atol=1e-12)
+    # the update holds this step's (q, q̇) for the loggers
+    updated = proj.EvalUniquePeriodicDiscreteUpdate(ctx)
+    ctx.SetDiscreteState(updated)
     np.testing.assert_allclose(proj.GetOutputPort("q").Eval(ctx), q, atol=1e-12)
     np.testing.assert_allclose(proj.GetOutputPort("qdot").Eval(ctx), QD, atol=1e-12)
-    ctx.SetDiscreteState(np.array([0.0]))
-    assert proj.GetOutputPort("q").Eval(ctx)[THETA] == pytest.approx(0.4)
+    ctx.SetDiscreteState(0, np.zeros(len(Q)))
+    assert proj.GetOutputPort("state").Eval(ctx)[THETA] == pytest.approx(0.4)
 
 
 def test_error_block_equals_eq10() -> None:

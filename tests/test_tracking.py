@@ -7,11 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from etg_drake._jit import compile_function
+from etg_drake._jit import compile_function, interpreted
 from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import control_projection, controls
-from etg_drake.model.generator import scaled_acceleration
+from etg_drake.model.dynamic_model import control_projection, controls
 from etg_drake.model.tracking import (
     TrackingGains,
     feedback_into,
@@ -19,12 +18,13 @@ from etg_drake.model.tracking import (
     shifted_directions_into,
     tracking_gains,
 )
+from etg_drake.model.trajectory_generator import scaled_acceleration
 from etg_drake.params import ControllerParams, RobotParams, TrackingParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.scenario import paper_scenario
 from etg_drake.simulate import run
 from etg_drake.systems import JointTracking, ReferenceModel
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 ROBOT = RobotParams()
 PARAMS = TrackingParams(enabled=True)
@@ -71,11 +71,11 @@ def _shifted(d: np.ndarray, n: np.ndarray, fb: np.ndarray) -> np.ndarray:
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "interpreted"])
 def test_the_tracking_kernels_are_the_pid_on_the_driven_coordinates(compiled: bool) -> None:
     """What the block runs every step (one loop each), compiled and interpreted."""
-    fb_k = compile_function(feedback_into.interpreted) if compiled else feedback_into.interpreted
+    fb_k = compile_function(interpreted(feedback_into)) if compiled else interpreted(feedback_into)
     shift_k = (
-        compile_function(shifted_directions_into.interpreted)
+        compile_function(interpreted(shifted_directions_into))
         if compiled
-        else shifted_directions_into.interpreted
+        else interpreted(shifted_directions_into)
     )
     g = tracking_gains(PARAMS, H)
     for _ in range(10):
@@ -171,7 +171,7 @@ def test_joint_tracking_block_equals_the_kernels_and_integrates() -> None:
     blk.GetInputPort("dynamics").FixValue(ctx, DynamicsTerms(z9, np.zeros(N_Q), n, n, z6, z6, np.zeros(6)))
     blk.GetInputPort("directions").FixValue(ctx, d)
     s0 = RNG.normal(size=2 * N_CONTROLS)
-    ctx.SetDiscreteState(s0)
+    ctx.SetDiscreteState(0, s0)
     fb, w, ep = _expected_feedback(tracking_gains(PARAMS, H), x_r, x, s0)
     np.testing.assert_allclose(blk.GetOutputPort("nu_ddot").Eval(ctx), fb)
     out = blk.GetOutputPort("directions").Eval(ctx)
@@ -180,6 +180,7 @@ def test_joint_tracking_block_equals_the_kernels_and_integrates() -> None:
     state = blk.AllocateDiscreteVariables()
     blk.CalcForcedDiscreteVariableUpdate(ctx, state)
     np.testing.assert_allclose(state.get_vector(0).CopyToVector(), [*(s0[:N_CONTROLS] + H * ep), *w])
+    np.testing.assert_allclose(state.get_vector(1).CopyToVector(), fb)  # the held ν̈_fb, for the logger
 
 
 def test_tracking_loop_follows_its_reference_on_the_nominal_robot() -> None:

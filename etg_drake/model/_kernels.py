@@ -1,15 +1,13 @@
 """The generated scalar kernels of :mod:`etg_drake.model._generated`, compiled with numba.
 
 ``_generated.py`` is plain straight-line Python (about 2,500 float
-operations for ``tg_terms_into``), written by ``tools/generate_model.py``.  Run by
-the interpreter it costs 35–60 µs per call with scalar arguments (142–147 µs reading arrays),
-on the project's 2-core machine, more than the TG's 50 µs budget; compiled by numba it costs about
-3.5 µs (``benchmarks/bench_tg.py`` prints both).  Neither Drake nor numpy can
-compile scalar code (``pydrake.symbolic`` evaluation of the same derivatives
-takes ~1.2 ms), which is why numba is a dependency (docs/paper-notes.md).
+operations for ``tg_terms_into``), written by ``tools/generate_model.py``.  Interpreted it
+costs more than the TG's budget, and neither Drake nor numpy can compile scalar code, which is
+why numba is a dependency (the figures: docs/paper-notes.md, "Compiled with numba";
+``benchmarks/bench_tg.py`` prints both).
 
-Compilation is lazy and cached on disk (:mod:`etg_drake._jit`): nothing
-happens on ``import etg_drake``; the first call in a fresh install compiles
+Compilation is lazy and cached on disk (:mod:`etg_drake._jit`): nothing is compiled
+on ``import etg_drake``; the first call in a fresh install compiles
 (a few seconds), later processes load the cache (well under a second).  The
 interpreted functions stay the reference: ``ETG_DRAKE_JIT=0`` in the
 environment selects them, and the tests compare the compiled ones with them.
@@ -25,7 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from etg_drake._jit import JIT_ENV, LazyKernel, compile_function, jit_enabled
+from etg_drake._jit import JIT_ENV, compile_function, jit_enabled, kernel
 from etg_drake.model import _generated
 
 __all__ = ["ARRAY_KERNELS", "JIT_ENV", "KERNELS", "compiled", "interpreted", "jit_enabled"]
@@ -43,28 +41,15 @@ def interpreted(name: str) -> Any:
     return getattr(_generated, name)
 
 
-class _Lazy:
-    """Stands for a kernel until its first call, then puts the real one in this module's namespace
-    (callers look it up as ``_kernels.name`` on every call, so later calls go straight to it)."""
-
-    def __init__(self, name: str) -> None:
-        self.name = name
-
-    def __call__(self, *args: Any) -> Any:
-        fn = LazyKernel(interpreted(self.name)).impl  # compiled, or interpreted under ETG_DRAKE_JIT=0
-        globals()[self.name] = fn
-        return fn(*args)
-
-
 def compiled(name: str) -> Any:
-    """The compiled kernel ``name`` (compiling or loading it now), whatever ``ETG_DRAKE_JIT`` says."""
+    """The compiled kernel ``name`` (compiled on its first call), whatever ``ETG_DRAKE_JIT`` says."""
     return compile_function(interpreted(name))
 
 
-null_space_terms: Kernel = _Lazy("null_space_terms")
+null_space_terms: Kernel = kernel(_generated.null_space_terms)
 """See :func:`etg_drake.model._generated.null_space_terms`."""
-objective_terms: Kernel = _Lazy("objective_terms")
+objective_terms: Kernel = kernel(_generated.objective_terms)
 """See :func:`etg_drake.model._generated.objective_terms`."""
-tg_terms_into: Callable[..., None] = _Lazy("tg_terms_into")
+tg_terms_into: Callable[..., None] = kernel(_generated.tg_terms_into)
 """See :func:`etg_drake.model._generated.tg_terms_into`: the TG's generated terms from x = [q; q̇]
 and a constant array, written into an output array."""

@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.coordinates import N_CONSTRAINTS, N_Q
-from etg_drake.model.generator import ErrorTerms, _solve, block_solve, generator_terms
+from etg_drake.model.trajectory_generator import ErrorTerms, _solve, block_solve, generator_terms
 from etg_drake.model.virtual_control import feasible_interval, least_violating, worst_violation
 from etg_drake.params import ControllerParams, RobotParams
 
@@ -85,12 +85,12 @@ def warp_directions_into(
     lp, lii = controller.lambda_p, controller.lambda_ii
     rhs3 = np.empty((3, N_Q))
     if terms.rhs is not None and terms.raw is not None:
-        warp_rhs_into.impl(terms.rhs, terms.error, lp, lii, rhs3)
+        warp_rhs_into(terms.rhs, terms.error, lp, lii, rhs3)
         c, s, w = terms.platform
-        if block_solve.impl(terms.raw, c, s, w, rhs3, out):
+        if block_solve(terms.raw, c, s, w, rhs3, out):
             return
     dense = terms.dense or generator_terms(terms.q, terms.qdot, target, robot, controller)
-    warp_rhs_into.impl(np.vstack([dense.v1, dense.v2]), dense.error, lp, lii, rhs3)
+    warp_rhs_into(np.vstack([dense.v1, dense.v2]), dense.error, lp, lii, rhs3)
     out[:] = _solve(dense.E, rhs3.T).T.reshape(-1)
 
 
@@ -309,7 +309,7 @@ def select_warp(
     """
     k = idx.shape[0]
     work = np.empty(4 * (2 * k + 1))
-    n = feasible_scales_into.impl(coef, idx, lo, hi, beta_des, x_max, tol, work)
+    n = feasible_scales_into(coef, idx, lo, hi, beta_des, x_max, tol, work)
     if n > 0:
         return WarpControl(pick_scale(work, n, x_rec), beta_des, True, False)
     cands = [x_rec, 0.0, x_max]
@@ -325,7 +325,7 @@ def select_warp(
     for x in cands:
         g, f = torque_terms(coef, idx, x)
         # β = −brake_max w, w ∈ [0, 1]: Eq. (20)'s interval in w
-        w_lo, w_hi = feasible_interval((-brake_max * g).tolist(), f.tolist(), lo.tolist(), hi.tolist())
+        w_lo, w_hi = feasible_interval(-brake_max * g, f, lo, hi)
         if w_lo > w_hi:
             continue
         w_des = min(max(-beta_des / brake_max, w_lo), w_hi) if brake_max > 0.0 else 0.0

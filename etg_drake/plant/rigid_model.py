@@ -22,8 +22,8 @@ reference (``*_mbp`` methods).  For the default model (RobotParams() and
 nominal PlantParams(), recognised by :func:`model_fingerprint`) M and
 C q̇ − τ_g also exist as code generated from this very plant by
 ``tools/generate_rigid_dynamics.py`` (Drake's symbolic MultibodyPlant →
-sympy CSE → ``_generated_rigid.py``), compiled by numba: ≈ 3 µs against
-≈ 50 µs through pydrake.  :meth:`mass_matrix_and_bias` and the methods built
+sympy CSE → ``_generated_rigid.py``), compiled by numba (its cost against pydrake's:
+docs/plant.md, ``benchmarks/bench_rigid.py``).  :meth:`mass_matrix_and_bias` and the methods built
 on it use the generated code when the fingerprint matches, the plant
 otherwise; the tests check both agree at random states.
 """
@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,10 +41,10 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 
-from etg_drake._jit import LazyKernel
-from etg_drake.coordinates import N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake._jit import kernel
+from etg_drake.coordinates import GRAVITY, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamics import control_projection, controls, projected_dynamics
+from etg_drake.model.dynamic_model import control_projection, controls, projected_dynamics
 from etg_drake.params import RobotParams
 from etg_drake.plant._typing import arr
 from etg_drake.plant.friction import wheel_friction_torque
@@ -52,8 +53,6 @@ from etg_drake.plant.sdf import ARM_JOINTS, PLATFORM_BODY, WHEEL_JOINTS, render_
 
 FloatArray = NDArray[np.float64]
 
-GRAVITY = 9.81
-
 
 def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:
     """sha256[:16] of what fixes the rigid model: its SDFormat text, the planar joint height, gravity."""
@@ -61,18 +60,18 @@ def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _load_generated() -> tuple[str, LazyKernel[..., None] | None]:
+def _load_generated() -> tuple[str, Callable[..., None] | None]:
     """(fingerprint, kernel) of the generated module; no kernel while the generator itself runs."""
     from etg_drake.plant import _generated_rigid
 
     fn = getattr(_generated_rigid, "controller_dynamics_into", None)
-    return _generated_rigid.MODEL_FINGERPRINT, None if fn is None else LazyKernel(fn)
+    return _generated_rigid.MODEL_FINGERPRINT, None if fn is None else kernel(fn)
 
 
 _GENERATED_FINGERPRINT, _GENERATED = _load_generated()
 
 
-def _generated_kernel(fingerprint: str) -> LazyKernel[..., None] | None:
+def _generated_kernel(fingerprint: str) -> Callable[..., None] | None:
     """The generated M, c writer if it was generated for this model, else None."""
     return _GENERATED if fingerprint == _GENERATED_FINGERPRINT else None
 
@@ -204,7 +203,7 @@ class RigidModel:
         pc = np.empty(6)
         coulomb, gain, viscous = self._fric
         r, d = self._rd
-        self._generated.impl(
+        self._generated(
             np.asarray(q, dtype=np.float64), np.asarray(qdot, dtype=np.float64), r, d, coulomb, gain, viscous,
             m, c, n, pm, pc,
         )  # fmt: skip

@@ -18,7 +18,6 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import CONTROL_NAMES, N_CONTROLS, N_Q
-from etg_drake.model.generator import ErrorModel, ErrorTerms
 from etg_drake.model.time_warp import (
     N_COEF_ROWS,
     N_DIRECTIONS,
@@ -32,11 +31,12 @@ from etg_drake.model.time_warp import (
     warped_acceleration_into,
 )
 from etg_drake.model.tracking import reference_step
+from etg_drake.model.trajectory_generator import ErrorModel, ErrorTerms
 from etg_drake.model.virtual_control import growth_coefficient, recover, safety_margins
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import as_drake, discrete, set_discrete, set_vector, storage, value, vector
-from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.rigid_model import DynamicsTerms
 
 N_WARP = 3
 """The ``warp`` port: [σ, β, σ cap of the look-ahead]."""
@@ -79,7 +79,7 @@ class WarpParameters(LeafSystem):
     def _calc(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
         qdot = vector(self._state, context)[N_Q:]
-        warp_coefficients_into.impl(
+        warp_coefficients_into(
             dyn.pm, dyn.pc, vector(self._dirs, context), qdot, self._paper, storage(output)
         )
 
@@ -97,7 +97,9 @@ class _Limits:
 class WarpControl(LeafSystem):
     """VCC of (TW).  Inputs ``coef`` (24, from DP), ``e`` (9) and ``bound`` (2, [σ cap, β_des] from
     the look-ahead); outputs ``u`` (1; u = σ² for constant ζ, σ for the paper's damping), ``warp``
-    (3) = [σ, β, σ cap] and ``state`` = [σ of the last step, infeasible-step count, braking-step count].
+    (3) = [σ, β, σ cap], ``warp_held`` (3, the warp of the last step, held for the logger) and
+    ``state`` = [σ of the last step, infeasible-step count, braking-step count].  The step's selection,
+    [σ, β, σ cap, feasible, braked], is computed once (output ``selection``) and read by the others.
 
     Each step: σ_rec by Eqs. (21)–(22) from the last σ (σ plays u's part), capped by the look-ahead, then
     :func:`~etg_drake.model.time_warp.select_warp`.
@@ -120,10 +122,16 @@ class WarpControl(LeafSystem):
         self._state_i = int(self._state)
         self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
-        deps = {self.all_input_ports_ticket(), self.xd_ticket()}
+        self._held = self.DeclareDiscreteState(N_WARP)
+        self.DeclareInitializationDiscreteUpdateEvent(self._hold)
+        deps = {self.all_input_ports_ticket(), self.discrete_state_ticket(self._state)}
+        self._sel = self.DeclareVectorOutputPort(
+            "selection", N_WARP + 2, self._calc_selection, prerequisites_of_calc=deps
+        )
         self._warp = self.DeclareVectorOutputPort("warp", N_WARP, self._calc_warp, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort("u", 1, self._calc_u, prerequisites_of_calc=deps)
         self.DeclareStateOutputPort("state", self._state)
+        self.DeclareStateOutputPort("warp_held", self._held)
 
     def _select(self, context: Context) -> tuple[Any, float]:
         c = self._c
@@ -149,23 +157,26 @@ class WarpControl(LeafSystem):
         )
         return vc, cap
 
-    def _calc_warp(self, context: Context, output: BasicVector) -> None:
+    def _calc_selection(self, context: Context, output: BasicVector) -> None:
         vc, cap = self._select(context)
-        set_vector(output, np.array([vc.sigma, vc.beta, cap]))
+        set_vector(output, np.array([vc.sigma, vc.beta, cap, float(vc.feasible), float(vc.braked)]))
+
+    def _calc_warp(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, vector(self._sel, context)[:N_WARP])
 
     def _calc_u(self, context: Context, output: BasicVector) -> None:
         x = float(vector(self._warp, context)[0])
         output.SetAtIndex(0, x if self._paper else x * x)
 
-    def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        vc, _ = self._select(context)
-        old = discrete(context, self._state)
-        set_discrete(
-            state,
-            self._state,
-            [vc.sigma, old[1] + (0.0 if vc.feasible else 1.0), old[2] + (1.0 if vc.braked else 0.0)],
-        )
+    def _hold(self, context: Context, state: DiscreteValues) -> EventStatus:
+        set_discrete(state, self._held, vector(self._sel, context)[:N_WARP])
         return EventStatus.Succeeded()
+
+    def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
+        sigma, _, _, feasible, braked = vector(self._sel, context).tolist()
+        old = discrete(context, self._state)
+        set_discrete(state, self._state, [sigma, old[1] + (1.0 - feasible), old[2] + braked])
+        return self._hold(context, state)
 
 
 class WarpScaling(LeafSystem):
@@ -185,9 +196,7 @@ class WarpScaling(LeafSystem):
     def _calc(self, context: Context, output: BasicVector) -> None:
         sigma, beta, _ = vector(self._warp, context).tolist()
         qdot = vector(self._state, context)[N_Q:]
-        warped_acceleration_into.impl(
-            vector(self._dirs, context), qdot, sigma, beta, self._paper, storage(output)
-        )
+        warped_acceleration_into(vector(self._dirs, context), qdot, sigma, beta, self._paper, storage(output))
 
 
 class LookAhead(LeafSystem):
@@ -238,10 +247,10 @@ class LookAhead(LeafSystem):
         d = warp_directions(self._model(x_p), self._target, self._robot, self._c)
         _, _, _, pm, pc = self._rigid.controller_terms(q, qdot)
         coef = np.empty(N_COEF_ROWS * N_CONTROLS)
-        warp_coefficients_into.impl(pm, pc, d, qdot, self._paper, coef)
+        warp_coefficients_into(pm, pc, d, qdot, self._paper, coef)
         lam = speed_bound(coef[3 * N_CONTROLS + self._lim.idx], self._lim.lo, self._lim.hi, self._fraction)
         qddot = np.empty(N_Q)
-        warped_acceleration_into.impl(d, qdot, sigma, 0.0, self._paper, qddot)
+        warped_acceleration_into(d, qdot, sigma, 0.0, self._paper, qddot)
         # semi-implicit Euler: reference_step with q̈ = −(E⁻¹v₁ + u E⁻¹v₂) for E⁻¹v₁ = −q̈, u = 0
         return reference_step(x_p, -qddot, qddot, 0.0, self._h), lam
 

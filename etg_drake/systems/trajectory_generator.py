@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import (
+from etg_drake.model.trajectory_generator import (
     ErrorTerms,
     directions_from_terms,
     directions_into,
@@ -49,4 +49,4 @@ class TrajectoryGenerator(LeafSystem):
 
     def _calc_qddot(self, context: Context, output: BasicVector) -> None:
         # −(E⁻¹v₁ + E⁻¹v₂): Eq. (17) at u = 1
-        scaled_acceleration_into.impl(vector(self._dirs, context), 1.0, storage(output))
+        scaled_acceleration_into(vector(self._dirs, context), 1.0, storage(output))

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.generator import scaled_acceleration_into
+from etg_drake.model.trajectory_generator import scaled_acceleration_into
 from etg_drake.systems._ports import storage, vector
 
 
@@ -22,4 +22,4 @@ class TrajectoryScaling(LeafSystem):
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         u = float(vector(self._u, context)[0])
-        scaled_acceleration_into.impl(vector(self._dirs, context), u, storage(output))
+        scaled_acceleration_into(vector(self._dirs, context), u, storage(output))
