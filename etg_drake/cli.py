@@ -217,6 +217,46 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0 if result.status in ("ok", "not_reached") else 1
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from etg_drake.compare import MissingExtraError, require
+    from etg_drake.scenario import load_scenario
+
+    try:
+        require("toppra")
+        require("ruckig")
+    except MissingExtraError as err:
+        raise _BadInput(str(err)) from None
+    from etg_drake.compare.experiment import GENERATORS, parse_modes, run_compare, table
+
+    only = [n.strip() for n in args.only.split(",")] if args.only else list(GENERATORS)
+    bad = [n for n in only if n not in GENERATORS]
+    if bad or not only:
+        raise _BadInput(
+            f"--only: unknown generator {', '.join(bad) or '(none)'}; allowed: {', '.join(GENERATORS)}"
+        )
+    modes = None
+    if args.modes:
+        try:
+            modes = parse_modes(args.modes)
+        except ValueError as err:
+            raise _BadInput(
+                f"--modes: {err} (expected F:ZETA,F:ZETA,..., e.g. 13.44:0.114,16.75:0.101)"
+            ) from None
+    if args.jobs < 1:
+        raise _BadInput(f"--jobs: must be >= 1, got {args.jobs}")
+    scenario = load_scenario(filename=args.scenario) if args.scenario else load_scenario(data="{}")
+    out = _prepare_out_dir(Path(args.out), args.overwrite)
+    result = run_compare(
+        scenario, out, only=only, modes=modes, jobs=args.jobs, replay=not args.no_replay,
+        log=lambda m: print(m, flush=True),
+    )  # fmt: skip
+    print()
+    print(table(result.rows))
+    parts = ", ".join(f"{k} {v:.1f} s" for k, v in result.timings_s.items())
+    print(f"\nwrote {len(result.files)} files into {out}; {parts}")
+    return 0 if result.status == "ok" else 1
+
+
 def _summary_line(m: dict[str, Any]) -> str:
     tt = m.get("task_time_s")
     task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
@@ -383,6 +423,40 @@ def build_parser() -> argparse.ArgumentParser:
     )
     modes.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     modes.set_defaults(func=_cmd_modes)
+
+    compare = sub.add_parser(
+        "compare",
+        help="the TG and ETG against time-optimal, jerk-limited and shaped motion on the same elastic plant",
+        description=(
+            "Retime the TG's own path (from the ideal model) time-optimally (TOPP-RA), jerk-limited "
+            "(Ruckig) and input-shaped (ZVD, EI from the identified modes) under the wheel-torque "
+            "margins, track each with the joint-level loop on the elastic plant, run TG and ETG as "
+            "simulate does, and write compare.json, compare.md, pareto.png, time_series.png and "
+            "replay.html. Needs the compare extra: pip install 'etg-drake[compare]'."
+        ),
+    )
+    compare.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: the paper's)"
+    )
+    compare.add_argument(
+        "--out", metavar="DIR", default="out/compare", help="output directory (default out/compare)"
+    )
+    compare.add_argument(
+        "--only",
+        metavar="NAME,...",
+        help="run only these: tg, etg, time_optimal, jerk_limited, jerk_sweep, shaped, shaped_ei",
+    )
+    compare.add_argument(
+        "--modes",
+        metavar="F:ZETA,...",
+        help="shape with these modes (Hz:damping ratio) instead of identifying them as etg-drake modes does",
+    )
+    compare.add_argument(
+        "--jobs", type=int, default=2, help="closed-loop runs in parallel worker processes (default 2)"
+    )
+    compare.add_argument("--no-replay", action="store_true", help="do not write replay.html")
+    compare.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    compare.set_defaults(func=_cmd_compare)
     return parser
 
 
