@@ -149,12 +149,8 @@ def run(
     progress: Callable[[float, float], None] | None = None,
     before_start: Callable[[BuiltDiagram, Simulator], None] | None = None,
     realtime_rate: float = 0.0,
-    build: Callable[[Scenario, Meshcat | None], BuiltDiagram] = build_diagram,
 ) -> RunOutcome:
     """Simulate the scenario's closed loop; never raises for faults inside the simulation.
-
-    ``build`` makes the diagram (default :func:`~etg_drake.diagram.build_diagram`; ``etg-drake
-    compare`` passes one that tracks an offline trajectory, which has no E to watch).
 
     ``realtime_rate`` R > 0 paces the simulation (Drake's
     ``Simulator.set_target_realtime_rate``): it takes at least T / R seconds
@@ -162,7 +158,7 @@ def run(
     """
     scenario.validate()
     stop = stop or StopRequest()
-    built = build(scenario, meshcat)
+    built = build_diagram(scenario, meshcat)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     plant_ctx = built.youbot.plant.GetMyMutableContextFromRoot(ctx)
@@ -198,7 +194,7 @@ def run(
         if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > 1e6:
             status, detail = "diverged", f"plant state non-finite or beyond 1e6 at t = {t:.3f} s"
             break
-        cond = _cond_e(built, ctx) if "error" in built.blocks else 1.0
+        cond = _cond_e(built, ctx)
         if not math.isfinite(cond) or cond > COND_LIMIT:
             status, detail = "ill_conditioned", f"cond(E) = {cond:.3g} > {COND_LIMIT:.0e} at t = {t:.3f} s"
             break
