@@ -10,7 +10,9 @@ Generators (docs/compare.md):
 * ``shaped`` / ``shaped_ei`` — the time-optimal s(t) convolved with the ZVD / EI shapers of the
   identified modes, slowed by the bisected factor that keeps the shaped torques inside the margins.
 
-The offline ones are tracked by the experiment's joint-level loop (:mod:`etg_drake.compare.offline`).
+The offline ones are tracked by the experiment's joint-level loop: each is handed to the plant as the
+scenario's ``reference: TrajectoryReference`` (:mod:`etg_drake.reference`), a cubic Hermite q(t) through
+its samples, whose q̈ DM turns into the feed-forward torque (no generator block).
 """
 
 from __future__ import annotations
@@ -26,7 +28,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from etg_drake.compare.offline import SampledTrajectory
 from etg_drake.compare.path import GeometricPath, PathDynamics, path_dynamics, tg_path, tip_distance
 from etg_drake.compare.retiming import (
     Margins,
@@ -51,8 +52,10 @@ SWEEP_RAMP_S = (0.01, 0.03, 0.3)
 """Jerk ramp times T_j = a_ref / j_max of the sweep, s (with the default's, the lowest mode's period)."""
 TRAJECTORY_DT_S = 1.0e-3
 """Sampling of the offline q(t) handed to the tracking loop, s (the controller period)."""
-RUN_TAIL_S = 1.5
-"""An offline run goes on this long after its planned end (the residual window is 1 s), s."""
+RUN_TAIL_S = 2.0
+"""An offline run goes on this long after its planned end, s: the residual window (1 s after the task
+time, which comes before the planned end) then ends ≥ 1 s before the record does, away from the
+FFT band-pass's wrap-around at the record's ends."""
 DYNAMICS_GRID = 4000
 """Intervals of the grid of s on which a(s), b(s), c₀(s) are tabulated for the bisections."""
 MODE_MERGE = 0.03
@@ -92,6 +95,21 @@ def parse_modes(text: str) -> list[tuple[float, float]]:
 
 
 @dataclasses.dataclass
+class SampledTrajectory:
+    """q(t), q̇(t) of an offline motion at the times ``t`` (what a worker process receives)."""
+
+    t: FloatArray
+    q: FloatArray
+    qdot: FloatArray
+
+    def piecewise(self) -> Any:
+        """The cubic Hermite q(t) through the samples (a pydrake PiecewisePolynomial, 9 × 1)."""
+        from pydrake.trajectories import PiecewisePolynomial
+
+        return PiecewisePolynomial.CubicHermite(self.t, self.q.T, self.qdot.T)
+
+
+@dataclasses.dataclass
 class Planned:
     """One offline motion: its s(t), how it was made, and its check on the model."""
 
@@ -119,10 +137,9 @@ class Plans:
 
 
 def trajectory_of(path: GeometricPath, profile: Profile, dt: float = TRAJECTORY_DT_S) -> SampledTrajectory:
-    """q(t) = q(s(t)), q̇ = q' ṡ, q̈ = q' s̈ + q'' ṡ² sampled every ``dt``."""
-    t, s, sd, sdd = sample(profile, dt)
-    dq, ddq = path(s, 1), path(s, 2)
-    return SampledTrajectory(t, path(s), dq * sd[:, None], dq * sdd[:, None] + ddq * (sd**2)[:, None])
+    """q(t) = q(s(t)) and q̇ = q'(s) ṡ sampled every ``dt``."""
+    t, s, sd, _ = sample(profile, dt)
+    return SampledTrajectory(t, path(s), path(s, 1) * sd[:, None])
 
 
 def _planned(
@@ -242,22 +259,53 @@ def run_task(task: RunTask) -> dict[str, Any]:
     from etg_drake.simulate import run, write_outputs
 
     sc = dataclasses.replace(task.scenario, duration=task.duration)
-    if task.trajectory is None:
-        outcome = run(sc)
-    else:
-        from etg_drake.compare.offline import build_offline_diagram
+    if task.trajectory is not None:
+        from etg_drake.reference import TrajectoryReference
 
-        traj = task.trajectory
-        outcome = run(sc, build=lambda s, m: build_offline_diagram(s, traj, m))
+        sc = dataclasses.replace(sc, reference=TrajectoryReference(trajectory=task.trajectory.piecewise()))
+    outcome = run(sc)
     outcome.log["generator"] = np.asarray(task.name)
     metrics = write_outputs(outcome, task.out_dir)
     metrics["generator"] = task.name
     metrics.update(tau_rate_figures(outcome.log))
+    from etg_drake.metrics import RESIDUAL_WINDOW_S
+
+    metrics["residual_band_rms"] = residual_band_rms(
+        outcome.log, metrics.get("task_time_s"), RESIDUAL_WINDOW_S
+    )
     metrics["controller_step_s"] = controller_step_time(
         outcome.built, outcome.simulator.get_mutable_context()
     )
     write_json_atomic(task.out_dir / "metrics.json", metrics)
     return {"metrics": metrics, "log": outcome.log}
+
+
+def tip_band(log: dict[str, Any]) -> tuple[FloatArray, FloatArray]:
+    """(t, a_band): the 10–20 Hz band (X, Y, Z) of the gravity-removed tip acceleration, band-passed
+    over the whole record (:func:`etg_drake.analysis.band_pass`)."""
+    from etg_drake.analysis import VIBRATION_BAND_HZ, band_pass, gravity_removed
+    from etg_drake.metrics import link4_pitch, signal
+
+    ta, acc = signal(log, "accel", 3)
+    if ta.size < 16:
+        return np.zeros(0), np.zeros((0, 3))
+    pitch = link4_pitch(log, ta)
+    tu, band = band_pass(ta, gravity_removed(acc, ta, pitch=pitch), *VIBRATION_BAND_HZ)
+    return tu, band
+
+
+def residual_band_rms(log: dict[str, Any], t_task: Any, window: float) -> list[float] | None:
+    """RMS per axis of :func:`tip_band` over [t_task, t_task + window], m/s² (None if not reached or the
+    record is too short).  The band is taken over the whole record and then windowed, unlike the
+    metrics' ``residual_band_accel_rms`` (band-passed inside the window), whose window edges dominate
+    when the robot still brakes at the task time, as every offline motion does (docs/compare.md)."""
+    if not isinstance(t_task, float) or not math.isfinite(t_task):
+        return None
+    t, band = tip_band(log)
+    if t.size == 0 or t[-1] < t_task + window:
+        return None
+    w = (t >= t_task) & (t <= t_task + window)
+    return [float(v) for v in np.sqrt(np.mean(band[w] ** 2, axis=0))]
 
 
 def tau_rate_figures(log: dict[str, Any]) -> dict[str, Any]:
@@ -333,10 +381,10 @@ ROW_KEYS = (
 def make_row(name: str, metrics: dict[str, Any], plan: Planned | None, t_ref: float | None) -> dict[str, Any]:
     """One row of compare.json from a run's metrics (and its plan, for an offline generator).
 
-    ``residual_vibration`` is ‖residual_band_accel_rms‖ (X, Y, Z): the 10–20 Hz band of the tip
-    acceleration over the second after the task time, m/s².  ``task_time_ratio`` is the task time over
-    the time-optimal plan's task time ``t_ref`` (the physical limit on this path)."""
-    band = metrics.get("residual_band_accel_rms")
+    ``residual_vibration`` is ‖``residual_band_rms``‖ (X, Y, Z; :func:`residual_band_rms`): the 10–20 Hz
+    band of the tip acceleration over the second after the task time, m/s².  ``task_time_ratio`` is the
+    task time over the time-optimal plan's task time ``t_ref`` (the physical limit on this path)."""
+    band = metrics.get("residual_band_rms")
     resid = float(np.linalg.norm(band)) if band and all(v is not None for v in band) else None
     tt = metrics.get("task_time_s")
     peak = metrics.get("tau_peak") or [None, None]
@@ -466,7 +514,8 @@ def run_compare(
 
     logs = {t.name: results[t.name]["log"] for t in tasks if results[t.name]["log"]}
     files.append(pareto_figure(rows, out_dir / "pareto.png"))
-    files.append(time_series_figure(logs, scenario, out_dir / "time_series.png"))
+    tasks_t = {r["generator"]: r["task_time_s"] for r in rows}
+    files.append(time_series_figure(logs, tasks_t, out_dir / "time_series.png"))
     if replay and logs:
         from etg_drake.compare.figures import write_side_by_side_replay
 

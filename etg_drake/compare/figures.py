@@ -12,9 +12,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from etg_drake.analysis import VIBRATION_BAND_HZ, band_pass, gravity_removed, safety_margins
+from etg_drake.analysis import safety_margins
 from etg_drake.io import write_bytes_atomic, write_text_atomic
-from etg_drake.metrics import limited_controls, link4_pitch, signal
+from etg_drake.metrics import limited_controls, signal
 from etg_drake.scenario import Scenario
 
 ROBOT_SPACING_M = 1.2
@@ -67,24 +67,20 @@ def pareto_figure(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
         excess = r.get("tau_limit_excess") or 0.0
         name = str(r["generator"])
         label = name
-        if name.startswith("jerk_"):
+        if name.startswith("jerk_sweep_"):
+            label = f"T_j {1000 * r['params'].get('ramp_time_s', float('nan')):.0f} ms"
+        elif name == "jerk_limited":
             label += f" (T_j {1000 * r['params'].get('ramp_time_s', float('nan')):.0f} ms)"
         if excess > 0:
             label += f", limit +{excess:.2f} N·m"
-        ax.scatter(
-            [x],
-            [y],
-            s=60,
-            zorder=3,
-            marker="o" if excess <= 0 else "X",
-            color=_colour(name),
-            edgecolors="red" if excess > 0 else "black",
-            linewidths=1.0,
-        )
-        ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=8)
+        marker = "o" if excess <= 0 else "X"
+        edge = "red" if excess > 0 else "black"
+        ax.scatter([x], [y], s=60, zorder=3, marker=marker, color=_colour(name), edgecolors=edge)
+        below = name in ("shaped_ei", "jerk_sweep_30ms")
+        ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, -11 if below else 4), fontsize=8)
     ax.set_yscale("log")
     ax.set_xlabel("task time, s (tip within the task tolerance for good)")
-    ax.set_ylabel("residual vibration, m/s² (10–20 Hz tip accel. RMS, 1 s after the task time)")
+    ax.set_ylabel("residual vibration, m/s²\n(10–20 Hz tip accel. RMS, 1 s after task time)")
     ax.set_title("Pareto: task time vs residual vibration (X: over the ±0.2 N·m limits)")
     ax.grid(True, which="both", alpha=0.3)
     if len(sweep) > 1:
@@ -92,9 +88,14 @@ def pareto_figure(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
     return _save(fig, path)
 
 
-def time_series_figure(logs: Mapping[str, Mapping[str, Any]], scenario: Scenario, path: Path) -> Path:
+def time_series_figure(
+    logs: Mapping[str, Mapping[str, Any]], rows_task: Mapping[str, Any], path: Path
+) -> Path:
     """Per generator, the wheel torques with the limits and margins, and the tip acceleration's
-    10–20 Hz band (X, Y, Z, gravity removed)."""
+    10–20 Hz band (X, Y, Z, gravity removed), the residual window [task time, + 1 s] shaded;
+    ``rows_task`` maps each name to its task time."""
+    from etg_drake.compare.experiment import tip_band
+
     names = [n for n in logs if not n.startswith("jerk_sweep_")]
     fig = Figure(figsize=(11.0, 1.9 * max(1, len(names)) + 0.6), layout="constrained")
     FigureCanvasAgg(fig)
@@ -113,13 +114,14 @@ def time_series_figure(logs: Mapping[str, Mapping[str, Any]], scenario: Scenario
         ax_t.axhline(m_lo[0], color="k", lw=0.5, ls="--")
         ax_t.set_ylim(2.0 * lo[0], 2.0 * hi[0])
         ax_t.set_ylabel(f"{name}\nτ, N·m", fontsize=8)
-        ta, acc = signal(log, "accel", 3)
-        if ta.size > 16:
-            pitch = link4_pitch(log, ta)
-            _, band = band_pass(ta, gravity_removed(acc, ta, pitch=pitch), *VIBRATION_BAND_HZ)
+        ta, band = tip_band(dict(log))
+        if ta.size:
             for k, ax_name in enumerate("XYZ"):
                 ax_a.plot(ta, band[:, k], lw=0.6, label=ax_name)
         ax_a.set_ylabel("tip 10–20 Hz, m/s²", fontsize=8)
+        t_task = rows_task.get(name)
+        if isinstance(t_task, float):
+            ax_a.axvspan(t_task, t_task + 1.0, color="0.85", zorder=0)
         if i == 0:
             ax_t.legend(loc="upper right", fontsize=7)
             ax_a.legend(loc="upper right", fontsize=7)
