@@ -58,6 +58,8 @@ time, which comes before the planned end) then ends ≥ 1 s before the record do
 FFT band-pass's wrap-around at the record's ends."""
 DYNAMICS_GRID = 4000
 """Intervals of the grid of s on which a(s), b(s), c₀(s) are tabulated for the bisections."""
+BAND_ORDER = 4
+"""Order of the Butterworth band-pass of :func:`tip_band` (zero phase: applied twice)."""
 MODE_MERGE = 0.03
 """Identified modes whose frequencies differ by less than this fraction are one mode."""
 
@@ -281,24 +283,33 @@ def run_task(task: RunTask) -> dict[str, Any]:
 
 
 def tip_band(log: dict[str, Any]) -> tuple[FloatArray, FloatArray]:
-    """(t, a_band): the 10–20 Hz band (X, Y, Z) of the gravity-removed tip acceleration, band-passed
-    over the whole record (:func:`etg_drake.analysis.band_pass`)."""
-    from etg_drake.analysis import VIBRATION_BAND_HZ, band_pass, gravity_removed
+    """(t, a_band): the 10–20 Hz band (X, Y, Z) of the gravity-removed tip acceleration by a
+    4th-order Butterworth band-pass run forwards and backwards (zero phase) over the whole record.
+
+    Not the FFT mask of :func:`etg_drake.analysis.band_pass` (the metrics' band RMS): that one is
+    exact for an RMS over a whole record, but its brick-wall response rings like 1/t, so a large
+    transient (the TG's start, 1.2 m/s² in the band) leaks seconds away into a 1 s window after the
+    task time; the Butterworth's impulse response dies out within ≈ 0.3 s (docs/compare.md)."""
+    from scipy.signal import butter, sosfiltfilt
+
+    from etg_drake.analysis import VIBRATION_BAND_HZ, gravity_removed, uniform_samples
     from etg_drake.metrics import link4_pitch, signal
 
     ta, acc = signal(log, "accel", 3)
-    if ta.size < 16:
+    if ta.size < 64:
         return np.zeros(0), np.zeros((0, 3))
     pitch = link4_pitch(log, ta)
-    tu, band = band_pass(ta, gravity_removed(acc, ta, pitch=pitch), *VIBRATION_BAND_HZ)
-    return tu, band
+    tu, xu, dt = uniform_samples(ta, gravity_removed(acc, ta, pitch=pitch))
+    sos = butter(BAND_ORDER, VIBRATION_BAND_HZ, btype="bandpass", fs=1.0 / dt, output="sos")
+    return tu, np.asarray(sosfiltfilt(sos, xu, axis=0), dtype=float)
 
 
 def residual_band_rms(log: dict[str, Any], t_task: Any, window: float) -> list[float] | None:
     """RMS per axis of :func:`tip_band` over [t_task, t_task + window], m/s² (None if not reached or the
-    record is too short).  The band is taken over the whole record and then windowed, unlike the
-    metrics' ``residual_band_accel_rms`` (band-passed inside the window), whose window edges dominate
-    when the robot still brakes at the task time, as every offline motion does (docs/compare.md)."""
+    record is too short).  Filtered over the whole record and then windowed, unlike the metrics'
+    ``residual_band_accel_rms`` (FFT band inside the window, whose two ends the FFT wraps onto each
+    other: harmless when the robot rests at the task time, dominant when it still brakes then, as
+    every offline motion does; docs/compare.md)."""
     if not isinstance(t_task, float) or not math.isfinite(t_task):
         return None
     t, band = tip_band(log)
