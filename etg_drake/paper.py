@@ -125,7 +125,7 @@ def write_replay(outcomes: dict[str, RunOutcome], path: Path, meshcat: Any | Non
     from etg_drake.plant.meshcat import add_meshcat_visualizer
     from etg_drake.plant.sdf import render_sdf
     from etg_drake.plant.youbot import add_ground
-    from etg_drake.replay import look_at
+    from etg_drake.replay import look_at, record_logged_runs
 
     meshcat = meshcat if meshcat is not None else Meshcat()
     meshcat.Delete()
@@ -143,25 +143,13 @@ def write_replay(outcomes: dict[str, RunOutcome], path: Path, meshcat: Any | Non
     visualizer = add_meshcat_visualizer(builder, scene_graph, meshcat)
     diagram = builder.Build()
     ctx = diagram.CreateDefaultContext()
-    pctx = plant.GetMyMutableContextFromRoot(ctx)
     offsets = {n: (0.0 if i == 0 else ETG_OFFSET_Y) for i, n in enumerate(names)}
-    vis_ctx = visualizer.GetMyContextFromRoot(ctx)
-    fps = 30.0
-    t_end = max(float(o.log["q_t"][-1]) for o in outcomes.values())
-    visualizer.StartRecording(False)
-    for t in np.arange(0.0, t_end + 1e-9, 1.0 / fps):
-        for n in names:
-            log = outcomes[n].log
-            state_map = outcomes[n].built.youbot.state_map
-            i = min(int(np.searchsorted(log["q_t"], t)), len(log["q_t"]) - 1)
-            q = log["q"][i].copy()
-            q[1] += offsets[n]
-            x = state_map.from_paper(q, np.zeros(9))
-            plant.SetPositions(pctx, models[n], x[: state_map.num_positions])
-        ctx.SetTime(float(t))
-        visualizer.ForcedPublish(vis_ctx)
-    visualizer.StopRecording()
-    visualizer.PublishRecording()
+    record_logged_runs(
+        visualizer, ctx, plant, models,
+        {n: o.log for n, o in outcomes.items()},
+        {n: o.built.youbot.state_map for n, o in outcomes.items()},
+        offsets,
+    )  # fmt: skip
     colours = {"tg": Rgba(0.85, 0.15, 0.1, 1.0), "etg": Rgba(0.1, 0.45, 0.9, 1.0)}
     for n in names:
         sc = outcomes[n].built.scenario

@@ -18,9 +18,10 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, Rgba, Sphere
@@ -135,3 +136,34 @@ def draw_target_and_path(
 def look_at(meshcat: Meshcat, camera: Sequence[float], target: Sequence[float]) -> None:
     """Place the default camera at ``camera`` looking at ``target`` (world frame, m)."""
     meshcat.SetCameraPose(arr(camera), arr(target))
+
+
+def record_logged_runs(
+    visualizer: MeshcatVisualizer,
+    context: Any,
+    plant: Any,
+    models: Mapping[str, Any],
+    logs: Mapping[str, Mapping[str, Any]],
+    state_maps: Mapping[str, Any],
+    offsets_y: Mapping[str, float],
+    fps: float = 30.0,
+) -> None:
+    """Record, into ``visualizer``'s Meshcat animation, each run's logged q (``logs[n]["q"]`` at
+    ``logs[n]["q_t"]``) posed on its model instance ``models[n]`` of ``plant``, shifted by
+    ``offsets_y[n]`` m along y; then publish the recording.  ``state_maps[n]`` maps the paper's q to
+    the plant's positions (:class:`~etg_drake.plant.youbot.StateMap`)."""
+    pctx = plant.GetMyMutableContextFromRoot(context)
+    vis_ctx = visualizer.GetMyContextFromRoot(context)
+    t_end = max(float(lg["q_t"][-1]) for lg in logs.values())
+    visualizer.StartRecording(False)
+    for t in np.arange(0.0, t_end + 1e-9, 1.0 / fps):
+        for n, lg in logs.items():
+            i = min(int(np.searchsorted(lg["q_t"], t)), len(lg["q_t"]) - 1)
+            q = np.array(lg["q"][i], dtype=float)
+            q[1] += offsets_y[n]
+            x = state_maps[n].from_paper(q, np.zeros(9))
+            plant.SetPositions(pctx, models[n], x[: state_maps[n].num_positions])
+        context.SetTime(float(t))
+        visualizer.ForcedPublish(vis_ctx)
+    visualizer.StopRecording()
+    visualizer.PublishRecording()

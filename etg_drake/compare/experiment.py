@@ -446,7 +446,7 @@ def table(rows: Sequence[dict[str, Any]]) -> str:
             f"| {r['generator']} | {r['status']} | {_f(r['task_time_s'], '.3f')} | "
             f"{_f(r['task_time_ratio'], '.3f')} | {_f(r['planned_duration_s'], '.3f')} | "
             f"{_f(r['tau_peak_wheels'], '.3f')} | {_f(r['tau_limit_excess'], '.3f')} | "
-            f"{_f(r['tip_accel_band_10_20hz'], '.4f')} | {_f(r['residual_vibration'], '.5f')} | "
+            f"{_f(r['tip_accel_band_10_20hz'], '.4f')} | {_f(r['residual_vibration'], '.2e')} | "
             f"{_f(r['tau_rate_peak'], '.1f')} / {_f(r['tau_rate_rms'], '.2f')} | "
             f"{_f(r['model_margin_usage'], '.4f')} | {_f(step, '.0f')} |"
         )

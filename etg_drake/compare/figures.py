@@ -76,8 +76,12 @@ def pareto_figure(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
         marker = "o" if excess <= 0 else "X"
         edge = "red" if excess > 0 else "black"
         ax.scatter([x], [y], s=60, zorder=3, marker=marker, color=_colour(name), edgecolors=edge)
-        below = name in ("shaped_ei", "jerk_sweep_30ms")
-        ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, -11 if below else 4), fontsize=8)
+        below = name in ("shaped_ei", "jerk_sweep_30ms", "jerk_sweep_300ms")
+        left = name in ("tg", "jerk_sweep_30ms")
+        ax.annotate(
+            label, (x, y), textcoords="offset points", xytext=(-6 if left else 6, -11 if below else 4),
+            ha="right" if left else "left", fontsize=8,
+        )  # fmt: skip
     ax.set_yscale("log")
     ax.set_xlabel("task time, s (tip within the task tolerance for good)")
     ax.set_ylabel("residual vibration, m/s²\n(10–20 Hz tip accel. RMS, 1 s after task time)")
@@ -146,7 +150,7 @@ def write_side_by_side_replay(
     from etg_drake.plant.meshcat import add_meshcat_visualizer
     from etg_drake.plant.sdf import render_sdf
     from etg_drake.plant.youbot import StateMap, add_ground
-    from etg_drake.replay import look_at
+    from etg_drake.replay import look_at, record_logged_runs
 
     meshcat = meshcat if meshcat is not None else Meshcat()
     meshcat.Delete()
@@ -167,23 +171,8 @@ def write_side_by_side_replay(
     visualizer = add_meshcat_visualizer(builder, scene_graph, meshcat)
     diagram = builder.Build()
     ctx = diagram.CreateDefaultContext()
-    pctx = plant.GetMyMutableContextFromRoot(ctx)
-    vis_ctx = visualizer.GetMyContextFromRoot(ctx)
-    offsets = {n: -ROBOT_SPACING_M * i for i, n in enumerate(names)}
-    t_end = max(float(lg["q_t"][-1]) for lg in logs.values())
-    visualizer.StartRecording(False)
-    for t in np.arange(0.0, t_end + 1e-9, 1.0 / 30.0):
-        for n in names:
-            lg = logs[n]
-            i = min(int(np.searchsorted(lg["q_t"], t)), len(lg["q_t"]) - 1)
-            q = np.array(lg["q"][i], dtype=float)
-            q[1] += offsets[n]
-            x = state_map.from_paper(q, np.zeros(9))
-            plant.SetPositions(pctx, models[n], x[: state_map.num_positions])
-        ctx.SetTime(float(t))
-        visualizer.ForcedPublish(vis_ctx)
-    visualizer.StopRecording()
-    visualizer.PublishRecording()
+    offsets = {n: 0.0 - ROBOT_SPACING_M * i for i, n in enumerate(names)}
+    record_logged_runs(visualizer, ctx, plant, models, logs, dict.fromkeys(names, state_map), offsets)
     legend = []
     for n in names:
         hexa = _colour(n)
