@@ -331,35 +331,51 @@ def tau_rate_figures(log: dict[str, Any]) -> dict[str, Any]:
     return {"tau_rate_peak": float(np.max(np.abs(rate))), "tau_rate_rms": float(np.sqrt(np.mean(rate**2)))}
 
 
+def _failed(name: str, status: str, detail: str) -> dict[str, Any]:
+    return {"metrics": {"status": status, "status_detail": detail, "generator": name}, "log": {}}
+
+
 def run_all(tasks: Sequence[RunTask], jobs: int, log: Callable[[str], None]) -> dict[str, dict[str, Any]]:
-    """Run the tasks on ``jobs`` worker processes (1: in this process); results by name."""
+    """Run the tasks on ``jobs`` worker processes (1: in this process); results by name.
+
+    On Ctrl-C the runs under way end as ``interrupted`` when the signal reaches them inside the
+    simulation (``simulate.run`` catches it and still writes their logs and metrics); a worker still
+    starting up is lost, and every run without a result gets an ``interrupted`` row, so that
+    compare.json still says how every generator ended."""
     results: dict[str, dict[str, Any]] = {}
     if jobs <= 1:
         for task in tasks:
             t0 = time.perf_counter()
             results[task.name] = run_task(task)
             log(f"{task.name}: {results[task.name]['metrics']['status']}, {time.perf_counter() - t0:.1f} s")
-        return results
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+            if results[task.name]["metrics"]["status"] == "interrupted":
+                break
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    t0 = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        t0 = time.perf_counter()
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
         futures = {pool.submit(run_task, task): task.name for task in tasks}
-        for fut in as_completed(futures):
-            name = futures[fut]
-            try:
-                results[name] = fut.result()
-            except Exception as err:  # a crashed worker: the row says so
-                results[name] = {
-                    "metrics": {
-                        "status": "error",
-                        "status_detail": f"{type(err).__name__}: {err}",
-                        "generator": name,
-                    },
-                    "log": {},
-                }
-            log(f"{name}: {results[name]['metrics']['status']} (at {time.perf_counter() - t0:.1f} s)")
+        try:
+            for fut in as_completed(futures):
+                name = futures[fut]
+                try:
+                    results[name] = fut.result()
+                except Exception as err:  # a crashed worker: the row says so
+                    results[name] = _failed(name, "error", f"{type(err).__name__}: {err}")
+                log(f"{name}: {results[name]['metrics']['status']} (at {time.perf_counter() - t0:.1f} s)")
+        except KeyboardInterrupt:
+            log("interrupted: the runs under way stop, the others are not started")
+            pool.shutdown(wait=True, cancel_futures=True)
+            for fut, name in futures.items():
+                if name not in results and fut.done() and not fut.cancelled() and fut.exception() is None:
+                    results[name] = fut.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    for task in tasks:
+        if task.name not in results:
+            results[task.name] = _failed(task.name, "interrupted", "not run: interrupted before it started")
     return results
 
 
@@ -441,14 +457,15 @@ def table(rows: Sequence[dict[str, Any]]) -> str:
     )
     lines = [head, "|" + "---|" * 12]
     for r in rows:
-        step = r["controller_step_s"] * 1e6 if isinstance(r["controller_step_s"], float) else None
+        cs = r.get("controller_step_s")
+        step = cs * 1e6 if isinstance(cs, float) else None
         lines.append(
-            f"| {r['generator']} | {r['status']} | {_f(r['task_time_s'], '.3f')} | "
-            f"{_f(r['task_time_ratio'], '.3f')} | {_f(r['planned_duration_s'], '.3f')} | "
-            f"{_f(r['tau_peak_wheels'], '.3f')} | {_f(r['tau_limit_excess'], '.3f')} | "
-            f"{_f(r['tip_accel_band_10_20hz'], '.4f')} | {_f(r['residual_vibration'], '.2e')} | "
-            f"{_f(r['tau_rate_peak'], '.1f')} / {_f(r['tau_rate_rms'], '.2f')} | "
-            f"{_f(r['model_margin_usage'], '.4f')} | {_f(step, '.0f')} |"
+            f"| {r.get('generator')} | {r.get('status')} | {_f(r.get('task_time_s'), '.3f')} | "
+            f"{_f(r.get('task_time_ratio'), '.3f')} | {_f(r.get('planned_duration_s'), '.3f')} | "
+            f"{_f(r.get('tau_peak_wheels'), '.3f')} | {_f(r.get('tau_limit_excess'), '.3f')} | "
+            f"{_f(r.get('tip_accel_band_10_20hz'), '.4f')} | {_f(r.get('residual_vibration'), '.2e')} | "
+            f"{_f(r.get('tau_rate_peak'), '.1f')} / {_f(r.get('tau_rate_rms'), '.2f')} | "
+            f"{_f(r.get('model_margin_usage'), '.4f')} | {_f(step, '.0f')} |"
         )
     return "\n".join(lines)
 
@@ -484,19 +501,28 @@ def run_compare(
     out_dir.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
     timings: dict[str, float] = {}
-    if modes is None:
-        from etg_drake.modes import identify_modes
+    try:  # the modes and the plans: a Ctrl-C here still leaves a compare.json saying so
+        if modes is None:
+            from etg_drake.modes import identify_modes
 
-        t0 = time.perf_counter()
-        result = identify_modes(dataclasses.replace(scenario, generator="tg"))
-        modes = shaping_modes(result.table())
-        timings["modes"] = time.perf_counter() - t0
-        write_json_atomic(out_dir / "modes.json", result.to_json())
-        log(f"modes: {', '.join(f'{f:.2f} Hz ζ {z:.3f}' for f, z in modes)} ({timings['modes']:.1f} s)")
-    offline = [n for n in only if n in OFFLINE or n == "jerk_sweep"]
-    plans = plan_offline(scenario, modes, offline, log) if offline else None
-    if plans is not None:
-        timings.update({f"plan_{k}": v for k, v in plans.timings_s.items()})
+            t0 = time.perf_counter()
+            result = identify_modes(dataclasses.replace(scenario, generator="tg"))
+            modes = shaping_modes(result.table())
+            timings["modes"] = time.perf_counter() - t0
+            write_json_atomic(out_dir / "modes.json", result.to_json())
+            log(f"modes: {', '.join(f'{f:.2f} Hz ζ {z:.3f}' for f, z in modes)} ({timings['modes']:.1f} s)")
+        offline = [n for n in only if n in OFFLINE or n == "jerk_sweep"]
+        plans = plan_offline(scenario, modes, offline, log) if offline else None
+        if plans is not None:
+            timings.update({f"plan_{k}": v for k, v in plans.timings_s.items()})
+    except KeyboardInterrupt:
+        rows = [
+            {"generator": n, "status": "interrupted", "status_detail": "interrupted while planning"}
+            for n in only
+        ]
+        files = [write_json_atomic(out_dir / "compare.json", rows)]
+        files.append(write_json_atomic(out_dir / "timings.json", {"status": "interrupted", **timings}))
+        return CompareResult(rows, timings, files, "interrupted")
     tasks: list[RunTask] = []
     for name in ("tg", "etg"):
         if name in only:
@@ -535,5 +561,7 @@ def run_compare(
     timings["outputs"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - wall0
     status = "ok" if all(r["status"] == "ok" for r in rows) else "failed"
+    if any(r["status"] == "interrupted" for r in rows):
+        status = "interrupted"
     files.append(write_json_atomic(out_dir / "timings.json", {"status": status, "jobs": jobs, **timings}))
     return CompareResult(rows, timings, files, status)
