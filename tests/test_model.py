@@ -245,7 +245,9 @@ def test_error_model_reports_a_singular_configuration() -> None:
 
 @pytest.mark.parametrize(("q", "qd"), random_states(4, seed=12))
 def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray, qd: np.ndarray) -> None:
-    """directions_into / scaled_acceleration_into (what TG and TS run) against the plain functions."""
+    """directions_into (what TG runs) against the dense-capable path; scaled_acceleration_into
+    (Eq. 17, compiled) against its own source interpreted and against −(E⁻¹v₁ + u E⁻¹v₂)."""
+    from etg_drake._jit import interpreted
     from etg_drake.model.trajectory_generator import (
         directions_from_terms,
         directions_into,
@@ -262,7 +264,11 @@ def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray
     for u in (1.0, 0.3, 0.0):
         qdd = np.empty(N_Q)
         scaled_acceleration_into(out, u, qdd)
-        np.testing.assert_allclose(qdd, scaled_acceleration(x1, x2, u), rtol=1e-12, atol=1e-12)
+        plain = np.empty(N_Q)
+        interpreted(scaled_acceleration_into)(out, u, plain)
+        np.testing.assert_array_equal(qdd, plain)
+        np.testing.assert_allclose(qdd, -(x1 + u * x2), rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(scaled_acceleration(x1, x2, u), qdd)
     other = error_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT)
     untouched = np.full(2 * N_Q, np.nan)
     assert not directions_into(other, untouched)  # other splits solve densely

@@ -47,7 +47,7 @@ def test_reference_step_integrates_eq17_semi_implicitly() -> None:
     x = RNG.normal(size=2 * N_Q)
     d1, d2, u = RNG.normal(size=N_Q), RNG.normal(size=N_Q), 0.3
     nxt = reference_step(x, d1, d2, u, H)
-    qdd = scaled_acceleration(d1, d2, u)
+    qdd = -(d1 + u * d2)  # Eq. (17)
     np.testing.assert_allclose(nxt[N_Q:], x[N_Q:] + H * qdd)
     np.testing.assert_allclose(nxt[:N_Q], x[:N_Q] + H * nxt[N_Q:])
 

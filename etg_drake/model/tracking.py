@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q, PHI1
+from etg_drake.model.trajectory_generator import scaled_acceleration
 from etg_drake.params import TrackingParams
 
 FloatArray = NDArray[np.float64]
@@ -72,7 +73,7 @@ def reference_step(
 ) -> FloatArray:
     """The reference model one period on: q̈_r = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17, at x_r), semi-implicit Euler."""
     x_r = np.asarray(x_r, dtype=float)
-    qddot = -(np.asarray(e_inv_v1, dtype=float) + u * np.asarray(e_inv_v2, dtype=float))
+    qddot = scaled_acceleration(np.asarray(e_inv_v1, dtype=float), np.asarray(e_inv_v2, dtype=float), u)
     qdot = x_r[N_Q:] + h * qddot
     return np.concatenate([x_r[:N_Q] + h * qdot, qdot])
 

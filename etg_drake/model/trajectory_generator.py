@@ -330,18 +330,22 @@ def directions_from_terms(
     return _dense_directions(terms.q, terms.qdot, target, robot, controller)
 
 
-def scaled_acceleration(e_inv_v1: FloatArray, e_inv_v2: FloatArray, u: float) -> FloatArray:
-    """q̈ = −E⁻¹v₁ − u E⁻¹v₂: the scaled trajectory of Eq. (17) (TS block of Fig. 2)."""
-    return -(e_inv_v1 + u * e_inv_v2)
-
-
 @kernel
 def scaled_acceleration_into(directions: FloatArray, u: float, out: FloatArray) -> None:
-    """q̈ = −(E⁻¹v₁ + u E⁻¹v₂) of Eq. (17) into ``out`` from ``directions`` = [E⁻¹v₁; E⁻¹v₂] (18):
-    :func:`scaled_acceleration` elementwise (what TS runs, and TG with u = 1 for Eq. 12)."""
+    """q̈ = −(E⁻¹v₁ + u E⁻¹v₂), the scaled trajectory of Eq. (17) (TS block of Fig. 2; Eq. 12 for
+    u = 1), into ``out`` from ``directions`` = [E⁻¹v₁; E⁻¹v₂] (18).  The one implementation of
+    Eq. (17): TG, TS, the reference model and :func:`tg_acceleration` (on [v₁; v₂], before the
+    solve) all call it.  Compiled by numba (:mod:`etg_drake._jit`)."""
     n = out.shape[0]
     for i in range(n):
         out[i] = -(directions[i] + u * directions[n + i])
+
+
+def scaled_acceleration(e_inv_v1: FloatArray, e_inv_v2: FloatArray, u: float) -> FloatArray:
+    """:func:`scaled_acceleration_into` for separate halves, into a new array of their length."""
+    out = np.empty(len(e_inv_v1))
+    scaled_acceleration_into(np.concatenate([e_inv_v1, e_inv_v2], dtype=np.float64), float(u), out)
+    return out
 
 
 def tg_directions(
@@ -366,11 +370,11 @@ def tg_acceleration(
     """q̈ = −E⁻¹(v₁ + u v₂): Eq. (12) for u = 1, the scaled trajectory of Eq. (17) otherwise; shape (9,)."""
     terms = error_terms(q, qdot, target, robot, controller)
     if terms.rhs is not None:
-        res = _structured(terms, -(terms.rhs[0:1] + u * terms.rhs[1:2]))
+        res = _structured(terms, scaled_acceleration(terms.rhs[0], terms.rhs[1], u).reshape(1, N_Q))
         if res is not None:
             return res[0]
     x1, x2 = _dense_directions(terms.q, terms.qdot, np.asarray(target, dtype=float), robot, controller)
-    return -(x1 + u * x2)
+    return scaled_acceleration(x1, x2, u)
 
 
 def error(
