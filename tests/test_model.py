@@ -20,7 +20,11 @@ from etg_drake.model import (
     tg_acceleration,
     tg_directions,
 )
-from etg_drake.model.constraints import pfaffian_rate_times_qdot
+from etg_drake.model.constraints import (
+    pfaffian_products_into,
+    pfaffian_rate_times_qdot,
+    platform_factors,
+)
 from etg_drake.model.objective import joint_limit_distances, objective_derivatives
 from etg_drake.model.trajectory_generator import _solve
 from etg_drake.model.transversality import (
@@ -92,6 +96,14 @@ def test_pfaffian_null_space_and_actuation(q: np.ndarray, qd: np.ndarray) -> Non
     # (d/dt A) q̇ against a central difference of A along q̇
     adot = (pfaffian(q + H * qd, ROBOT) - pfaffian(q - H * qd, ROBOT)) / (2 * H)
     assert_rel(pfaffian_rate_times_qdot(q, qd, ROBOT), adot @ qd)
+    # A q̇ written out (what the error block runs) against the matrix, compiled and interpreted
+    from etg_drake._jit import interpreted
+
+    for fn in (pfaffian_products_into, interpreted(pfaffian_products_into)):
+        a_qdot, rate = np.empty(3), np.empty(3)
+        fn(*platform_factors(float(q[THETA]), ROBOT), qd, a_qdot, rate)
+        np.testing.assert_allclose(a_qdot, a @ qd, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(rate, pfaffian_rate_times_qdot(q, qd, ROBOT))
 
 
 def test_wheel_sign_convention_of_eq25() -> None:

@@ -22,26 +22,48 @@ FloatArray = NDArray[np.float64]
 
 def pfaffian(q: FloatArray, robot: RobotParams) -> FloatArray:
     """A(q), the (3, 9) Pfaffian matrix of Eq. (25): rows θ̇, ẋ_c, ẏ_c constraints."""
-    r, d = robot.r, robot.d
-    c, s = math.cos(q[THETA]), math.sin(q[THETA])
+    c, s, w = platform_factors(float(q[THETA]), robot)
     a = np.zeros((3, N_Q))
     a[0, THETA] = 1.0
-    a[0, PHI1] = -r / (2.0 * d)
-    a[0, PHI2] = r / (2.0 * d)
+    a[0, PHI1] = -w
+    a[0, PHI2] = w
     a[1, X_C] = 1.0
-    a[1, PHI1] = a[1, PHI2] = -0.5 * r * c
+    a[1, PHI1] = a[1, PHI2] = -c
     a[2, Y_C] = 1.0
-    a[2, PHI1] = a[2, PHI2] = -0.5 * r * s
+    a[2, PHI1] = a[2, PHI2] = -s
     return a
 
 
 def pfaffian_rate_times_qdot(q: FloatArray, qdot: FloatArray, robot: RobotParams) -> FloatArray:
     """(d/dt A(q)) q̇, the velocity-product term of Eq. (12)'s v₁ (paper-notes 16)."""
-    r = robot.r
-    c, s = math.cos(q[THETA]), math.sin(q[THETA])
-    wsum = qdot[PHI1] + qdot[PHI2]
+    c, s, w = platform_factors(float(q[THETA]), robot)
+    a_qdot, rate = np.empty(3), np.empty(3)
+    pfaffian_products_into(c, s, w, np.asarray(qdot, dtype=np.float64), a_qdot, rate)
+    return rate
+
+
+def platform_factors(theta: float, robot: RobotParams) -> tuple[float, float, float]:
+    """(r/2) cos θ, (r/2) sin θ and r/(2d): the entries of A(q) (Eq. 25) that
+    :func:`pfaffian_products_into` and the TG's block solve read."""
+    half_r = 0.5 * robot.r
+    return half_r * math.cos(theta), half_r * math.sin(theta), half_r / robot.d
+
+
+@kernel
+def pfaffian_products_into(
+    c: float, s: float, w: float, qdot: FloatArray, a_qdot: FloatArray, rate: FloatArray
+) -> None:
+    """A(q) q̇ (Eq. 25, e_II of Eq. 10) into ``a_qdot`` and (d/dt A(q)) q̇ (Eq. 12's v₁) into
+    ``rate``, the rows of :func:`pfaffian` written out with c, s = (r/2) cos θ, (r/2) sin θ and
+    w = r/(2d) (:func:`platform_factors`).  Compiled by numba (:mod:`etg_drake._jit`)."""
     thd = qdot[THETA]
-    return np.array([0.0, 0.5 * r * s * thd * wsum, -0.5 * r * c * thd * wsum])
+    wsum = qdot[PHI1] + qdot[PHI2]
+    a_qdot[0] = thd - w * (qdot[PHI1] - qdot[PHI2])
+    a_qdot[1] = qdot[X_C] - c * wsum
+    a_qdot[2] = qdot[Y_C] - s * wsum
+    rate[0] = 0.0
+    rate[1] = s * thd * wsum
+    rate[2] = -c * thd * wsum
 
 
 def null_space_basis(q: FloatArray, robot: RobotParams) -> FloatArray:

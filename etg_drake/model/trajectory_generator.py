@@ -12,7 +12,6 @@ exactly (with u: ë_I + u(Λ_V ė_I + Λ_P e_I) = 0).
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -21,7 +20,7 @@ from numpy.typing import NDArray
 from etg_drake._jit import kernel
 from etg_drake.coordinates import N_Q, Q1, Q4, THETA, X_C, Y_C
 from etg_drake.model import _kernels
-from etg_drake.model.constraints import pfaffian, pfaffian_rate_times_qdot
+from etg_drake.model.constraints import pfaffian, pfaffian_products_into, platform_factors
 from etg_drake.model.transversality import (
     N_GENERATED,
     _call_generated,
@@ -68,6 +67,8 @@ def generator_terms(
     out = _call_generated(q, qdot, robot, controller.penalty_weights)
     tt = terms_for_split(out, q, qdot, robot, controller)
     a_mat = pfaffian(q, robot)
+    a_qdot, a_rate = np.empty(3), np.empty(3)
+    pfaffian_products_into(*platform_factors(float(q[THETA]), robot), qdot, a_qdot, a_rate)
     jac = np.array(out[3:18]).reshape(3, 5)  # J's θ, q₁…q₄ columns; x_c, y_c give the identity
     e_mat = np.zeros((N_Q, N_Q))
     e_mat[0, X_C] = e_mat[1, Y_C] = 1.0
@@ -76,8 +77,7 @@ def generator_terms(
     e_mat[3:6] = tt.jacobian
     e_mat[6:9] = a_mat
     err_i = np.concatenate([np.asarray(out[0:3]) - np.asarray(target, dtype=float), tt.value])
-    a_qdot = a_mat @ qdot
-    v1 = np.concatenate([out[18:21], tt.second, pfaffian_rate_times_qdot(q, qdot, robot)])
+    v1 = np.concatenate([out[18:21], tt.second, a_rate])
     v2 = np.concatenate(
         [
             controller.lambda_v * (e_mat[0:6] @ qdot) + controller.lambda_p * err_i,
@@ -217,8 +217,6 @@ class ErrorModel:
         self.controller = controller
         self.default_split = is_default_split(controller)
         self.constants = np.array(generated_constants(robot, controller.penalty_weights), dtype=float)
-        self.half_r = 0.5 * robot.r
-        self.w = self.half_r / robot.d
         self.gains = (controller.lambda_p, controller.lambda_v, controller.lambda_ii)
 
     def __call__(self, x: FloatArray) -> ErrorTerms:
@@ -232,13 +230,13 @@ class ErrorModel:
             _kernels.tg_terms_into(x, self.constants, raw)
         except ZeroDivisionError:
             raise default_split_singular(q.tolist()) from None
-        th = float(x[THETA])
-        c, s = self.half_r * math.cos(th), self.half_r * math.sin(th)
+        c, s, w = platform_factors(float(x[THETA]), self.robot)
         e = np.empty(N_Q)
         rhs = np.empty((2, N_Q))
+        pfaffian_products_into(c, s, w, qdot, e[6:], rhs[0, 6:])  # e_II = A q̇, (d/dt A) q̇ of v₁
         lp, lv, lii = self.gains
-        assemble_error(raw, qdot, self.target, c, s, self.w, lp, lv, lii, e, rhs)
-        return ErrorTerms(e, q, qdot, raw, rhs, (c, s, self.w), None)
+        assemble_error(raw, qdot, self.target, lp, lv, lii, e, rhs)
+        return ErrorTerms(e, q, qdot, raw, rhs, (c, s, w), None)
 
 
 @kernel
@@ -246,9 +244,6 @@ def assemble_error(
     raw: FloatArray,
     qdot: FloatArray,
     target: FloatArray,
-    c: float,
-    s: float,
-    w: float,
     lp: float,
     lv: float,
     lii: float,
@@ -258,31 +253,25 @@ def assemble_error(
     """e of Eq. (10) into ``e`` and [v₁; v₂] of Eq. (12) into ``rhs`` (2 × 9), from the generated terms.
 
     ``raw`` is ``tg_terms_into``' output: k, the J columns θ, q₁…q₄, D²k[q̇,q̇], T,
-    ∂T/∂q₁…q₄ and D²T[q̇,q̇]; the A rows (Eq. 25) are written out with
-    c, s = (r/2) cos θ, (r/2) sin θ and w = r/(2d).  Compiled by numba.
+    ∂T/∂q₁…q₄ and D²T[q̇,q̇].  The constraint rows come from
+    :func:`~etg_drake.model.constraints.pfaffian_products_into`, called first: e[6:9] = A q̇
+    and rhs[0, 6:9] = (d/dt A) q̇ are read here, not written.  Compiled by numba.
     """
-    xd, yd, thd, p1d, p2d = qdot[0], qdot[1], qdot[2], qdot[3], qdot[4]
+    xd, yd, thd = qdot[0], qdot[1], qdot[2]
     a1d, a2d, a3d, a4d = qdot[5], qdot[6], qdot[7], qdot[8]
-    wsum = p1d + p2d
     e[0] = raw[0] - target[0]
     e[1] = raw[1] - target[1]
     e[2] = raw[2] - target[2]
     e[3] = raw[21]
     e[4] = raw[22]
     e[5] = raw[23]
-    e[6] = thd - w * (p1d - p2d)
-    e[7] = xd - c * wsum
-    e[8] = yd - s * wsum
-    # v₁ = [D²k[q̇,q̇]; D²T[q̇,q̇]; (d/dt A) q̇]
+    # v₁ = [D²k[q̇,q̇]; D²T[q̇,q̇]; (d/dt A) q̇ (already there)]
     rhs[0, 0] = raw[18]
     rhs[0, 1] = raw[19]
     rhs[0, 2] = raw[20]
     rhs[0, 3] = raw[36]
     rhs[0, 4] = raw[37]
     rhs[0, 5] = raw[38]
-    rhs[0, 6] = 0.0
-    rhs[0, 7] = s * thd * wsum
-    rhs[0, 8] = -c * thd * wsum
     # v₂ = [Λ_V ė_I + Λ_P e_I; Λ_II A q̇]
     rhs[1, 0] = (
         lv * (xd + raw[3] * thd + raw[4] * a1d + raw[5] * a2d + raw[6] * a3d + raw[7] * a4d) + lp * e[0]
