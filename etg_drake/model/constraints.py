@@ -75,17 +75,12 @@ def null_space_basis(q: FloatArray, robot: RobotParams) -> FloatArray:
     τ = Nᵀ(q) (M(q) q̈ + c(q, q̇)).
     """
     n = _N_CONSTANT.copy()
-    null_space_into(float(q[THETA]), robot.r, robot.d, n)
+    c, s, w = platform_factors(float(q[THETA]), robot)  # the platform rows of the wheel columns
+    n[X_C, 0] = n[X_C, 1] = c
+    n[Y_C, 0] = n[Y_C, 1] = s
+    n[THETA, 0] = w
+    n[THETA, 1] = -w
     return n
-
-
-@kernel
-def null_space_into(theta: float, r: float, d: float, n: FloatArray) -> None:
-    """Write the q-dependent entries of N(q) (the platform rows of the wheel columns) into ``n``."""
-    n[X_C, 0] = n[X_C, 1] = 0.5 * r * math.cos(theta)
-    n[Y_C, 0] = n[Y_C, 1] = 0.5 * r * math.sin(theta)
-    n[THETA, 0] = r / (2.0 * d)
-    n[THETA, 1] = -r / (2.0 * d)
 
 
 def _constant_part() -> FloatArray:
@@ -97,7 +92,7 @@ def _constant_part() -> FloatArray:
 
 
 _N_CONSTANT = _constant_part()
-"""N(q) without its q-dependent entries (what :func:`null_space_into` fills in)."""
+"""N(q) without its q-dependent entries (what :func:`null_space_basis` fills in)."""
 
 
 def actuation_matrix() -> FloatArray:

@@ -129,8 +129,7 @@ class StateMap:
         x = np.asarray(x, dtype=np.float64)
         out = x[self._gather]  # θ's slot holds the quaternion's w for now
         qs = self.quat_start
-        w, qx, qy, qz = x[qs : qs + 4].tolist()
-        th = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))  # yaw_from_quaternion
+        th = yaw_from_quaternion(x[qs : qs + 4])
         if theta_ref is not None:
             th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
         out[THETA] = th
