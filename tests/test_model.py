@@ -20,7 +20,11 @@ from etg_drake.model import (
     tg_acceleration,
     tg_directions,
 )
-from etg_drake.model.constraints import pfaffian_rate_times_qdot
+from etg_drake.model.constraints import (
+    pfaffian_products_into,
+    pfaffian_rate_times_qdot,
+    platform_factors,
+)
 from etg_drake.model.objective import joint_limit_distances, objective_derivatives
 from etg_drake.model.trajectory_generator import _solve
 from etg_drake.model.transversality import (
@@ -92,6 +96,14 @@ def test_pfaffian_null_space_and_actuation(q: np.ndarray, qd: np.ndarray) -> Non
     # (d/dt A) q̇ against a central difference of A along q̇
     adot = (pfaffian(q + H * qd, ROBOT) - pfaffian(q - H * qd, ROBOT)) / (2 * H)
     assert_rel(pfaffian_rate_times_qdot(q, qd, ROBOT), adot @ qd)
+    # A q̇ written out (what the error block runs) against the matrix, compiled and interpreted
+    from etg_drake._jit import interpreted
+
+    for fn in (pfaffian_products_into, interpreted(pfaffian_products_into)):
+        a_qdot, rate = np.empty(3), np.empty(3)
+        fn(*platform_factors(float(q[THETA]), ROBOT), qd, a_qdot, rate)
+        np.testing.assert_allclose(a_qdot, a @ qd, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(rate, pfaffian_rate_times_qdot(q, qd, ROBOT))
 
 
 def test_wheel_sign_convention_of_eq25() -> None:
@@ -245,7 +257,9 @@ def test_error_model_reports_a_singular_configuration() -> None:
 
 @pytest.mark.parametrize(("q", "qd"), random_states(4, seed=12))
 def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray, qd: np.ndarray) -> None:
-    """directions_into / scaled_acceleration_into (what TG and TS run) against the plain functions."""
+    """directions_into (what TG runs) against the dense-capable path; scaled_acceleration_into
+    (Eq. 17, compiled) against its own source interpreted and against −(E⁻¹v₁ + u E⁻¹v₂)."""
+    from etg_drake._jit import interpreted
     from etg_drake.model.trajectory_generator import (
         directions_from_terms,
         directions_into,
@@ -262,7 +276,11 @@ def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray
     for u in (1.0, 0.3, 0.0):
         qdd = np.empty(N_Q)
         scaled_acceleration_into(out, u, qdd)
-        np.testing.assert_allclose(qdd, scaled_acceleration(x1, x2, u), rtol=1e-12, atol=1e-12)
+        plain = np.empty(N_Q)
+        interpreted(scaled_acceleration_into)(out, u, plain)
+        np.testing.assert_array_equal(qdd, plain)
+        np.testing.assert_allclose(qdd, -(x1 + u * x2), rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(scaled_acceleration(x1, x2, u), qdd)
     other = error_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT)
     untouched = np.full(2 * N_Q, np.nan)
     assert not directions_into(other, untouched)  # other splits solve densely
