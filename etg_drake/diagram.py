@@ -5,7 +5,9 @@
     tg:   TG.q̈' ───────────────────────────────────────────► DM (Eq. 15) ─► ZOH ─► τ ─► plant
     etg:  TG ─► DP (Eq. 18) ─► VCC (Eqs. 19–22) ─► TS (Eq. 17) ─► DM ─► ZOH ─► τ ─► plant
     etg_timewarp (not in the paper): e's terms ─► WarpDirections ─► DP ─► VCC (σ, β) ─► TS ─► DM …,
-          with a LookAhead (prediction from the state, σ cap and β_des) into VCC
+          with a LookAhead (prediction from the state, σ cap and β_des) into VCC; on the online
+          reference WarpFeedback adds JointTracking's N ν̈_fb between WarpDirections and DP / TS,
+          and a second TS (without the feedback) drives the reference model
 
 What the generator closes on is the reference seam (:func:`add_reference`, one builder per
 variant of the scenario's ``reference``, etg_drake/reference.py).  The paper's loop is
@@ -62,7 +64,14 @@ from etg_drake.systems import (
     VirtualControlCalculator,
 )
 from etg_drake.systems._ports import as_drake
-from etg_drake.systems.time_warp import LookAhead, WarpControl, WarpDirections, WarpParameters, WarpScaling
+from etg_drake.systems.time_warp import (
+    LookAhead,
+    WarpControl,
+    WarpDirections,
+    WarpFeedback,
+    WarpParameters,
+    WarpScaling,
+)
 
 LOGGED = ("q", "qdot", "tau", "u", "error", "accel", "deflection", "tip_true")
 """Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``; ``error`` only where a
@@ -113,9 +122,10 @@ def _add_plant_box(builder: DiagramBuilder, scenario: Scenario) -> tuple[YoubotP
     return yb, box
 
 
-def _add_time_warp(parts: _Parts, state: OutputPort) -> OutputPort:
+def _add_time_warp(parts: _Parts, state: OutputPort, nu_ddot: OutputPort | None = None) -> OutputPort:
     """The blocks of ``etg_timewarp`` (docs/controller.md, "The time-warped generator") on ``state``
-    (the generator's [q; q̇]); returns u."""
+    (the generator's [q; q̇]: the robot's, or the reference model's x_r with JointTracking's
+    ``nu_ddot`` added to the unscaled directions by WarpFeedback); returns u."""
     add, blocks, scenario = parts.add, parts.blocks, parts.scenario
     robot, ctrl, target = scenario.robot, scenario.controller, scenario.target_array
     paper_damping = ctrl.time_warp.paper_damping
@@ -126,15 +136,21 @@ def _add_time_warp(parts: _Parts, state: OutputPort) -> OutputPort:
     ts = add("TS", WarpScaling(paper_damping))
     err, dyn = blocks["error"], blocks["dynamics"]
     blocks.update(warp_directions=dirs, dp=dp, vcc=vcc, lookahead=look, ts=ts)
+    shifted = dirs
+    if nu_ddot is not None:
+        shifted = blocks["warp_feedback"] = add("TW_feedback", WarpFeedback())
+        parts.builder.Connect(nu_ddot, shifted.GetInputPort("nu_ddot"))
+        for src, out, inp in ((dirs, "directions", "directions"), (dyn, "dynamics", "dynamics")):
+            parts.builder.Connect(src.GetOutputPort(out), shifted.GetInputPort(inp))
     wiring = (  # (from block, its output port, to block, its input port)
         (err, "terms", dirs, "terms"),
-        (dirs, "directions", dp, "directions"),
+        (shifted, "directions", dp, "directions"),
         (dyn, "dynamics", dp, "dynamics"),
         (dp, "coef", vcc, "coef"),
         (err, "e", vcc, "e"),
         (look, "bound", vcc, "bound"),
         (vcc, "warp", look, "warp"),
-        (dirs, "directions", ts, "directions"),
+        (shifted, "directions", ts, "directions"),
         (vcc, "warp", ts, "warp"),
     )
     for src, out, dst, inp in wiring:
@@ -195,14 +211,20 @@ def _add_scaling(parts: _Parts, directions: OutputPort, u: OutputPort) -> None:
     parts.connect(ts.GetOutputPort("qddot"), "dm", "qddot")
 
 
-def _add_tracking(parts: _Parts, reference: OutputPort, directions: OutputPort) -> OutputPort:
-    """The joint-level loop on ``reference`` (x_r, 18) shifting ``directions``; returns the shifted ones."""
+def _add_joint_tracking(parts: _Parts, reference: OutputPort) -> LeafSystem:
+    """The joint-level loop (JointTracking) on ``reference`` (x_r, 18) and the robot's state."""
     ctrl = parts.scenario.controller
     track = parts.add("joint_tracking", JointTracking(ctrl.tracking, ctrl.period))
     parts.blocks["tracking"] = track
     parts.builder.Connect(reference, track.GetInputPort("reference"))
     parts.connect(parts.port("projection", "state"), "tracking", "state")
     parts.connect(parts.port("dynamics", "dynamics"), "tracking", "dynamics")
+    return track
+
+
+def _add_tracking(parts: _Parts, reference: OutputPort, directions: OutputPort) -> OutputPort:
+    """The joint-level loop on ``reference`` (x_r, 18) shifting ``directions``; returns the shifted ones."""
+    track = _add_joint_tracking(parts, reference)
     parts.builder.Connect(directions, track.GetInputPort("directions"))
     return track.GetOutputPort("directions")
 
@@ -230,11 +252,31 @@ def _track_reference_model(source: OnlineReference, parts: _Parts) -> OutputPort
     ref = parts.add("reference_model", ReferenceModel(x_init, sc.controller.period))
     parts.blocks["reference"] = ref
     raw = _add_generator(parts, ref.GetOutputPort("state"))
+    if sc.generator == "etg_timewarp":
+        return _warp_reference_model(parts, ref)
     directions = _add_tracking(parts, ref.GetOutputPort("state"), raw)
     u = _add_virtual_control(parts, directions)
     _add_scaling(parts, directions, u)
     parts.builder.Connect(raw, ref.GetInputPort("directions"))
     parts.builder.Connect(u, ref.GetInputPort("u"))
+    return u
+
+
+def _warp_reference_model(parts: _Parts, ref: LeafSystem) -> OutputPort:
+    """``etg_timewarp`` on the reference model: the warp blocks on x_r, JointTracking's N ν̈_fb in the
+    unscaled directions (WarpFeedback), and x_r integrating the warped q̈ at x_r without the feedback
+    (a second TS; JointTracking's ``directions`` input is not used, so it is left unconnected); returns u."""
+    x_r = ref.GetOutputPort("state")
+    track = _add_joint_tracking(parts, x_r)
+    u = _add_time_warp(parts, x_r, track.GetOutputPort("nu_ddot"))
+    parts.connect(parts.port("ts", "qddot"), "dm", "qddot")
+    ts_ref = parts.add("TS_reference", WarpScaling(parts.scenario.controller.time_warp.paper_damping))
+    parts.blocks["ts_reference"] = ts_ref
+    parts.builder.Connect(parts.port("warp_directions", "directions"), ts_ref.GetInputPort("directions"))
+    parts.builder.Connect(x_r, ts_ref.GetInputPort("state"))
+    parts.builder.Connect(parts.port("vcc", "warp"), ts_ref.GetInputPort("warp"))
+    parts.builder.Connect(ts_ref.GetOutputPort("reference_directions"), ref.GetInputPort("directions"))
+    parts.builder.Connect(u, ref.GetInputPort("u"))  # multiplies the zero half: any u would do
     return u
 
 

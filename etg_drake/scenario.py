@@ -31,7 +31,7 @@ from etg_drake.params import (
     load_params,
 )
 from etg_drake.plant.params import PlantParams
-from etg_drake.reference import ReferenceSource, TrajectoryReference, is_tracking, resolve_reference
+from etg_drake.reference import ReferenceSource, TrajectoryReference, resolve_reference
 
 GENERATORS = ("tg", "etg", "etg_timewarp")
 
@@ -86,13 +86,6 @@ class Scenario:
         if self.generator not in GENERATORS:
             raise ConfigError("generator", f"must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
         source = self.reference_source
-        if self.generator == "etg_timewarp" and is_tracking(source):
-            field = "reference" if self.reference is not None else "controller.tracking.enabled"
-            raise ConfigError(
-                field,
-                "tracking is available with generator tg or etg, not etg_timewarp; "
-                + ("use !StateFeedback {}" if self.reference is not None else "set it to false"),
-            )
         if isinstance(source, TrajectoryReference):
             source.load()
         check_positive("duration", self.duration)

@@ -100,9 +100,7 @@ def test_trajectory_from_an_npz_in_yaml(tmp_path: Path) -> None:
     [
         ("reference: !TrajectoryReference {}", "reference"),
         ("reference: !TrajectoryReference {file: /nonexistent/q.npz}", "reference.file"),
-        ("generator: etg_timewarp\nreference: !OnlineReference {}", "reference"),
-        ("generator: etg_timewarp\nreference: !TrajectoryReference {file: x.npz}", "reference"),
-        ("generator: etg_timewarp", "controller.tracking.enabled"),
+        ("generator: etg_timewarp\nreference: !TrajectoryReference {file: x.npz}", "reference.file"),
     ],
 )
 def test_bad_references_name_the_field(text: str, field: str) -> None:
@@ -125,7 +123,9 @@ def test_variant_left_out_follows_the_tracking_switch_and_an_explicit_one_wins()
     explicit = load_scenario(data="reference: !StateFeedback {}")
     assert isinstance(explicit.reference_source, StateFeedback)
     assert "reference" not in build_diagram(explicit).blocks
-    assert (
-        load_scenario(data="generator: etg_timewarp\nreference: !StateFeedback {}").generator
-        == "etg_timewarp"
-    )
+    for variant in ("StateFeedback", "OnlineReference"):  # etg_timewarp closes on either (issue 14)
+        assert (
+            load_scenario(data=f"generator: etg_timewarp\nreference: !{variant} {{}}").generator
+            == "etg_timewarp"
+        )
+    assert isinstance(load_scenario(data="generator: etg_timewarp").reference_source, OnlineReference)

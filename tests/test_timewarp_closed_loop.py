@@ -1,4 +1,6 @@
-"""etg_timewarp in the closed loop: braking from a state whose velocity terms alone break the limits."""
+"""etg_timewarp on the paper's loop (StateFeedback: the generator on the robot's own state): braking
+from a state whose velocity terms alone break the limits.  The same on the tracking loop:
+tests/test_timewarp_tracking.py."""
 
 from __future__ import annotations
 
@@ -75,7 +77,7 @@ def test_command_line_selects_etg_timewarp(tmp_path: Any, capsys: Any) -> None:
     from etg_drake.cli import main
 
     scenario = tmp_path / "s.yaml"
-    scenario.write_text("duration: 0.2\ncontroller: {tracking: {enabled: false}}\n")  # the loop it has
+    scenario.write_text("duration: 0.2\n")  # the experiment's controller: the tracking loop
     assert main(["simulate", str(scenario), "--generator", "etg_timewarp", "--out", str(tmp_path / "o")]) == 1
     metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
     assert metrics["generator"] == "etg_timewarp" and metrics["status"] == "not_reached"

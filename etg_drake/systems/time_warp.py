@@ -5,6 +5,11 @@ generator"): the TG's directions split for the time warp, DP, VCC and TS of (TW)
                           state ─► LookAhead (σ cap, β_des) ─────────────────┘  │
                                       ▲──────── VCC warp (σ) ───────────────────┘
 
+With the online reference (tracking, ``OnlineReference``) the same blocks read the reference model's
+x_r instead of the robot's state, and two more join them: WarpFeedback adds JointTracking's N ν̈_fb
+to the unscaled directions (so that VCC limits the torque with the feedback), and TS's
+``reference_directions`` (the warped q̈ at x_r without the feedback) drives the reference model.
+
 The math is :mod:`etg_drake.model.time_warp`; each block is the thin wrapper of one function.
 """
 
@@ -31,7 +36,7 @@ from etg_drake.model.time_warp import (
     warp_directions_into,
     warped_acceleration_into,
 )
-from etg_drake.model.tracking import reference_step
+from etg_drake.model.tracking import reference_step, shifted_directions_into
 from etg_drake.model.virtual_control import growth_coefficient, recover, safety_margins
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
@@ -57,6 +62,30 @@ class WarpDirections(LeafSystem):
     def _calc(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)
         warp_directions_into(terms, self._target, self._robot, self._controller, storage(output))
+
+
+class WarpFeedback(LeafSystem):
+    """Inputs ``directions`` (27, WarpDirections' at x_r), ``dynamics`` (N at the robot's state) and
+    ``nu_ddot`` (6, JointTracking's ν̈_fb); output ``directions`` (27) = [E⁻¹(v₁ + v_II) − N ν̈_fb;
+    E⁻¹v_V; E⁻¹v_P]: the feedback enters the unscaled part, as it enters E⁻¹v₁ for the ETG
+    (:func:`~etg_drake.model.tracking.shifted_directions_into`), so that it is part of b in (TW-18)
+    and VCC keeps the torque with the feedback inside the margins."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._dirs = self.DeclareVectorInputPort("directions", N_DIRECTIONS)
+        self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
+        self._fb = self.DeclareVectorInputPort("nu_ddot", N_CONTROLS)
+        self.DeclareVectorOutputPort(
+            "directions", N_DIRECTIONS, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
+
+    def _calc(self, context: Context, output: BasicVector) -> None:
+        dyn: DynamicsTerms = value(self._dyn, context)
+        d, out = vector(self._dirs, context), storage(output)
+        # [E⁻¹(v₁ + v_II); E⁻¹v_V] as the ETG's [E⁻¹v₁; E⁻¹v₂]: the first half shifted, the second copied
+        shifted_directions_into.impl(d[: 2 * N_Q], dyn.n, vector(self._fb, context), out[: 2 * N_Q])
+        out[2 * N_Q :] = d[2 * N_Q :]
 
 
 class WarpParameters(LeafSystem):
@@ -169,8 +198,11 @@ class WarpControl(LeafSystem):
 
 
 class WarpScaling(LeafSystem):
-    """TS of (TW).  Inputs ``directions`` (27), ``state`` (18, for q̇) and ``warp`` (3); output ``qddot``
-    (9) = β q̇ − E⁻¹(v₁ + v_II) − σ E⁻¹v_V − σ² E⁻¹v_P."""
+    """TS of (TW).  Inputs ``directions`` (27), ``state`` (18, for q̇) and ``warp`` (3); outputs
+    ``qddot`` (9) = β q̇ − E⁻¹(v₁ + v_II) − σ E⁻¹v_V − σ² E⁻¹v_P, and ``reference_directions`` (18) =
+    [−q̈; 0]: what ReferenceModel reads as [E⁻¹v₁; E⁻¹v₂], so that it integrates this q̈ whatever its
+    u (q̈_r = −(E⁻¹v₁ + u·0), Eq. 17's form).  On the online reference the instance that drives the
+    reference model reads the directions without the feedback (the reference's own warped q̈)."""
 
     def __init__(self, paper_damping: bool) -> None:
         super().__init__()
@@ -178,9 +210,16 @@ class WarpScaling(LeafSystem):
         self._dirs = self.DeclareVectorInputPort("directions", N_DIRECTIONS)
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         self._warp = self.DeclareVectorInputPort("warp", N_WARP)
+        deps = {self.all_input_ports_ticket()}
+        self._qddot = self.DeclareVectorOutputPort("qddot", N_Q, self._calc, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort(
-            "qddot", N_Q, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()}
+            "reference_directions", 2 * N_Q, self._calc_reference, prerequisites_of_calc=deps
         )
+
+    def _calc_reference(self, context: Context, output: BasicVector) -> None:
+        out = storage(output)
+        out[:N_Q] = -vector(self._qddot, context)
+        out[N_Q:] = 0.0
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         sigma, beta, _ = vector(self._warp, context).tolist()

@@ -1,0 +1,182 @@
+"""etg_timewarp on the online reference (the tracking loop, the experiment's controller; issue 14).
+
+The warp blocks close on the reference model's x_r, JointTracking's N ν̈_fb enters the unscaled
+directions (so that VCC limits the torque with the feedback), the reference model integrates the
+warped q̈ at x_r without the feedback, and the look-ahead predicts from x_r.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.diagram import build_diagram
+from etg_drake.metrics import compute_metrics
+from etg_drake.model.generator import ErrorModel
+from etg_drake.model.time_warp import (
+    N_DIRECTIONS,
+    warp_coefficients_into,
+    warp_directions,
+    warped_acceleration,
+)
+from etg_drake.model.tracking import reference_step
+from etg_drake.reference import OnlineReference
+from etg_drake.scenario import paper_scenario
+from etg_drake.simulate import RunOutcome, run
+from etg_drake.systems._ports import as_drake
+from etg_drake.systems.rigid_dynamics import DynamicsTerms
+from etg_drake.systems.time_warp import WarpFeedback, WarpScaling
+
+RNG = np.random.default_rng(14)
+
+
+def test_warp_feedback_shifts_the_unscaled_directions_only() -> None:
+    """[E⁻¹(v₁ + v_II) − N ν̈_fb; E⁻¹v_V; E⁻¹v_P], and b of (TW-18) gains P M N ν̈_fb (fixed context)."""
+    blk = WarpFeedback()
+    ctx = blk.CreateDefaultContext()
+    d, fb = RNG.normal(size=N_DIRECTIONS), RNG.normal(size=N_CONTROLS)
+    n, pm, pc = (
+        RNG.normal(size=(N_Q, N_CONTROLS)),
+        RNG.normal(size=(N_CONTROLS, N_Q)),
+        RNG.normal(size=N_CONTROLS),
+    )
+    z9 = np.zeros((N_Q, N_Q))
+    blk.GetInputPort("directions").FixValue(ctx, d)
+    blk.GetInputPort("dynamics").FixValue(ctx, DynamicsTerms(z9, np.zeros(N_Q), n, n, n.T, pm, pc))
+    blk.GetInputPort("nu_ddot").FixValue(ctx, fb)
+    out = blk.GetOutputPort("directions").Eval(ctx)
+    np.testing.assert_allclose(out[:N_Q], d[:N_Q] - n @ fb, atol=1e-14)
+    np.testing.assert_array_equal(out[N_Q:], d[N_Q:])
+    qdot = RNG.normal(size=N_Q)
+    raw, shifted = np.empty(4 * N_CONTROLS), np.empty(4 * N_CONTROLS)
+    warp_coefficients_into(pm, pc, d, qdot, False, raw)
+    warp_coefficients_into(pm, pc, out, qdot, False, shifted)
+    np.testing.assert_allclose(shifted[: 3 * N_CONTROLS], raw[: 3 * N_CONTROLS], atol=1e-14)  # g, a_V, a_P
+    np.testing.assert_allclose(shifted[3 * N_CONTROLS :], raw[3 * N_CONTROLS :] + pm @ n @ fb, atol=1e-12)
+
+
+def test_warp_scaling_hands_the_reference_model_its_qddot() -> None:
+    blk = WarpScaling(False)
+    ctx = blk.CreateDefaultContext()
+    d, x = RNG.normal(size=N_DIRECTIONS), RNG.normal(size=2 * N_Q)
+    blk.GetInputPort("directions").FixValue(ctx, d)
+    blk.GetInputPort("state").FixValue(ctx, x)
+    blk.GetInputPort("warp").FixValue(ctx, [0.7, -0.3, 2.0])
+    qddot = warped_acceleration(d, x[N_Q:], 0.7, -0.3)
+    np.testing.assert_allclose(blk.GetOutputPort("qddot").Eval(ctx), qddot)
+    rd = blk.GetOutputPort("reference_directions").Eval(ctx)
+    # the reference model's q̈ = −(E⁻¹v₁ + u E⁻¹v₂) is this q̈ for any u
+    for u in (0.0, 0.4, 1.0):
+        np.testing.assert_allclose(
+            reference_step(x, rd[:N_Q], rd[N_Q:], u, 1e-3), reference_step(x, -qddot, 0 * qddot, 0, 1e-3)
+        )
+
+
+def test_the_warp_closes_on_the_reference_model_and_the_feedback_is_in_the_torque() -> None:
+    """In the built diagram (fixed context: robot and reference at different moving states), every
+    warp block reads x_r, DM's q̈ is the warped q̈ at x_r plus N ν̈_fb, and x_r steps by the warped
+    q̈ without the feedback."""
+    sc = paper_scenario("etg_timewarp")  # the experiment's controller: the tracking loop
+    assert isinstance(sc.reference_source, OnlineReference)
+    built = build_diagram(sc)
+    b = built.blocks
+    ctx = built.diagram.CreateDefaultContext()
+    q0 = sc.q0_array
+    qd_robot, qd_ref = np.zeros(N_Q), np.zeros(N_Q)
+    qd_robot[[0, 2, 3, 4]] = [0.10, 0.05, 2.0, 1.8]
+    qd_ref[[0, 2, 3, 4]] = [0.12, 0.04, 2.3, 2.1]
+    x = built.youbot.from_paper(q0, qd_robot)
+    built.youbot.plant.SetPositionsAndVelocities(
+        built.youbot.plant.GetMyMutableContextFromRoot(ctx), as_drake(x)
+    )
+    x_r = np.concatenate([q0 + 1e-3, qd_ref])
+    built.start_reference(ctx, x_r)
+
+    def out(name: str, port: str) -> np.ndarray:
+        return np.asarray(b[name].GetOutputPort(port).Eval(b[name].GetMyContextFromRoot(ctx)))
+
+    x_meas = out("projection", "state")
+    assert not np.allclose(x_meas, x_r)
+    tgt, robot, ctrl = sc.target_array, sc.robot, sc.controller
+    raw = warp_directions(ErrorModel(tgt, robot, ctrl)(x_r), tgt, robot, ctrl)
+    np.testing.assert_allclose(out("warp_directions", "directions"), raw, rtol=1e-9, atol=1e-12)
+    dyn: DynamicsTerms = b["dynamics"].GetOutputPort("dynamics").Eval(b["dynamics"].GetMyContextFromRoot(ctx))
+    fb = out("tracking", "nu_ddot")
+    assert np.linalg.norm(fb) > 0.0
+    sigma, beta, _ = out("vcc", "warp")
+    np.testing.assert_allclose(
+        out("ts", "qddot"),
+        warped_acceleration(raw, x_r[N_Q:], sigma, beta) + dyn.n @ fb,
+        rtol=1e-9,
+        atol=1e-10,
+    )
+    q_ref = warped_acceleration(raw, x_r[N_Q:], sigma, beta)
+    np.testing.assert_allclose(out("ts_reference", "qddot"), q_ref, rtol=1e-9, atol=1e-10)
+    # VCC limits the torque with the feedback: DP's b is the one of the shifted directions
+    coef = np.empty(4 * N_CONTROLS)
+    warp_coefficients_into(dyn.pm, dyn.pc, out("warp_feedback", "directions"), x_r[N_Q:], False, coef)
+    np.testing.assert_allclose(out("dp", "coef"), coef, rtol=1e-9, atol=1e-10)
+    ref = b["reference"]
+    state = ref.AllocateDiscreteVariables()
+    ref.CalcForcedDiscreteVariableUpdate(ref.GetMyContextFromRoot(ctx), state)
+    np.testing.assert_allclose(
+        state.get_vector(0).CopyToVector(), reference_step(x_r, -q_ref, 0 * q_ref, 0.0, sc.controller.period),
+        rtol=1e-9, atol=1e-12,
+    )  # fmt: skip
+    # the look-ahead's first predicted step starts at x_r
+    look = b["lookahead"]
+    lstate = look.AllocateDiscreteVariables()
+    look.CalcForcedDiscreteVariableUpdate(look.GetMyContextFromRoot(ctx), lstate)
+    x_next, _ = look.predict(x_r, sigma)
+    np.testing.assert_allclose(lstate.get_vector(0).CopyToVector()[: 2 * N_Q], x_next, rtol=1e-9, atol=1e-12)
+
+
+V, W = 0.3, 0.7
+"""Platform speed (m/s) and turning rate (rad/s) at the start (as tests/test_timewarp_closed_loop.py):
+the velocity terms alone put both wheels beyond their margins."""
+
+
+def moving_start(built: Any, sim: Any) -> None:
+    """Robot and reference model in motion: forward V, turning W, wheels rolling (A q̇ = 0)."""
+    yb, robot = built.youbot, built.scenario.robot
+    root = sim.get_mutable_context()
+    pctx = yb.plant.GetMyMutableContextFromRoot(root)
+    x = np.asarray(yb.plant.GetPositionsAndVelocities(pctx), dtype=float)
+    q, _ = yb.to_paper(x)
+    th = q[2]
+    qdot = np.zeros(N_Q)
+    qdot[:5] = [V * np.cos(th), V * np.sin(th), W, (V + robot.d * W) / robot.r, (V - robot.d * W) / robot.r]
+    yb.plant.SetPositionsAndVelocities(pctx, as_drake(yb.state_map.from_paper(q, qdot, x_base=x)))
+    built.start_reference(root, np.concatenate([q, qdot]))
+
+
+def moving_run(generator: str) -> dict[str, Any]:
+    sc = paper_scenario(generator, duration=0.6)  # the experiment's controller
+    outcome: RunOutcome = run(sc, before_start=moving_start)
+    m = compute_metrics(outcome.log, sc.robot, vcc_infeasible_steps=outcome.vcc_infeasible_steps)
+    m["status"], m["log"] = outcome.status, outcome.log
+    return m
+
+
+@pytest.fixture(scope="module")
+def warp_moving() -> dict[str, Any]:
+    return moving_run("etg_timewarp")
+
+
+def test_tracking_time_warp_brakes_a_moving_start_with_no_excess(warp_moving: dict[str, Any]) -> None:
+    m = warp_moving
+    assert m["status"] in ("ok", "not_reached")  # 0.6 s: the task is not done, the loop is sound
+    assert np.min(m["log"]["warp"][:50, 1]) < 0.0  # it brakes in the first steps
+    assert m["tau_limit_excess"] == 0.0
+    assert m["tau_margin_excess"] <= 1e-9
+    assert m["vcc_infeasible_steps"] == 0
+
+
+def test_the_paper_etg_with_tracking_breaks_the_limits_from_the_same_start() -> None:
+    """Ablation: the same start with the paper's ETG (no braking) on the same tracking loop."""
+    m = moving_run("etg")
+    assert m["tau_limit_excess"] > 0.0
+    assert m["vcc_infeasible_steps"] > 0
