@@ -5,8 +5,8 @@
 Each update moves the plant state a little (so that every cached port value
 is invalid) and evaluates the DM's τ output, which pulls the whole chain of
 Fig. 2.  Prints the median over batches, the cost of the state change alone,
-and the difference (budget 150 µs, for the paper's loop and for ``etg_timewarp``, whose look-ahead
-update, a discrete event outside the τ chain, is timed on its own line).  The ``+ tracking``
+and the difference (budget 150 µs, for the paper's loop and for ``etg_timewarp`` on both loops, whose
+look-ahead update, a discrete event outside the τ chain, is timed on its own line).  The ``+ tracking``
 lines are the same with ``controller.tracking`` on (not in the paper; the
 reference model's state is moved too, so the generator on it recomputes).
 """
@@ -61,11 +61,10 @@ def measure(generator: str, updates: int, batches: int, tracking: bool = False) 
 
 
 def measure_lookahead(updates: int, batches: int) -> float:
-    """Median µs of one update of etg_timewarp's look-ahead (one predicted step: e's terms, the warp
-    directions, M and c, the speed bound, the Euler step), through its forced discrete update."""
-    built = build_diagram(
-        paper_scenario("etg_timewarp", controller=ControllerParams())
-    )  # its loop: no tracking
+    """Median µs of one update of etg_timewarp's look-ahead (one predicted step from the reference
+    model's x_r: e's terms, the warp directions, M and c, the speed bound, the Euler step), through
+    its forced discrete update."""
+    built = build_diagram(paper_scenario("etg_timewarp"))  # the experiment's controller: x_r is its input
     ctx = built.diagram.CreateDefaultContext()
     look = built.blocks["lookahead"]
     lctx = look.GetMyMutableContextFromRoot(ctx)
@@ -92,20 +91,29 @@ def main() -> None:
     parser.add_argument("--batches", type=int, default=7)
     args = parser.parse_args()
     before = reference_ns()
-    cases = (("etg", False), ("etg_timewarp", False), ("tg", False), ("etg", True), ("tg", True))
+    cases = (
+        ("etg", False),
+        ("etg_timewarp", False),
+        ("tg", False),
+        ("etg", True),
+        ("etg_timewarp", True),
+        ("tg", True),
+    )
     for generator, tracking in cases:
         full, setting = measure(generator, args.updates, args.batches, tracking)
         label = f"{generator} + tracking" if tracking else generator
-        budget = "not budgeted" if tracking else "budget 150 us"
+        budget = "not budgeted" if tracking and generator != "etg_timewarp" else "budget 150 us"
         if generator == "etg_timewarp":
             budget += "; without its look-ahead, timed next"
         print(
             f"{label}: full controller update {full - setting:7.1f} us "
             f"(with state change {full:7.1f} us; state change alone {setting:5.1f} us; {budget})"
         )
-        if generator == "etg_timewarp":
+        if generator == "etg_timewarp" and tracking:
             look = measure_lookahead(args.updates // 4, args.batches)
-            print(f"etg_timewarp look-ahead: one update (one predicted step per period) {look:7.1f} us")
+            print(
+                f"etg_timewarp look-ahead (on x_r): one update (one predicted step per period) {look:7.1f} us"
+            )
     print(f"reference loop: {before:.1f} ns/iteration before, {reference_ns():.1f} after (machine speed)")
 
 

@@ -2,6 +2,12 @@
 
     python benchmarks/random_suite.py [--n 30] [--seed 0] [--generators etg etg_timewarp]
                                       [--out out/random_suite]
+    python benchmarks/random_suite.py --sweep DIR [DIR ...] [--out out/random_suite]
+
+``--sweep`` tabulates the runs of ``etg-drake sweep`` directories instead (issue 14's suite:
+``examples/sweeps/timewarp_random.yaml`` and ``timewarp_random_etg.yaml``): each run's task is
+read back from its scenario in ``sweep.json`` (the draw's index, heading, distance, bearing), its
+figures from its ``metrics.json``; runs not finished (no metrics, or ``interrupted``) are left out.
 
 Tasks from :func:`etg_drake.random_tasks.draw_random_tasks` (heading, target 0.8–2.8 m away in any
 direction, the paper's arm pose, 15 s).  Each finished run appends one line to ``runs.jsonl`` in
@@ -18,6 +24,8 @@ import statistics
 import time
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 KEYS = (
     "status",
@@ -47,6 +55,35 @@ def run_one(task: Any, generator: str) -> dict[str, Any]:
         row["braking_steps"] = int((warp[:, 1] < 0.0).sum())
         row["speed_capped_steps"] = int((warp[:, 2] < 1.0).sum())
     return row
+
+
+def sweep_rows(dirs: list[Path], seed: int, n: int) -> list[dict[str, Any]]:
+    """The finished runs of sweep directories as this script's rows (task matched to the draw)."""
+    from etg_drake.random_tasks import draw_random_tasks
+
+    tasks = draw_random_tasks(seed, n)
+    rows = []
+    for d in dirs:
+        for spec in json.loads((d / "sweep.json").read_text())["runs"]:
+            path = d / "runs" / spec["id"] / "metrics.json"
+            if not path.exists():
+                continue
+            m = json.loads(path.read_text())
+            if m.get("status") in ("interrupted", "error", "worker_lost"):
+                continue
+            sc = spec["scenario"]
+            task = next(
+                t
+                for t in tasks
+                if abs(t.heading - sc["q0"][2]) < 1e-12 and np.allclose(t.target, sc["target"])
+            )
+            if any(r["generator"] == sc["generator"] and r["index"] == task.index for r in rows):
+                continue  # the same run in two directories (one copied into the other to resume)
+            rows.append(
+                {"generator": sc["generator"], "index": task.index, "heading": task.heading,
+                 "distance": task.distance, "direction": task.direction, **{k: m.get(k) for k in KEYS}}
+            )  # fmt: skip
+    return rows
 
 
 def load(path: Path) -> list[dict[str, Any]]:
@@ -116,7 +153,16 @@ def main() -> None:
     parser.add_argument("--out", default="out/random_suite")
     parser.add_argument("--first", type=int, default=0, help="skip the tasks before this index (default 0)")
     parser.add_argument("--table", action="store_true", help="only print the table of the runs already done")
+    parser.add_argument("--sweep", nargs="+", type=Path, help="tabulate these etg-drake sweep directories")
     args = parser.parse_args()
+    if args.sweep:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        text = table(sweep_rows(args.sweep, args.seed, args.n), args.generators)
+        (out / "table.md").write_text(text + "\n")
+        print(text)
+        print(f"wrote {out / 'table.md'}")
+        return
     from etg_drake.random_tasks import draw_random_tasks
 
     out = Path(args.out)

@@ -1,11 +1,14 @@
 """The paper's scenario (Section 5.2) with the paper's ETG and with ``etg_timewarp`` (issue 14).
 
-    python benchmarks/timewarp_paper.py [--duration 10] [--ablations] [--out out/timewarp_paper]
+    python benchmarks/timewarp_paper.py [--duration 12] [--ablations] [--out out/timewarp_paper]
 
-Prints (and writes to ``--out``/table.md) one row per run: task time, first entry into the 3.7 mm
-ball and whether the tip left it afterwards, peak wheel torques, the excess over the limits, the
-infeasible VCC steps, the tip-acceleration RMS and 10–20 Hz band.  ``--ablations`` adds
-``etg_timewarp`` with each of its pieces switched off in turn (docs/controller.md).
+On the elastic arm with the experiment's controller (``scenario.experiment_controller()``: the
+tracking loop, what ``etg-drake paper`` runs).  Prints (and writes to ``--out``/table.md) one row
+per run: task time, first entry into the 3.7 mm ball, the largest tip error after it (and whether
+the tip left the ball), peak wheel torques, the excess over the limits, the infeasible VCC steps,
+the tip acceleration's 10–20 Hz band, the residual vibration (the 10–20 Hz band over the second
+after the task time) and u (σ) at t = 0.  ``--ablations`` adds ``etg_timewarp`` with each of its
+pieces switched off in turn (docs/controller.md).
 """
 
 from __future__ import annotations
@@ -28,23 +31,31 @@ ABLATIONS: dict[str, tuple[str, dict[str, Any]]] = {
 
 
 def run_variant(generator: str, time_warp: dict[str, Any], duration: float) -> dict[str, Any]:
-    """metrics.json of the paper scenario for ``generator`` with these ``TimeWarpParams`` fields.
+    """metrics.json of the paper scenario for ``generator`` with these ``TimeWarpParams`` fields, on
+    the elastic arm with the experiment's controller, plus ``error_after_first_entry_max_m`` (the
+    largest ‖k(q) − p_f‖ after the first entry into the ball), and for ``etg_timewarp``
+    ``sigma_initial`` (σ at t = 0) and ``braking_steps`` (steps with β < 0)."""
+    import dataclasses
 
-    On the paper's loop (no tracking: ``etg_timewarp`` has none yet) and therefore on the welded
-    plant (``plant: {rigid_arm: true}``): the paper's loop cannot hold the elastic arm at the
-    target (README, "The elastic arm"), so both generators run where it can.
-    """
-    from etg_drake.params import ControllerParams, TimeWarpParams
-    from etg_drake.plant.params import PlantParams
-    from etg_drake.scenario import paper_scenario
+    import numpy as np
+
+    from etg_drake.metrics import tip_positions
+    from etg_drake.params import TimeWarpParams
+    from etg_drake.scenario import experiment_controller, paper_scenario
     from etg_drake.simulate import outcome_metrics, run
 
-    ctrl = ControllerParams(time_warp=TimeWarpParams(**time_warp))
-    plant = PlantParams(rigid_arm=True)
-    outcome = run(paper_scenario(generator, duration=duration, controller=ctrl, plant=plant))
+    ctrl = dataclasses.replace(experiment_controller(), time_warp=TimeWarpParams(**time_warp))
+    sc = paper_scenario(generator, duration=duration, controller=ctrl)
+    outcome = run(sc)
     m = outcome_metrics(outcome)
-    if "warp" in outcome.log:
-        m["braking_steps"] = int((outcome.log["warp"][:, 1] < 0.0).sum())
+    log = outcome.log
+    dist = np.linalg.norm(tip_positions(log["q"], sc.robot) - sc.target_array[None, :], axis=1)
+    t1 = m.get("task_time_first_reach_s")
+    after = log["q_t"] >= t1 if t1 is not None and math.isfinite(t1) else np.zeros(dist.size, dtype=bool)
+    m["error_after_first_entry_max_m"] = float(dist[after].max()) if after.any() else math.nan
+    if "warp" in log:
+        m["sigma_initial"] = float(log["warp"][0, 0])
+        m["braking_steps"] = int((log["warp"][:, 1] < 0.0).sum())
     return m
 
 
@@ -66,24 +77,29 @@ def _f(x: Any, spec: str) -> str:
 
 def table(rows: dict[str, dict[str, Any]]) -> str:
     lines = [
-        "| run | task time, s | first entry, s | left the ball after | peak wheel τ, N·m | limit excess, N·m "
-        "| infeasible VCC steps | tip RMS X / Y / Z, m/s² | 10–20 Hz X / Y / Z, m/s² |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| run | task time, s | first entry, s | max error after first entry, mm (left the ball?) "
+        "| peak wheel τ, N·m | limit excess, N·m | infeasible VCC steps | 10–20 Hz X / Y / Z, m/s² "
+        "| residual 10–20 Hz X / Y / Z, m/s² | u(0) / σ(0) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, m in rows.items():
         left = left_the_ball(m)
+        err = m.get("error_after_first_entry_max_m")
+        err_mm = None if err is None else 1e3 * err
+        sigma0 = _f(m.get("sigma_initial"), ".3f")
         lines.append(
             f"| {name} | {_f(m['task_time_s'], '.3f')} | {_f(m['task_time_first_reach_s'], '.3f')} "
-            f"| {'—' if left is None else ('yes' if left else 'no')} | {_f(m['tau_peak'][:2], '.3f')} "
-            f"| {_f(m['tau_limit_excess'], '.3f')} | {m['vcc_infeasible_steps']} "
-            f"| {_f(m['tip_accel_rms'], '.3f')} | {_f(m['tip_accel_band_10_20hz'], '.4f')} |"
+            f"| {_f(err_mm, '.2f')} ({'—' if left is None else ('yes' if left else 'no')}) "
+            f"| {_f(m['tau_peak'][:2], '.3f')} | {_f(m['tau_limit_excess'], '.3f')} "
+            f"| {m['vcc_infeasible_steps']} | {_f(m['tip_accel_band_10_20hz'], '.4f')} "
+            f"| {_f(m.get('residual_band_accel_rms'), '.5f')} | {_f(m['u_initial'], '.3f')} / {sigma0} |"
         )
     return "\n".join(lines)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--duration", type=float, default=10.0, help="simulated time, s (default 10)")
+    parser.add_argument("--duration", type=float, default=12.0, help="simulated time, s (default 12)")
     parser.add_argument("--ablations", action="store_true", help="also run each piece switched off")
     parser.add_argument("--out", default="out/timewarp_paper")
     args = parser.parse_args()

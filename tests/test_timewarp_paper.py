@@ -1,55 +1,65 @@
 """etg_timewarp on the paper's scenario (12 s): the README's figures, within bands.
 
-On the welded plant with the paper's loop, as the README's table (``benchmarks/timewarp_paper.py``):
-``etg_timewarp`` has no tracking loop yet, and the paper's loop cannot hold the elastic arm.
+On the elastic arm with the experiment's controller (the tracking loop), through the code path of
+``benchmarks/timewarp_paper.py``, which writes the README's table; the ``etg (paper)`` row's
+figures are the table's (its run is the paper command's ETG, checked by tests/test_paper.py).
 """
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
 from typing import Any
 
 import pytest
 
-from etg_drake.params import ControllerParams
-from etg_drake.plant.params import PlantParams
-from etg_drake.scenario import paper_scenario
-from etg_drake.simulate import outcome_metrics, run
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "timewarp_paper.py"
+ETG_TASK_TIME_S = 7.553
+"""The paper ETG's task time (README, the ``etg (paper)`` row of the time-warp table)."""
+ETG_BAND = (0.0022, 0.0074, 0.0018)
+"""The paper ETG's 10–20 Hz band X / Y / Z, m/s² (the same row)."""
 
-ETG_TASK_TIME_S = 7.679
-"""The paper ETG's task time on the same plant (README, the `etg (paper)` row of the time-warp table)."""
-ETG_RMS = (0.110, 0.044, 0.040)
-ETG_BAND = (0.0027, 0.0020)
+
+def _bench() -> Any:
+    spec = importlib.util.spec_from_file_location("timewarp_paper", BENCH)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="module")
 def warp() -> dict[str, Any]:
-    plant, controller = PlantParams(rigid_arm=True), ControllerParams()
-    return outcome_metrics(
-        run(paper_scenario("etg_timewarp", duration=12.0, plant=plant, controller=controller))
-    )
+    m: dict[str, Any] = _bench().run_variant("etg_timewarp", {}, 12.0)
+    return m
 
 
 def test_limits_held_and_every_step_feasible(warp: dict[str, Any]) -> None:
     assert warp["status"] == "ok"
     assert warp["tau_limit_excess"] == 0.0 and warp["tau_margin_excess"] <= 1e-9
     assert warp["vcc_infeasible_steps"] == 0
+    assert warp["u_initial"] == pytest.approx(0.078, abs=0.002)  # u = σ², as the ETG's u(0)
 
 
 def test_the_tip_does_not_leave_the_ball_after_its_first_entry(warp: dict[str, Any]) -> None:
     assert warp["task_time_s"] == pytest.approx(warp["task_time_first_reach_s"], abs=1e-9)
+    assert warp["error_after_first_entry_max_m"] < warp["tolerance_m"]
 
 
 def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any]) -> None:
-    assert warp["task_time_s"] == pytest.approx(7.840, abs=0.1)  # README table
+    assert warp["task_time_s"] == pytest.approx(7.934, abs=0.1)  # README table
     assert warp["task_time_s"] <= 1.1 * ETG_TASK_TIME_S
 
 
 def test_vibration_no_worse_than_the_paper_etg(warp: dict[str, Any]) -> None:
-    """RMS X/Y/Z at or below the paper ETG's, the 10–20 Hz band within 5 % of it (README table:
-    0.0027 / 0.0020 / 0.0000, the same as the ETG's)."""
-    for ours, etg in zip(warp["tip_accel_rms"], ETG_RMS, strict=True):
-        assert ours <= etg
-    band = warp["tip_accel_band_10_20hz"]
-    for ours, etg in zip(band[:2], ETG_BAND, strict=True):
+    """The 10–20 Hz band within 5 % of the paper ETG's on each axis (README table: 0.0022 / 0.0073 /
+    0.0018 against 0.0022 / 0.0074 / 0.0018), and the residual band (the second after the task
+    time) below 1 mm/s² (README: 0.0002 / 0.0000 / 0.0001 m/s²)."""
+    for ours, etg in zip(warp["tip_accel_band_10_20hz"], ETG_BAND, strict=True):
         assert ours <= 1.05 * etg
-    assert band[2] < 1e-4
+    assert max(warp["residual_band_accel_rms"]) < 1e-3
+
+
+def test_the_table_is_written_from_the_metrics(warp: dict[str, Any]) -> None:
+    row = _bench().table({"etg_timewarp": warp}).splitlines()[-1]
+    assert row.startswith("| etg_timewarp | 7.9") and "(no)" in row

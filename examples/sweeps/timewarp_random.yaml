@@ -1,14 +1,13 @@
-# Issue 14's random suite: random point-to-point tasks (a target 0.8-2.8 m away in any direction at
-# 0.3 m height, any initial heading, the paper's arm pose, 15 s) on the elastic arm with the
-# experiment's controller (tracking on, the scenario's default), the paper's ETG and etg_timewarp
-# on the same tasks (draws outermost, so each task's two runs are next to each other).
-#   nice -n 10 etg-drake sweep examples/sweeps/timewarp_random.yaml --workers 2 --out out/timewarp_random
-#   python benchmarks/random_suite.py --sweep out/timewarp_random     # the tables of docs/controller.md
+# Issue 14's random suite: etg_timewarp on random point-to-point tasks (a target 0.8-2.8 m away in
+# any direction at 0.3 m height, any initial heading, the paper's arm pose, 15 s) on the elastic arm
+# with the experiment's controller (the tracking loop, the scenario's default).
+# examples/sweeps/timewarp_random_etg.yaml is the paper's ETG on the same tasks (same draw, seed 0).
+#   nice -n 10 etg-drake sweep examples/sweeps/timewarp_random.yaml --workers 2 --out out/tw_random
+#   nice -n 10 etg-drake sweep examples/sweeps/timewarp_random_etg.yaml --workers 2 --out out/tw_random_etg
+#   python benchmarks/random_suite.py --sweep out/tw_random out/tw_random_etg   # docs/controller.md's tables
 base:
+  generator: etg_timewarp
   duration: 15.0
-axes:
-  - field: generator
-    values: [etg, etg_timewarp]
 random:
   n: 30
   seed: 0

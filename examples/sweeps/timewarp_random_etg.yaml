@@ -1,0 +1,18 @@
+# The paper's ETG on the tasks of examples/sweeps/timewarp_random.yaml (same draw, seed 0): issue 14's
+# random suite, the comparison.  On the elastic arm with the experiment's controller, 15 s.
+#   nice -n 10 etg-drake sweep examples/sweeps/timewarp_random.yaml --workers 2 --out out/tw_random
+#   nice -n 10 etg-drake sweep examples/sweeps/timewarp_random_etg.yaml --workers 2 --out out/tw_random_etg
+#   python benchmarks/random_suite.py --sweep out/tw_random out/tw_random_etg   # docs/controller.md's tables
+base:
+  generator: etg
+  duration: 15.0
+random:
+  n: 30
+  seed: 0
+  tasks:
+    radius_min: 0.8
+    radius_max: 2.8
+    z_min: 0.3
+    z_max: 0.3
+    heading_min: -3.141592653589793
+    heading_max: 3.141592653589793
