@@ -89,8 +89,28 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--updates", type=int, default=2000, help="updates per timed batch")
     parser.add_argument("--batches", type=int, default=7)
+    parser.add_argument(
+        "--interleave",
+        type=int,
+        default=0,
+        help="only ETG + tracking, etg_timewarp + tracking and its look-ahead, alternately, N rounds "
+        "(on a loaded machine: the ratios, measured side by side)",
+    )
     args = parser.parse_args()
     before = reference_ns()
+    for k in range(args.interleave):
+        etg = measure("etg", args.updates, args.batches, True)
+        warp = measure("etg_timewarp", args.updates, args.batches, True)
+        look = measure_lookahead(args.updates // 4, args.batches)
+        d_etg, d_warp = etg[0] - etg[1], warp[0] - warp[1]
+        print(
+            f"round {k + 1}: etg + tracking {d_etg:7.1f} us, etg_timewarp + tracking {d_warp:7.1f} us "
+            f"({d_warp / d_etg:.2f}x), its look-ahead {look:7.1f} us ({look / d_etg:.2f}x); "
+            f"reference loop {reference_ns():.1f} ns",
+            flush=True,
+        )
+    if args.interleave:
+        return
     cases = (
         ("etg", False),
         ("etg_timewarp", False),
