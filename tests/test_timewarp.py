@@ -224,7 +224,7 @@ def test_speed_bound_and_braking_rate() -> None:
 def test_time_warp_parameters_load_and_are_validated_by_field() -> None:
     sc = load_scenario(
         data="generator: etg_timewarp\n"
-        "controller: {tracking: {enabled: false}, time_warp: {damping: paper, brake_rate_max: 0}}\n"
+        "controller: {time_warp: {damping: paper, brake_rate_max: 0}}\n"
     )
     assert sc.generator == "etg_timewarp" and sc.controller.time_warp.paper_damping
     tw = load_params(TimeWarpParams, data="lookahead_horizon_s: 0.0\n")
@@ -241,8 +241,8 @@ def test_time_warp_parameters_load_and_are_validated_by_field() -> None:
     for text, field in bad.items():
         with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
             load_scenario(data="generator: etg_timewarp\ncontroller:\n  time_warp:\n    " + text)
-    with pytest.raises(ConfigError, match=r"controller\.tracking\.enabled"):
-        load_scenario(data="generator: etg_timewarp\ncontroller: {tracking: {enabled: true}}\n")
+    tracked = load_scenario(data="generator: etg_timewarp\ncontroller: {tracking: {enabled: true}}\n")
+    assert tracked.controller.tracking.enabled  # the tracking loop is accepted (issue 14)
     with pytest.raises(ConfigError, match="generator"):
         load_scenario(data="generator: warp\n")
 
