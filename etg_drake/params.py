@@ -226,8 +226,10 @@ class TimeWarpParams:
     lookahead_step_s: float = 0.025
     """Step of the look-ahead's prediction (semi-implicit Euler), s; one step is taken per controller
     period, so the horizon is refreshed every horizon / step periods."""
-    lookahead_torque_fraction: float = 0.8
-    """The predicted velocity-dependent torque must stay inside this fraction of the margins, (0, 1]."""
+    lookahead_torque_fraction: float = 0.5
+    """The predicted velocity-dependent torque must stay inside this fraction of the margins, (0, 1].
+    0.5 since issue 14's random suite on the tracking loop: at 0.8 task 13 ran into a state with no
+    feasible (σ, β) (docs/controller.md, "On random tasks")."""
     sigma_max: float = 2.0
     """Largest warp speed σ, [1, 4]: 1 is the TG's own speed (the paper's u ≤ 1); above 1 the warp
     may run the TG's trajectory faster where the torques allow (the gains become σ Λ_V, σ² Λ_P)."""
