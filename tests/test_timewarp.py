@@ -223,8 +223,7 @@ def test_speed_bound_and_braking_rate() -> None:
 
 def test_time_warp_parameters_load_and_are_validated_by_field() -> None:
     sc = load_scenario(
-        data="generator: etg_timewarp\n"
-        "controller: {time_warp: {damping: paper, brake_rate_max: 0}}\n"
+        data="generator: etg_timewarp\ncontroller: {time_warp: {damping: paper, brake_rate_max: 0}}\n"
     )
     assert sc.generator == "etg_timewarp" and sc.controller.time_warp.paper_damping
     tw = load_params(TimeWarpParams, data="lookahead_horizon_s: 0.0\n")
