@@ -54,7 +54,7 @@ def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any]) -> 
 def test_vibration_no_worse_than_the_paper_etg(warp: dict[str, Any]) -> None:
     """The 10–20 Hz band within 5 % of the paper ETG's on each axis (README table: 0.0022 / 0.0073 /
     0.0018 against 0.0022 / 0.0074 / 0.0018), and the residual band (the second after the task
-    time) below 1 mm/s² (README: 0.0002 / 0.0000 / 0.0001 m/s²)."""
+    time) below 1 mm/s² (README: 0.00019 / 0.00001 / 0.00012 m/s²)."""
     for ours, etg in zip(warp["tip_accel_band_10_20hz"], ETG_BAND, strict=True):
         assert ours <= 1.05 * etg
     assert max(warp["residual_band_accel_rms"]) < 1e-3
