@@ -269,7 +269,13 @@ def test_the_sweep_command_rejects_bad_options(tmp_path: Path, capsys: pytest.Ca
 
 def test_example_sweep_files_load() -> None:
     files = sorted((ROOT / "examples" / "sweeps").glob("*.yaml"))
-    assert [f.name for f in files] == ["grid.yaml", "mismatch_study.yaml", "random.yaml"]
+    assert [f.name for f in files] == [
+        "grid.yaml",
+        "mismatch_study.yaml",
+        "random.yaml",
+        "timewarp_random.yaml",
+        "timewarp_random_etg.yaml",
+    ]
     for path in files:
         assert expand_runs(load_sweep(filename=path)), path
 

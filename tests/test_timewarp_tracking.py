@@ -180,3 +180,24 @@ def test_the_paper_etg_with_tracking_breaks_the_limits_from_the_same_start() -> 
     m = moving_run("etg")
     assert m["tau_limit_excess"] > 0.0
     assert m["vcc_infeasible_steps"] > 0
+
+
+def test_the_random_suite_files_are_the_issue_tasks_for_both_generators() -> None:
+    """examples/sweeps/timewarp_random*.yaml: 30 tasks of seed 0 (the draw of
+    etg_drake.random_tasks), 15 s, the experiment's controller; the same tasks in both files."""
+    from pathlib import Path
+
+    from etg_drake.random_tasks import draw_random_tasks
+    from etg_drake.scenario import load_scenario
+    from etg_drake.sweep_spec import expand_runs, load_sweep
+
+    root = Path(__file__).resolve().parents[1] / "examples" / "sweeps"
+    tasks = draw_random_tasks(0, 30)
+    for name, generator in (("timewarp_random.yaml", "etg_timewarp"), ("timewarp_random_etg.yaml", "etg")):
+        runs = expand_runs(load_sweep(filename=root / name))
+        assert len(runs) == 30
+        for run_spec, task in zip(runs, tasks, strict=True):
+            sc = load_scenario(data=run_spec.scenario_json)
+            assert sc.generator == generator and sc.duration == 15.0
+            assert isinstance(sc.reference_source, OnlineReference)
+            assert sc.q0[2] == pytest.approx(task.heading) and np.allclose(sc.target, task.target)
