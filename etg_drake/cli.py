@@ -430,9 +430,9 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Retime the TG's own path (from the ideal model) time-optimally (TOPP-RA), jerk-limited "
             "(Ruckig) and input-shaped (ZVD, EI from the identified modes) under the wheel-torque "
-            "margins, track each with the joint-level loop on the elastic plant, run TG and ETG as "
-            "simulate does, and write compare.json, compare.md, pareto.png, time_series.png and "
-            "replay.html. Needs the compare extra: pip install 'etg-drake[compare]'."
+            "margins, track each with the joint-level loop on the elastic plant, run TG, ETG and "
+            "etg_timewarp as simulate does, and write compare.json, compare.md, pareto.png, "
+            "time_series.png and replay.html. Needs the compare extra: pip install 'etg-drake[compare]'."
         ),
     )
     compare.add_argument(
@@ -444,7 +444,9 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument(
         "--only",
         metavar="NAME,...",
-        help="run only these: tg, etg, time_optimal, jerk_limited, jerk_sweep, shaped, shaped_ei",
+        help=(
+            "run only these: tg, etg, etg_timewarp, time_optimal, jerk_limited, jerk_sweep, shaped, shaped_ei"
+        ),
     )
     compare.add_argument(
         "--modes",

@@ -7,13 +7,16 @@ that the test does not identify them again: tests/test_modes.py does) is shared 
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
 
 from etg_drake.cli import main
-from etg_drake.compare.experiment import GENERATORS, OFFLINE, run_compare, shaping_modes
+from etg_drake.compare.experiment import GENERATORS, OFFLINE, ONLINE, run_compare, shaping_modes
 from etg_drake.scenario import paper_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
 
 MODES = [(13.44, 0.114), (16.75, 0.101), (44.61, 0.099)]
 """`etg-drake modes examples/paper_scenario.yaml --generator tg` (docs/plant.md)."""
@@ -33,7 +36,7 @@ def compared(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyp
 
 def test_every_generator_runs_to_ok(compared) -> None:  # type: ignore[no-untyped-def]
     out, result, rows = compared
-    assert set(rows) == {"tg", "etg", *OFFLINE}
+    assert set(rows) == {*ONLINE, *OFFLINE}
     for name, row in rows.items():
         assert row["status"] == "ok", (name, row["status_detail"])
     on_disk = json.loads((out / "compare.json").read_text())
@@ -87,6 +90,66 @@ def test_the_readme_figures(compared) -> None:  # type: ignore[no-untyped-def]
     assert rows["etg"]["tau_rate_peak"] < 2.0 < 50.0 < rows["time_optimal"]["tau_rate_peak"]
     for name in ("tg", *OFFLINE):
         assert rows["etg"]["tau_rate_peak"] < rows[name]["tau_rate_peak"], name
+
+
+README_BEGIN, README_END = "<!-- etg-drake compare: compare.md -->", "<!-- end of compare.md -->"
+NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+TIME_COLUMNS = (1, 2, 3)
+"""Cells (after the generator's name) held to ±2 %: task time, its ratio, the planned duration;
+the others (torques, RMS figures, rates) to ±5 %, never tighter than the last printed digit."""
+UNCHECKED_COLUMNS = (10,)
+"""The controller's µs per step: a wall-clock figure of the machine, not of the method."""
+
+
+def table_rows(md: str) -> dict[str, list[str]]:
+    rows = [line for line in md.strip().splitlines() if line.startswith("| ")][1:]
+    return {row.split("|")[1].strip(): [c.strip() for c in row.split("|")[2:-1]] for row in rows}
+
+
+def table_problems(readme: str, run: str) -> list[str]:
+    """Every difference between the README's comparison table and the run's ``compare.md``."""
+    problems = []
+    mine, theirs = table_rows(readme), table_rows(run)
+    for name, cells in theirs.items():
+        if name not in mine:
+            problems.append(f"README lacks the row {name}")
+            continue
+        for i, (a, b) in enumerate(zip(mine[name], cells, strict=True)):
+            if i in UNCHECKED_COLUMNS:
+                continue
+            if NUMBER.sub("#", a) != NUMBER.sub("#", b):
+                problems.append(f"{name}, column {i}: README {a!r}, run {b!r}")
+                continue
+            tol = 0.02 if i in TIME_COLUMNS else 0.05
+            for x, y in zip(NUMBER.findall(a), NUMBER.findall(b), strict=True):
+                digits = len(x.split(".")[1].split("e")[0]) if "." in x else 0
+                unit = 10.0**-digits if "e" not in x else 0.0
+                if abs(float(x) - float(y)) > max(tol * abs(float(y)), unit * 1.0001):
+                    problems.append(f"{name}, column {i}: README {x}, run {y} (band {tol:.0%})")
+    return problems
+
+
+def test_the_readme_table_is_compare_md_within_bands(compared) -> None:  # type: ignore[no-untyped-def]
+    """Every row the run writes is in the README's table (copied from compare.md) within its band;
+    the README's jerk-sweep rows come from the full command (the test skips the sweep's runs)."""
+    out, _, _ = compared
+    text = (ROOT / "README.md").read_text()
+    assert README_BEGIN in text and README_END in text, "README lost the compare.md markers"
+    readme = text.split(README_BEGIN, 1)[1].split(README_END, 1)[0]
+    run_md = (out / "compare.md").read_text()
+    problems = table_problems(readme, run_md)
+    assert not problems, "\n".join(problems) + "\n\nthe run's compare.md:\n" + run_md
+    assert set(table_rows(readme)) - set(table_rows(run_md)) == {f"jerk_sweep_{ms}ms" for ms in (10, 30, 300)}
+
+
+def test_the_table_check_can_fail() -> None:
+    head = "| generator | a | b |\n|---|---|---|\n"
+    base = head + "| etg | ok | 7.553 | 0.0074 | 0.2 | 0.2 | 0.2 | 0.2 | 0.2 | 0.2 | 0.2 | 920 |"
+    assert table_problems(base, base) == []
+    assert table_problems(base, base.replace("7.553", "7.780"))  # +3 % on a time
+    assert table_problems(base, base.replace("0.0074", "0.0079"))  # +6.8 % on an RMS
+    assert not table_problems(base, base.replace("920", "300"))  # the µs column is not checked
+    assert table_problems(base, base.replace("| ok |", "| failed |"))
 
 
 def test_shaping_modes_merges_close_frequencies() -> None:

@@ -2,8 +2,9 @@
 
 Generators (docs/compare.md):
 
-* ``tg``, ``etg`` — the paper's generators, run as ``etg-drake simulate`` runs them (the scenario's
-  controller: by default the experiment's, with the joint-level tracking loop);
+* ``tg``, ``etg`` — the paper's generators, and ``etg_timewarp`` (issue 14's), run as ``etg-drake
+  simulate`` runs them (the scenario's controller: by default the experiment's, with the joint-level
+  tracking loop);
 * ``time_optimal`` — the TG's path retimed by TOPP-RA under the wheel-torque margins;
 * ``jerk_limited`` — the same path, Ruckig on s, jerk limit a_max / T_j with T_j the period of the
   lowest identified mode, ṡ and s̈ limits bisected; ``jerk_sweep`` — the same for several T_j;
@@ -45,8 +46,19 @@ from etg_drake.scenario import Scenario
 
 FloatArray = NDArray[np.float64]
 
-GENERATORS = ("tg", "etg", "time_optimal", "jerk_limited", "jerk_sweep", "shaped", "shaped_ei")
+GENERATORS = (
+    "tg",
+    "etg",
+    "etg_timewarp",
+    "time_optimal",
+    "jerk_limited",
+    "jerk_sweep",
+    "shaped",
+    "shaped_ei",
+)
 """What ``--only`` may name; ``jerk_sweep`` is the Pareto sweep of the jerk limit."""
+ONLINE = ("tg", "etg", "etg_timewarp")
+"""Generators closed on the state (of the reference model, with the experiment's tracking loop)."""
 OFFLINE = ("time_optimal", "jerk_limited", "shaped", "shaped_ei")
 SWEEP_RAMP_S = (0.01, 0.03, 0.3)
 """Jerk ramp times T_j = a_ref / j_max of the sweep, s (with the default's, the lowest mode's period)."""
@@ -241,16 +253,17 @@ class RunTask:
 
 def controller_step_time(built: Any, context: Any, n: int = 200) -> float:
     """Mean wall time of one evaluation of the controller's output τ (DM's port) at the run's last
-    state, the sampled state re-set each time so that the whole chain is recomputed, s."""
-    proj = built.blocks["projection"]
-    pctx = proj.GetMyMutableContextFromRoot(context)
-    x = pctx.get_discrete_state_vector().CopyToVector()
+    state, s.  Each time the whole diagram's discrete state is re-set to its value (the held robot
+    state, the reference model's, the integrators'), so that every block of the τ chain — the
+    generator on the reference model included — is recomputed; the update events are not counted."""
+    xd = context.get_discrete_state().Clone()
     dm = built.blocks["dm"]
     dctx = dm.GetMyContextFromRoot(context)
     port = dm.GetOutputPort("tau")
+    port.Eval(dctx)
     t0 = time.perf_counter()
     for _ in range(n):
-        pctx.SetDiscreteState(x)
+        context.SetDiscreteState(xd)
         port.Eval(dctx)
     return (time.perf_counter() - t0) / n
 
@@ -448,6 +461,15 @@ def _f(x: Any, spec: str) -> str:
     return format(x, spec)
 
 
+NUMERICAL_ZERO = 1e-9
+"""A residual vibration below this, m/s², is printed as "< 1e-9": what is left there is rounding in
+the simulation (≈ 1e-13 for the TG and ETG), not a figure to compare."""
+
+
+def _residual(x: Any) -> str:
+    return f"< {NUMERICAL_ZERO:.0e}" if isinstance(x, float) and x < NUMERICAL_ZERO else _f(x, ".2e")
+
+
 def table(rows: Sequence[dict[str, Any]]) -> str:
     """compare.md's table."""
     head = (
@@ -463,7 +485,7 @@ def table(rows: Sequence[dict[str, Any]]) -> str:
             f"| {r.get('generator')} | {r.get('status')} | {_f(r.get('task_time_s'), '.3f')} | "
             f"{_f(r.get('task_time_ratio'), '.3f')} | {_f(r.get('planned_duration_s'), '.3f')} | "
             f"{_f(r.get('tau_peak_wheels'), '.3f')} | {_f(r.get('tau_limit_excess'), '.3f')} | "
-            f"{_f(r.get('tip_accel_band_10_20hz'), '.4f')} | {_f(r.get('residual_vibration'), '.2e')} | "
+            f"{_f(r.get('tip_accel_band_10_20hz'), '.4f')} | {_residual(r.get('residual_vibration'))} | "
             f"{_f(r.get('tau_rate_peak'), '.1f')} / {_f(r.get('tau_rate_rms'), '.2f')} | "
             f"{_f(r.get('model_margin_usage'), '.4f')} | {_f(step, '.0f')} |"
         )
@@ -524,7 +546,7 @@ def run_compare(
         files.append(write_json_atomic(out_dir / "timings.json", {"status": "interrupted", **timings}))
         return CompareResult(rows, timings, files, "interrupted")
     tasks: list[RunTask] = []
-    for name in ("tg", "etg"):
+    for name in ONLINE:
         if name in only:
             sc = dataclasses.replace(scenario, generator=name)
             tasks.append(RunTask(name, sc, None, scenario.duration, out_dir / name))

@@ -22,6 +22,7 @@ ROBOT_SPACING_M = 1.2
 COLOURS = {
     "tg": "#d62728",
     "etg": "#1f77b4",
+    "etg_timewarp": "#17becf",
     "time_optimal": "#2ca02c",
     "jerk_limited": "#9467bd",
     "shaped": "#ff7f0e",
