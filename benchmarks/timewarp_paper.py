@@ -30,16 +30,22 @@ ABLATIONS: dict[str, tuple[str, dict[str, Any]]] = {
 }
 
 
+def warp_figures(log: Any) -> dict[str, Any]:
+    """``sigma_initial`` (σ at t = 0) and ``braking_steps`` (steps with β < 0) of a log with a
+    ``warp`` signal (``etg_timewarp``); empty otherwise."""
+    if "warp" not in log:
+        return {}
+    warp = log["warp"]
+    return {"sigma_initial": float(warp[0, 0]), "braking_steps": int((warp[:, 1] < 0.0).sum())}
+
+
 def run_variant(generator: str, time_warp: dict[str, Any], duration: float) -> dict[str, Any]:
     """metrics.json of the paper scenario for ``generator`` with these ``TimeWarpParams`` fields, on
-    the elastic arm with the experiment's controller, plus ``error_after_first_entry_max_m`` (the
-    largest ‖k(q) − p_f‖ after the first entry into the ball), and for ``etg_timewarp``
-    ``sigma_initial`` (σ at t = 0) and ``braking_steps`` (steps with β < 0)."""
+    the elastic arm with the experiment's controller (its ``max_error_after_first_reach_m`` is the
+    largest ‖k(q) − p_f‖ after the first entry into the ball), plus for ``etg_timewarp`` the figures
+    of :func:`warp_figures`."""
     import dataclasses
 
-    import numpy as np
-
-    from etg_drake.metrics import tip_positions
     from etg_drake.params import TimeWarpParams
     from etg_drake.scenario import experiment_controller, paper_scenario
     from etg_drake.simulate import outcome_metrics, run
@@ -48,14 +54,7 @@ def run_variant(generator: str, time_warp: dict[str, Any], duration: float) -> d
     sc = paper_scenario(generator, duration=duration, controller=ctrl)
     outcome = run(sc)
     m = outcome_metrics(outcome)
-    log = outcome.log
-    dist = np.linalg.norm(tip_positions(log["q"], sc.robot) - sc.target_array[None, :], axis=1)
-    t1 = m.get("task_time_first_reach_s")
-    after = log["q_t"] >= t1 if t1 is not None and math.isfinite(t1) else np.zeros(dist.size, dtype=bool)
-    m["error_after_first_entry_max_m"] = float(dist[after].max()) if after.any() else math.nan
-    if "warp" in log:
-        m["sigma_initial"] = float(log["warp"][0, 0])
-        m["braking_steps"] = int((log["warp"][:, 1] < 0.0).sum())
+    m.update(warp_figures(outcome.log))
     return m
 
 
@@ -84,7 +83,7 @@ def table(rows: dict[str, dict[str, Any]]) -> str:
     ]
     for name, m in rows.items():
         left = left_the_ball(m)
-        err = m.get("error_after_first_entry_max_m")
+        err = m.get("max_error_after_first_reach_m")
         err_mm = None if err is None else 1e3 * err
         sigma0 = _f(m.get("sigma_initial"), ".3f")
         lines.append(

@@ -6,9 +6,29 @@ import pytest
 
 from etg_drake.paper import PaperResult, run_paper
 
+COMPARE_MODES = [(13.44, 0.114), (16.75, 0.101), (44.61, 0.099)]
+"""`etg-drake modes examples/paper_scenario.yaml --generator tg` (docs/plant.md): compare's shapers
+are designed from these instead of identifying them again."""
+
 
 @pytest.fixture(scope="session")
 def paper_run(tmp_path_factory: pytest.TempPathFactory) -> PaperResult:
     """`etg-drake paper`'s code path to the end: TG and ETG, 12 s each, on the elastic plant and welded,
     with the figures and the replay (``tg``, ``etg``, ``tg_rigid``, ``etg_rigid`` in ``outcomes``)."""
     return run_paper(tmp_path_factory.mktemp("paper_full"), show_progress=False)
+
+
+@pytest.fixture(scope="session")
+def compare_run(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
+    """`etg-drake compare`'s code path on the paper scenario, every generator but the jerk sweep
+    (the README's sweep rows come from the full command): (out dir, CompareResult, rows by name).
+    ``tests/test_timewarp_paper.py`` reads its ``etg_timewarp`` run too."""
+    from etg_drake.compare.experiment import GENERATORS, run_compare
+    from etg_drake.scenario import paper_scenario
+
+    out = tmp_path_factory.mktemp("compare")
+    names = [n for n in GENERATORS if n != "jerk_sweep"]
+    result = run_compare(
+        paper_scenario("etg"), out, only=names, modes=COMPARE_MODES, jobs=2, log=lambda m: None
+    )
+    return out, result, {r["generator"]: r for r in result.rows}

@@ -13,25 +13,20 @@ from pathlib import Path
 import pytest
 
 from etg_drake.cli import main
-from etg_drake.compare.experiment import GENERATORS, OFFLINE, ONLINE, run_compare, shaping_modes
-from etg_drake.scenario import paper_scenario
+from etg_drake.compare.experiment import OFFLINE, ONLINE, shaping_modes
 
 ROOT = Path(__file__).resolve().parents[1]
 
-MODES = [(13.44, 0.114), (16.75, 0.101), (44.61, 0.099)]
-"""`etg-drake modes examples/paper_scenario.yaml --generator tg` (docs/plant.md)."""
 REQUIRED = (
     "generator", "status", "task_time_s", "planned_duration_s", "tau_limit_excess",
     "tip_accel_band_10_20hz", "residual_vibration", "tau_rate_peak",
 )  # fmt: skip
 
 
-@pytest.fixture(scope="module")
-def compared(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
-    out = tmp_path_factory.mktemp("compare")
-    names = [n for n in GENERATORS if n != "jerk_sweep"]
-    result = run_compare(paper_scenario("etg"), out, only=names, modes=MODES, jobs=2, log=lambda m: None)
-    return out, result, {r["generator"]: r for r in result.rows}
+@pytest.fixture
+def compared(compare_run):  # type: ignore[no-untyped-def]
+    """The session's compare run (tests/conftest.py)."""
+    return compare_run
 
 
 def test_every_generator_runs_to_ok(compared) -> None:  # type: ignore[no-untyped-def]

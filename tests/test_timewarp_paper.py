@@ -8,9 +8,11 @@ figures are the table's (its run is the paper command's ETG, checked by tests/te
 from __future__ import annotations
 
 import importlib.util
+import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "timewarp_paper.py"
@@ -29,9 +31,34 @@ def _bench() -> Any:
 
 
 @pytest.fixture(scope="module")
-def warp() -> dict[str, Any]:
-    m: dict[str, Any] = _bench().run_variant("etg_timewarp", {}, 12.0)
+def warp(compare_run) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+    """The paper scenario's ``etg_timewarp`` run, 12 s on the elastic arm with the experiment's
+    controller: the one ``etg-drake compare`` makes (tests/conftest.py), the same scenario as
+    ``run_variant("etg_timewarp", {}, 12.0)``, with ``warp_figures`` added as ``run_variant`` does."""
+    out, _, _ = compare_run
+    m: dict[str, Any] = json.loads((out / "etg_timewarp" / "metrics.json").read_text())
+    with np.load(out / "etg_timewarp" / "log.npz") as log:
+        m.update(_bench().warp_figures({k: log[k] for k in log.files}))
     return m
+
+
+def test_the_run_is_run_variants_scenario(compare_run) -> None:  # type: ignore[no-untyped-def]
+    """compare's etg_timewarp scenario is the one run_variant builds (so the fixture is its run)."""
+    import dataclasses
+
+    from etg_drake.params import TimeWarpParams
+    from etg_drake.scenario import experiment_controller, paper_scenario
+
+    ctrl = dataclasses.replace(experiment_controller(), time_warp=TimeWarpParams())
+    ours = paper_scenario("etg_timewarp", duration=12.0, controller=ctrl)
+    theirs = dataclasses.replace(paper_scenario("etg"), generator="etg_timewarp", duration=12.0)
+    assert ours == theirs
+
+
+def test_the_readme_row_is_the_table_of_this_run(warp: dict[str, Any]) -> None:
+    row = _bench().table({"etg_timewarp": warp}).splitlines()[-1]
+    readme = (BENCH.parents[1] / "README.md").read_text()
+    assert row in readme, row
 
 
 def test_limits_held_and_every_step_feasible(warp: dict[str, Any]) -> None:
@@ -43,7 +70,7 @@ def test_limits_held_and_every_step_feasible(warp: dict[str, Any]) -> None:
 
 def test_the_tip_does_not_leave_the_ball_after_its_first_entry(warp: dict[str, Any]) -> None:
     assert warp["task_time_s"] == pytest.approx(warp["task_time_first_reach_s"], abs=1e-9)
-    assert warp["error_after_first_entry_max_m"] < warp["tolerance_m"]
+    assert warp["max_error_after_first_reach_m"] < warp["tolerance_m"]
 
 
 def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any]) -> None:
