@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from timewarp_paper import warp_figures  # the script's own directory is on sys.path
 
 KEYS = (
     "status",
@@ -50,10 +51,7 @@ def run_one(task: Any, generator: str) -> dict[str, Any]:
     m = outcome_metrics(outcome)
     row = {"generator": generator, "index": task.index, "heading": task.heading, "distance": task.distance,
            "direction": task.direction, **{k: m.get(k) for k in KEYS}}  # fmt: skip
-    if "warp" in outcome.log:
-        warp = outcome.log["warp"]
-        row["braking_steps"] = int((warp[:, 1] < 0.0).sum())
-        row["speed_capped_steps"] = int((warp[:, 2] < 1.0).sum())
+    row.update(warp_figures(outcome.log))
     return row
 
 

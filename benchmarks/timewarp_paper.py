@@ -31,12 +31,17 @@ ABLATIONS: dict[str, tuple[str, dict[str, Any]]] = {
 
 
 def warp_figures(log: Any) -> dict[str, Any]:
-    """``sigma_initial`` (σ at t = 0) and ``braking_steps`` (steps with β < 0) of a log with a
-    ``warp`` signal (``etg_timewarp``); empty otherwise."""
+    """``sigma_initial`` (σ at t = 0), ``braking_steps`` (steps with β < 0) and ``speed_capped_steps``
+    (steps with the look-ahead's σ cap below 1) of a log with a ``warp`` signal (``etg_timewarp``);
+    empty otherwise.  Also read by ``benchmarks/random_suite.py``."""
     if "warp" not in log:
         return {}
     warp = log["warp"]
-    return {"sigma_initial": float(warp[0, 0]), "braking_steps": int((warp[:, 1] < 0.0).sum())}
+    return {
+        "sigma_initial": float(warp[0, 0]),
+        "braking_steps": int((warp[:, 1] < 0.0).sum()),
+        "speed_capped_steps": int((warp[:, 2] < 1.0).sum()),
+    }
 
 
 def run_variant(generator: str, time_warp: dict[str, Any], duration: float) -> dict[str, Any]:
