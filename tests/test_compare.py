@@ -7,10 +7,10 @@ that the test does not identify them again: tests/test_modes.py does) is shared 
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import pytest
+from readme_tables import masked, number_problems
 
 from etg_drake.cli import main
 from etg_drake.compare.experiment import OFFLINE, ONLINE, shaping_modes
@@ -88,7 +88,6 @@ def test_the_readme_figures(compared) -> None:  # type: ignore[no-untyped-def]
 
 
 README_BEGIN, README_END = "<!-- etg-drake compare: compare.md -->", "<!-- end of compare.md -->"
-NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 TIME_COLUMNS = (1, 2, 3)
 """Cells (after the generator's name) held to ±2 %: task time, its ratio, the planned duration;
 the others (torques, RMS figures, rates) to ±5 %, never tighter than the last printed digit."""
@@ -112,15 +111,11 @@ def table_problems(readme: str, run: str) -> list[str]:
         for i, (a, b) in enumerate(zip(mine[name], cells, strict=True)):
             if i in UNCHECKED_COLUMNS:
                 continue
-            if NUMBER.sub("#", a) != NUMBER.sub("#", b):
+            if masked(a) != masked(b):
                 problems.append(f"{name}, column {i}: README {a!r}, run {b!r}")
                 continue
             tol = 0.02 if i in TIME_COLUMNS else 0.05
-            for x, y in zip(NUMBER.findall(a), NUMBER.findall(b), strict=True):
-                digits = len(x.split(".")[1].split("e")[0]) if "." in x else 0
-                unit = 10.0**-digits if "e" not in x else 0.0
-                if abs(float(x) - float(y)) > max(tol * abs(float(y)), unit * 1.0001):
-                    problems.append(f"{name}, column {i}: README {x}, run {y} (band {tol:.0%})")
+            problems += number_problems(a, b, tol, f"{name}, column {i}")
     return problems
 
 

@@ -9,17 +9,16 @@ numbers (labels, verdicts) must match exactly: a verdict that flips fails the te
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+from readme_tables import masked, number_problems
 
 from etg_drake.paper import RUNS, PaperResult, summary_markdown
 
 ROOT = Path(__file__).resolve().parents[1]
 BEGIN, END = "<!-- etg-drake paper: summary.md -->", "<!-- end of summary.md -->"
-NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 TIGHT = ("time", "τ", "u(0)", "u_min")
 
 
@@ -27,10 +26,6 @@ def readme_summary() -> str:
     text = (ROOT / "README.md").read_text()
     assert BEGIN in text and END in text, "README lost the summary.md markers"
     return text.split(BEGIN, 1)[1].split(END, 1)[0].strip() + "\n"
-
-
-def split_numbers(line: str) -> tuple[str, list[str]]:
-    return NUMBER.sub("#", line), NUMBER.findall(line)
 
 
 def band(row_label: str) -> float:
@@ -44,18 +39,11 @@ def compare(readme: str, run: str) -> list[str]:
     if len(a) != len(b):
         return [f"README has {len(a)} lines, the run's summary.md {len(b)}"]
     for line_a, line_b in zip(a, b, strict=True):
-        mask_a, nums_a = split_numbers(line_a)
-        mask_b, nums_b = split_numbers(line_b)
-        if mask_a != mask_b:
+        if masked(line_a) != masked(line_b):
             problems.append(f"text differs:\n  README: {line_a}\n  run:    {line_b}")
             continue
         label = line_a.split("|")[1] if line_a.startswith("|") else line_a
-        for x, y in zip(nums_a, nums_b, strict=True):
-            digits = len(x.split(".")[1].split("e")[0]) if "." in x else 0
-            unit = 10.0**-digits if "e" not in x else 0.0
-            fx, fy = float(x), float(y)
-            if abs(fx - fy) > max(band(label) * abs(fy), unit * 1.0001):
-                problems.append(f"{label.strip()}: README {x}, run {y} (band {band(label):.0%})")
+        problems += number_problems(line_a, line_b, band(label), label.strip())
     return problems
 
 
