@@ -80,6 +80,21 @@ generator is built); with a tracking reference also
 gears' δ (4), ``tip_true`` the link-side tip (3), next to the encoder-side k(q) of ``q``."""
 
 
+SOURCES = ("plant_state",)
+"""Loggers whose samples only feed ``BuiltDiagram.derived`` (not part of the run's log)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class DerivedLog:
+    """A logged signal computed after the run from the samples of the logger ``source``, at its sample
+    times: the same function of the same sampled state as a block the logger would read, without a
+    Python callback per step."""
+
+    source: str
+    rows: Callable[[np.ndarray], np.ndarray]
+    """(N, dim of the source) → (N, dim of the signal)."""
+
+
 @dataclasses.dataclass
 class BuiltDiagram:
     """The diagram and the handles a caller needs to run and read it."""
@@ -91,8 +106,11 @@ class BuiltDiagram:
     """The controller's blocks by their Fig. 1–2 names: projection, error, tg, dynamics, dp, vcc, ts, dm
     (reference, tracking with a tracking reference; no error, tg, dp, vcc with ``TrajectoryReference``)."""
     loggers: dict[str, VectorLogSink]
-    """One logger per entry of :data:`LOGGED`."""
+    """One logger per sampled signal: each entry of :data:`LOGGED` not in ``derived``, and the
+    sources of ``derived`` (``plant_state``)."""
     rigid_model: RigidModel
+    derived: dict[str, DerivedLog] = dataclasses.field(default_factory=dict)
+    """The entries of :data:`LOGGED` computed after the run from a logger's samples."""
 
     def start_reference(self, context: Context, x: np.ndarray) -> None:
         """Start a reference that has state (the reference model) at [q; q̇] = ``x``, where the robot rests."""
@@ -183,14 +201,14 @@ class _Parts:
 def _add_generator(parts: _Parts, state: OutputPort) -> OutputPort:
     """The error block and TG on ``state`` (the robot's or the reference's [q; q̇]); returns directions."""
     sc = parts.scenario
-    err = parts.add("error_e", ErrorBlock(sc.target_array, sc.robot, sc.controller))
+    robot = state is parts.port("projection", "state")
+    err = parts.add("error_e", ErrorBlock(sc.target_array, sc.robot, sc.controller, hold=robot))
     tg = parts.add("TG", TrajectoryGenerator(sc.target_array, sc.robot, sc.controller))
     parts.blocks.update(error=err, tg=tg)
     parts.builder.Connect(state, err.GetInputPort("state"))
     parts.builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
     # e beside the logged q: the robot's is held like q (StateProjection); a reference model's
     # state is discrete, so its e at the logger's instant is this step's, already computed
-    robot = state is parts.port("projection", "state")
     parts.logged["error"] = err.GetOutputPort("e_held" if robot else "e")
     return tg.GetOutputPort("directions")
 
@@ -352,11 +370,12 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     for name in ("error", "warp", "reference", "nu_ddot"):  # the order of the logs before the seam
         if name in parts.logged:
             loggers[name] = LogVectorOutput(parts.logged[name], builder, period)
-    elastic = add("elastic_signals", ElasticSignals(yb.plant, yb.state_map))
-    builder.Connect(plant_box.GetOutputPort("state"), elastic.GetInputPort("plant_state"))
-    builder.Connect(plant_box.GetOutputPort("body_poses"), elastic.GetInputPort("body_poses"))
-    loggers["deflection"] = LogVectorOutput(elastic.GetOutputPort("deflection"), builder, period)
-    loggers["tip_true"] = LogVectorOutput(elastic.GetOutputPort("tip"), builder, period)
+    loggers["plant_state"] = LogVectorOutput(plant_box.GetOutputPort("state"), builder, period)
+    elastic = ElasticSignals(yb.plant, yb.state_map)
+    derived = {
+        "deflection": DerivedLog("plant_state", elastic.deflection),
+        "tip_true": DerivedLog("plant_state", elastic.tip),
+    }
     for name, log in loggers.items():
         log.set_name(f"log_{name}")
     assert yb.accelerometer is not None
@@ -368,4 +387,4 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         add_meshcat_visualizer(builder, plant_box.GetOutputPort("query"), meshcat)
     diagram = builder.Build()
     diagram.set_name(f"etg_drake_{scenario.generator}")
-    return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid)
+    return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid, derived)

@@ -25,7 +25,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
 from etg_drake.coordinates import CONTROL_NAMES, N_Q
-from etg_drake.diagram import BuiltDiagram, build_diagram
+from etg_drake.diagram import LOGGED, SOURCES, BuiltDiagram, build_diagram
 from etg_drake.scenario import Scenario
 from etg_drake.systems._ports import as_drake, vector
 
@@ -50,6 +50,7 @@ class RunOutcome:
     """Human-readable reason and time for a status other than ``ok``."""
     end_time_s: float
     wall_time_s: float
+    """Wall time of the simulation and of collecting its log (not the build or the settling)."""
     log: dict[str, np.ndarray]
     vcc_infeasible_steps: int
     built: BuiltDiagram
@@ -116,11 +117,20 @@ def _prime_holds(built: BuiltDiagram, context: Any) -> None:
 
 def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
     """Every logged signal S as ``S`` (N, dim) and ``S_t`` (N,), plus the scenario's metadata."""
-    out: dict[str, np.ndarray] = {}
+    sampled: dict[str, np.ndarray] = {}
     for name, logger in built.loggers.items():
         log = logger.FindLog(context)
-        out[name] = np.asarray(log.data(), dtype=float).T.copy()
-        out[f"{name}_t"] = np.asarray(log.sample_times(), dtype=float).copy()
+        sampled[name] = np.asarray(log.data(), dtype=float).T.copy()
+        sampled[f"{name}_t"] = np.asarray(log.sample_times(), dtype=float).copy()
+    for name, derived in built.derived.items():
+        sampled[name] = derived.rows(sampled[derived.source])
+        sampled[f"{name}_t"] = sampled[f"{derived.source}_t"].copy()
+    out = {
+        name + suffix: sampled[name + suffix]
+        for name in dict.fromkeys((*LOGGED, *built.loggers))  # LOGGED's order first
+        if name in sampled and name not in SOURCES
+        for suffix in ("", "_t")
+    }
     ctrl = built.scenario.controller
     out["target"] = built.scenario.target_array
     out["limited_index"] = np.array([CONTROL_NAMES.index(n) for n in ctrl.limited_controls], dtype=int)
@@ -137,7 +147,8 @@ def _cond_e(built: BuiltDiagram, context: Any) -> float:
     err = built.blocks.get("error")  # E where the generator evaluated it last: the robot, or the reference
     if err is None:  # an offline reference: no generator, no E
         return 1.0
-    x = vector(err.GetOutputPort("state_held"), err.GetMyContextFromRoot(context))
+    # the state the next step's generator reads (already computed for the loggers, or reused by it)
+    x = vector(err.GetInputPort("state"), err.GetMyContextFromRoot(context))
     q, qdot = x[:N_Q], x[N_Q:]
     sc = built.scenario
     return float(np.linalg.cond(generator_terms(q, qdot, sc.target_array, sc.robot, sc.controller).E))
@@ -199,12 +210,13 @@ def run(
             break
         if progress is not None:
             progress(t, scenario.duration)
-    wall = time.perf_counter() - wall0
+    log = collect_log(built, ctx)
+    wall = time.perf_counter() - wall0  # the simulation and its log, what a run pays per step
     infeasible = 0
     vcc = built.blocks.get("vcc")
     if vcc is not None:
         infeasible = int(vector(vcc.GetOutputPort("state"), vcc.GetMyContextFromRoot(ctx))[1])
-    return RunOutcome(status, detail, ctx.get_time(), wall, collect_log(built, ctx), infeasible, built, sim)
+    return RunOutcome(status, detail, ctx.get_time(), wall, log, infeasible, built, sim)
 
 
 def outcome_metrics(outcome: RunOutcome) -> dict[str, Any]:

@@ -27,6 +27,7 @@ from pydrake.multibody.tree import ForceElementIndex, ModelInstanceIndex, Revolu
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
+from etg_drake._jit import kernel
 from etg_drake.coordinates import GRAVITY, N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
 from etg_drake.params import RobotParams
 from etg_drake.plant._typing import arr
@@ -49,10 +50,32 @@ GROUND_SIZE = 200.0
 GROUND_THICKNESS = 1.0
 
 
-def yaw_from_quaternion(wxyz: FloatArray | list[float]) -> float:
-    """Heading θ (rotation about world z) of a unit quaternion [w, x, y, z]."""
-    w, x, y, z = (float(v) for v in wxyz)
+@kernel
+def yaw(w: float, x: float, y: float, z: float) -> float:
+    """Heading θ (rotation about world z) of the unit quaternion w + x i + y j + z k."""
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def yaw_from_quaternion(wxyz: FloatArray | list[float]) -> float:
+    """:func:`yaw` of a quaternion given as [w, x, y, z]."""
+    w, x, y, z = (float(v) for v in wxyz)
+    return float(yaw(w, x, y, z))
+
+
+@kernel
+def paper_state_into(
+    x: FloatArray, gather: NDArray[np.intp], quat_start: int, theta_ref: float, unwrap: bool, out: FloatArray
+) -> None:
+    """[q; q̇] (18) of Eq. (23) into ``out`` from the plant state ``x``: ``out[i] = x[gather[i]]``,
+    except θ, the :func:`yaw` of the platform's quaternion ``x[quat_start:quat_start + 4]``,
+    wrapped to (−π, π] or, if ``unwrap``, to the branch nearest ``theta_ref``."""
+    for i in range(gather.shape[0]):
+        out[i] = x[gather[i]]
+    qs = quat_start
+    th = yaw(x[qs], x[qs + 1], x[qs + 2], x[qs + 3])
+    if unwrap:
+        th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
+    out[THETA] = th
 
 
 def _quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -112,11 +135,12 @@ class StateMap:
                 self.spring_v[n] = plant.GetJointByName(n).velocity_start()
 
     def deflections(self, x: FloatArray) -> FloatArray:
-        """δ (4,) of the arm joints from a plant state: link angle − motor angle, 0 where welded."""
-        out = np.zeros(len(SPRING_JOINTS))
+        """δ (…, 4) of the arm joints from plant states (…, n_x): link angle − motor angle, 0 where welded."""
+        x = np.asarray(x, dtype=np.float64)
+        out = np.zeros((*x.shape[:-1], len(SPRING_JOINTS)))
         for i, n in enumerate(SPRING_JOINTS):
             if n in self.spring_q:
-                out[i] = x[self.spring_q[n]]
+                out[..., i] = x[..., self.spring_q[n]]
         return out
 
     @property
@@ -126,14 +150,14 @@ class StateMap:
     def to_paper_state(self, x: FloatArray, theta_ref: float | None = None) -> FloatArray:
         """[q; q̇] (18) of Eq. (23) from the plant state, with one gather.  θ is wrapped to (−π, π],
         or to the branch nearest ``theta_ref`` if given."""
-        x = np.asarray(x, dtype=np.float64)
-        out = x[self._gather]  # θ's slot holds the quaternion's w for now
-        qs = self.quat_start
-        th = yaw_from_quaternion(x[qs : qs + 4])
-        if theta_ref is not None:
-            th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
-        out[THETA] = th
+        out = np.empty(2 * N_Q)
+        self.paper_state_into(np.asarray(x, dtype=np.float64), theta_ref, out)
         return out
+
+    def paper_state_into(self, x: FloatArray, theta_ref: float | None, out: FloatArray) -> None:
+        """:meth:`to_paper_state` into ``out`` (what StateProjection runs every step)."""
+        unwrap = theta_ref is not None
+        paper_state_into(x, self._gather, self.quat_start, theta_ref if unwrap else 0.0, unwrap, out)
 
     def to_paper(self, x: FloatArray, theta_ref: float | None = None) -> tuple[FloatArray, FloatArray]:
         """(q, q̇) of Eq. (23) from the plant state.  θ is wrapped to (−π, π], or

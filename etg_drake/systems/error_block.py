@@ -15,17 +15,22 @@ from etg_drake.systems._ports import set_discrete, set_vector, value, vector
 
 
 class ErrorBlock(LeafSystem):
-    """Input ``state`` = [q; q̇] (18); outputs ``e`` (9), ``terms`` (:class:`ErrorTerms`, for TG),
-    and ``e_held`` (9), ``state_held`` (18): the e and the [q; q̇] of the last controller step, held
-    in discrete state (sampled every ``period`` and at initialization), for a logger of the
-    robot's e beside the held q of :class:`~etg_drake.systems.StateProjection` and for the run's
-    fault check on cond(E).
+    """Input ``state`` = [q; q̇] (18); outputs ``e`` (9) and ``terms`` (:class:`ErrorTerms`, for TG).
 
     ``terms`` carries, besides e, the derivative pieces from which TG builds
     E, v₁ and v₂, so they are computed once per step.
+
+    With ``hold`` (what the paper's loop, closed on the robot, builds) also ``e_held`` (9): the e
+    of the last controller step, held in discrete state (sampled every ``period`` and at
+    initialization), for a logger of the robot's e beside the held q of
+    :class:`~etg_drake.systems.StateProjection`.  On a reference model's discrete state the
+    logger reads ``e`` itself: at the logger's instant it is the next step's e, which that
+    step then reuses from the cache, so holding it would cost an update and save nothing.
     """
 
-    def __init__(self, target: np.ndarray, robot: RobotParams, controller: ControllerParams) -> None:
+    def __init__(
+        self, target: np.ndarray, robot: RobotParams, controller: ControllerParams, hold: bool = True
+    ) -> None:
         super().__init__()
         self._model = ErrorModel(target, robot, controller)  # the constants, prepared once
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
@@ -39,12 +44,11 @@ class ErrorBlock(LeafSystem):
         self._e = self.DeclareVectorOutputPort(
             "e", N_Q, self._calc_e, prerequisites_of_calc={self.all_input_ports_ticket()}
         )
-        self._held = self.DeclareDiscreteState(N_Q)
-        self._state_held = self.DeclareDiscreteState(2 * N_Q)
-        self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclareStateOutputPort("e_held", self._held)
-        self.DeclareStateOutputPort("state_held", self._state_held)
+        if hold:
+            self._held = self.DeclareDiscreteState(N_Q)
+            self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
+            self.DeclareInitializationDiscreteUpdateEvent(self._update)
+            self.DeclareStateOutputPort("e_held", self._held)
 
     def _calc_terms(self, context: Any, output: Any) -> None:
         output.set_value(self._model(vector(self._state, context)))
@@ -55,5 +59,4 @@ class ErrorBlock(LeafSystem):
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         set_discrete(state, self._held, vector(self._e, context))
-        set_discrete(state, self._state_held, vector(self._state, context))
         return EventStatus.Succeeded()
