@@ -44,7 +44,7 @@ from pydrake.systems.primitives import (
     ZeroOrderHold,
 )
 
-from etg_drake.coordinates import N_CONTROLS
+from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.plant.elastic_log import ElasticSignals
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.plant.youbot import YoubotPlant, actuation_gain_matrix, add_youbot_plant
@@ -80,7 +80,7 @@ generator is built); with a tracking reference also
 gears' δ (4), ``tip_true`` the link-side tip (3), next to the encoder-side k(q) of ``q``."""
 
 
-SOURCES = ("plant_state",)
+SOURCES = ("state", "plant_state")
 """Loggers whose samples only feed ``BuiltDiagram.derived`` (not part of the run's log)."""
 
 
@@ -107,10 +107,13 @@ class BuiltDiagram:
     (reference, tracking with a tracking reference; no error, tg, dp, vcc with ``TrajectoryReference``)."""
     loggers: dict[str, VectorLogSink]
     """One logger per sampled signal: each entry of :data:`LOGGED` not in ``derived``, and the
-    sources of ``derived`` (``plant_state``)."""
+    sources of ``derived`` (``state``: the held [q; q̇]; ``plant_state``)."""
     rigid_model: RigidModel
     derived: dict[str, DerivedLog] = dataclasses.field(default_factory=dict)
     """The entries of :data:`LOGGED` computed after the run from a logger's samples."""
+    generator_state: OutputPort | None = None
+    """The [q; q̇] the generator reads, held (the robot's, sampled at the last step) or discrete (the
+    reference model's, for the next step): where the run checks cond(E); None without a generator."""
 
     def start_reference(self, context: Context, x: np.ndarray) -> None:
         """Start a reference that has state (the reference model) at [q; q̇] = ``x``, where the robot rests."""
@@ -190,6 +193,8 @@ class _Parts:
     rigid: RigidModel
     logged: dict[str, OutputPort] = dataclasses.field(default_factory=dict)
     """The signals a variant adds to the loggers (error, reference, nu_ddot, warp), by log name."""
+    generator_state: OutputPort | None = None
+    """See ``BuiltDiagram.generator_state``."""
 
     def port(self, block: str, name: str) -> OutputPort:
         return self.blocks[block].GetOutputPort(name)
@@ -205,6 +210,7 @@ def _add_generator(parts: _Parts, state: OutputPort) -> OutputPort:
     err = parts.add("error_e", ErrorBlock(sc.target_array, sc.robot, sc.controller, hold=robot))
     tg = parts.add("TG", TrajectoryGenerator(sc.target_array, sc.robot, sc.controller))
     parts.blocks.update(error=err, tg=tg)
+    parts.generator_state = parts.port("projection", "state_held") if robot else state
     parts.builder.Connect(state, err.GetInputPort("state"))
     parts.builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
     # e beside the logged q: the robot's is held like q (StateProjection); a reference model's
@@ -362,8 +368,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     builder.Connect(to_actuation.get_output_port(), plant_box.GetInputPort("actuation"))
 
     loggers = {
-        "q": LogVectorOutput(proj.GetOutputPort("q"), builder, period),
-        "qdot": LogVectorOutput(proj.GetOutputPort("qdot"), builder, period),
+        "state": LogVectorOutput(proj.GetOutputPort("state_held"), builder, period),
         "tau": LogVectorOutput(tau_hold.get_output_port(), builder, period),
         "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
     }
@@ -373,6 +378,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     loggers["plant_state"] = LogVectorOutput(plant_box.GetOutputPort("state"), builder, period)
     elastic = ElasticSignals(yb.plant, yb.state_map)
     derived = {
+        "q": DerivedLog("state", lambda x: x[:, :N_Q].copy()),
+        "qdot": DerivedLog("state", lambda x: x[:, N_Q:].copy()),
         "deflection": DerivedLog("plant_state", elastic.deflection),
         "tip_true": DerivedLog("plant_state", elastic.tip),
     }
@@ -387,4 +394,4 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         add_meshcat_visualizer(builder, plant_box.GetOutputPort("query"), meshcat)
     diagram = builder.Build()
     diagram.set_name(f"etg_drake_{scenario.generator}")
-    return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid, derived)
+    return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid, derived, parts.generator_state)

@@ -144,11 +144,11 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
     from etg_drake.model.trajectory_generator import generator_terms
 
-    err = built.blocks.get("error")  # E where the generator evaluated it last: the robot, or the reference
-    if err is None:  # an offline reference: no generator, no E
+    if built.generator_state is None:  # an offline reference: no generator, no E
         return 1.0
-    # the state the next step's generator reads (already computed for the loggers, or reused by it)
-    x = vector(err.GetInputPort("state"), err.GetMyContextFromRoot(context))
+    port = built.generator_state
+    system: Any = port.get_system()
+    x = vector(port, system.GetMyContextFromRoot(context))
     q, qdot = x[:N_Q], x[N_Q:]
     sc = built.scenario
     return float(np.linalg.cond(generator_terms(q, qdot, sc.target_array, sc.robot, sc.controller).E))

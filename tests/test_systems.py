@@ -62,16 +62,17 @@ def test_state_projection_maps_and_unwraps_heading() -> None:
     q[THETA] = 2 * math.pi + 0.4  # one full turn plus 0.4
     x = yb.from_paper(q, QD)
     proj.GetInputPort("plant_state").FixValue(ctx, x)
-    held = np.zeros(len(Q))
+    held = np.zeros(2 * len(Q))
     held[THETA] = 2 * math.pi  # last sampled heading: a turn already made
     ctx.SetDiscreteState(0, held)
     np.testing.assert_allclose(proj.GetOutputPort("state").Eval(ctx), np.concatenate([q, QD]), atol=1e-12)
-    # the update holds this step's (q, q̇) for the loggers
+    # the update holds this step's [q; q̇] for the loggers
     updated = proj.EvalUniquePeriodicDiscreteUpdate(ctx)
     ctx.SetDiscreteState(updated)
-    np.testing.assert_allclose(proj.GetOutputPort("q").Eval(ctx), q, atol=1e-12)
-    np.testing.assert_allclose(proj.GetOutputPort("qdot").Eval(ctx), QD, atol=1e-12)
-    ctx.SetDiscreteState(0, np.zeros(len(Q)))
+    np.testing.assert_allclose(
+        proj.GetOutputPort("state_held").Eval(ctx), np.concatenate([q, QD]), atol=1e-12
+    )
+    ctx.SetDiscreteState(0, np.zeros(2 * len(Q)))
     assert proj.GetOutputPort("state").Eval(ctx)[THETA] == pytest.approx(0.4)
 
 

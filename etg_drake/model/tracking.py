@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q, PHI1
-from etg_drake.model.trajectory_generator import scaled_acceleration
+from etg_drake.model.trajectory_generator import scaled_acceleration_into
 from etg_drake.params import TrackingParams
 
 FloatArray = NDArray[np.float64]
@@ -68,14 +68,25 @@ def tracking_gains(params: TrackingParams, period: float) -> TrackingGains:
     return TrackingGains(kp, kd, ki, alpha)
 
 
+@kernel
+def reference_step_into(x_r: FloatArray, directions: FloatArray, u: float, h: float, out: FloatArray) -> None:
+    """The reference model one period on, into ``out``: q̈_r = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17, at x_r,
+    from ``directions`` = [E⁻¹v₁; E⁻¹v₂]), semi-implicit Euler.  Compiled by numba."""
+    n = x_r.shape[0] // 2
+    scaled_acceleration_into(directions, u, out[n:])  # q̈_r, then q̇_r in its place
+    for i in range(n):
+        out[n + i] = x_r[n + i] + h * out[n + i]
+        out[i] = x_r[i] + h * out[n + i]
+
+
 def reference_step(
     x_r: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray, u: float, h: float
 ) -> FloatArray:
-    """The reference model one period on: q̈_r = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17, at x_r), semi-implicit Euler."""
-    x_r = np.asarray(x_r, dtype=float)
-    qddot = scaled_acceleration(np.asarray(e_inv_v1, dtype=float), np.asarray(e_inv_v2, dtype=float), u)
-    qdot = x_r[N_Q:] + h * qddot
-    return np.concatenate([x_r[:N_Q] + h * qdot, qdot])
+    """:func:`reference_step_into` for separate halves of the directions, into a new array."""
+    out = np.empty(2 * N_Q)
+    directions = np.concatenate([e_inv_v1, e_inv_v2], dtype=np.float64)
+    reference_step_into(np.asarray(x_r, dtype=np.float64), directions, float(u), float(h), out)
+    return out
 
 
 @kernel
@@ -104,6 +115,20 @@ def feedback_into(
         position_error[j] = ep
         w[j] = wj
         nu_ddot[j] = kp[j] * ep + kd[j] * wj + ki[j] * state[j]
+
+
+@kernel
+def integrate_feedback_into(
+    state: FloatArray, feedback: FloatArray, h: float, state_next: FloatArray, held: FloatArray
+) -> None:
+    """The tracking loop's state one period on, into ``state_next`` = [∫(ν_r − ν) dt; w] (6 + 6)
+    from ``state`` and this step's ``feedback`` = [ν̈_fb; w; ν_r − ν] (:func:`feedback_into`):
+    ∫ ← ∫ + h (ν_r − ν), w ← this step's w; and this step's ν̈_fb into ``held``.  Compiled by numba."""
+    n = held.shape[0]
+    for j in range(n):
+        state_next[j] = state[j] + h * feedback[2 * n + j]
+        state_next[n + j] = feedback[n + j]
+        held[j] = feedback[j]
 
 
 @kernel

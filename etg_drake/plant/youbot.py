@@ -157,7 +157,9 @@ class StateMap:
     def paper_state_into(self, x: FloatArray, theta_ref: float | None, out: FloatArray) -> None:
         """:meth:`to_paper_state` into ``out`` (what StateProjection runs every step)."""
         unwrap = theta_ref is not None
-        paper_state_into(x, self._gather, self.quat_start, theta_ref if unwrap else 0.0, unwrap, out)
+        paper_state_into(
+            x, self._gather, self.quat_start, 0.0 if theta_ref is None else theta_ref, unwrap, out
+        )
 
     def to_paper(self, x: FloatArray, theta_ref: float | None = None) -> tuple[FloatArray, FloatArray]:
         """(q, q̇) of Eq. (23) from the plant state.  θ is wrapped to (−π, π], or

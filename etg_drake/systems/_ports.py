@@ -6,6 +6,10 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from pydrake.systems.framework import EventStatus
+
+SUCCEEDED = EventStatus.Succeeded()
+"""What an update handler returns (one object, not a new one per step)."""
 
 
 def vector(port: Any, context: Any) -> NDArray[np.float64]:
@@ -51,6 +55,13 @@ def discrete_view(context: Any, index: int) -> NDArray[np.float64]:
 def set_discrete(state: Any, index: Any, x: ArrayLike) -> None:
     """Write discrete-state group ``index`` in an update's output ``state``."""
     state.get_mutable_vector(int(index)).SetFromVector(np.asarray(x, dtype=np.float64))
+
+
+def next_discrete(state: Any, index: int) -> NDArray[np.float64]:
+    """The writable view of discrete-state group ``index`` in an update's output ``state`` (it
+    starts as the current value; a kernel writes the next one into it)."""
+    x: NDArray[np.float64] = state.get_mutable_vector(index).get_mutable_value()
+    return x
 
 
 def as_drake(x: ArrayLike) -> Any:

@@ -6,8 +6,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
-from etg_drake.model.dynamic_model import controls_projected
-from etg_drake.systems._ports import set_vector, value, vector
+from etg_drake.model.dynamic_model import controls_into
+from etg_drake.systems._ports import storage, value, vector
 from etg_drake.systems.rigid_model import DynamicsTerms
 
 
@@ -24,4 +24,4 @@ class DynamicModel(LeafSystem):
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
-        set_vector(output, controls_projected(dyn.pm, dyn.pc, vector(self._qdd, context)))
+        controls_into(dyn.pm, dyn.pc, vector(self._qdd, context), storage(output))

@@ -2,14 +2,27 @@
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
-from etg_drake.model.tracking import feedback_into, shifted_directions_into, tracking_gains
+from etg_drake.model.tracking import (
+    feedback_into,
+    integrate_feedback_into,
+    shifted_directions_into,
+    tracking_gains,
+)
 from etg_drake.params import TrackingParams
-from etg_drake.systems._ports import discrete, discrete_view, set_discrete, set_vector, storage, value, vector
+from etg_drake.systems._ports import (
+    SUCCEEDED,
+    discrete_view,
+    next_discrete,
+    set_discrete,
+    set_vector,
+    storage,
+    value,
+    vector,
+)
 from etg_drake.systems.rigid_model import DynamicsTerms
 
 
@@ -39,6 +52,7 @@ class JointTracking(LeafSystem):
         self._state = self.DeclareDiscreteState(2 * N_CONTROLS)
         self._state_i = int(self._state)
         self._held = self.DeclareDiscreteState(N_CONTROLS)
+        self._held_i = int(self._held)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._hold)
@@ -83,9 +97,11 @@ class JointTracking(LeafSystem):
         return EventStatus.Succeeded()
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
-        fb = vector(self._fb, context)
-        n = N_CONTROLS
-        integral = discrete(context, self._state)[:n] + self._h * fb[2 * n :]
-        set_discrete(state, self._state, np.concatenate([integral, fb[n : 2 * n]]))
-        set_discrete(state, self._held, fb[:n])
-        return EventStatus.Succeeded()
+        integrate_feedback_into(
+            discrete_view(context, self._state_i),
+            vector(self._fb, context),
+            self._h,
+            next_discrete(state, self._state_i),
+            next_discrete(state, self._held_i),
+        )
+        return SUCCEEDED
