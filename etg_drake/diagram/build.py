@@ -1,0 +1,160 @@
+"""The one builder: the scenario's closed loop (plant box, projection, rigid model, DM, the
+reference seam of :mod:`etg_drake.diagram.seam`, the holds), its loggers and (optionally) Meshcat."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.primitives import (
+    LogVectorOutput,
+    MatrixGain,
+    VectorLogSink,
+    ZeroOrderHold,
+)
+
+from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.diagram.seam import Parts, add_reference
+from etg_drake.plant.elastic_log import ElasticSignals
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.plant.youbot import YoubotPlant, actuation_gain_matrix, add_youbot_plant
+from etg_drake.scenario import Scenario
+from etg_drake.systems import (
+    DynamicModel,
+    ReferenceModel,
+    RigidDynamics,
+    StateProjection,
+)
+from etg_drake.systems._ports import as_drake
+
+LOGGED = ("q", "qdot", "tau", "u", "error", "accel", "deflection", "tip_true")
+"""Signals logged by :func:`build_diagram` (see ``BuiltDiagram.loggers``; ``error`` only where a
+generator is built); with a tracking reference also
+``reference`` (x_r, 18) and ``nu_ddot`` (the feedback acceleration, 6).  ``deflection`` is the
+gears' δ (4), ``tip_true`` the link-side tip (3), next to the encoder-side k(q) of ``q``."""
+
+
+SOURCES = ("state", "plant_state")
+"""Loggers whose samples only feed ``BuiltDiagram.derived`` (not part of the run's log)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class DerivedLog:
+    """A logged signal computed after the run from the samples of the logger ``source``, at its sample
+    times: the same function of the same sampled state as a block the logger would read, without a
+    Python callback per step."""
+
+    source: str
+    rows: Callable[[np.ndarray], np.ndarray]
+    """(N, dim of the source) → (N, dim of the signal)."""
+
+
+@dataclasses.dataclass
+class BuiltDiagram:
+    """The diagram and the handles a caller needs to run and read it."""
+
+    diagram: Diagram
+    scenario: Scenario
+    youbot: YoubotPlant
+    blocks: dict[str, LeafSystem]
+    """The controller's blocks by their Fig. 1–2 names: projection, error, tg, dynamics, dp, vcc, ts, dm
+    (reference, tracking with a tracking reference; no error, tg, dp, vcc with ``TrajectoryReference``)."""
+    loggers: dict[str, VectorLogSink]
+    """One logger per sampled signal: each entry of :data:`LOGGED` not in ``derived``, and the
+    sources of ``derived`` (``state``: the held [q; q̇]; ``plant_state``)."""
+    rigid_model: RigidModel
+    derived: dict[str, DerivedLog] = dataclasses.field(default_factory=dict)
+    """The entries of :data:`LOGGED` computed after the run from a logger's samples."""
+    generator_state: OutputPort | None = None
+    """The [q; q̇] the generator reads, held (the robot's, sampled at the last step) or discrete (the
+    reference model's, for the next step): where the run checks cond(E); None without a generator."""
+
+    def start_reference(self, context: Context, x: np.ndarray) -> None:
+        """Start a reference that has state (the reference model) at [q; q̇] = ``x``, where the robot rests."""
+        ref = self.blocks.get("reference")
+        if isinstance(ref, ReferenceModel):
+            ref.GetMyMutableContextFromRoot(context).SetDiscreteState(as_drake(x))
+
+
+PLANT_BOX = "youBot"
+"""Name of the sub-diagram that holds the simulated robot (plant, scene graph, wheel friction,
+tip accelerometer and its logger): the "mobile manipulator" of Fig. 1, one box when drawn."""
+
+
+def _add_plant_box(builder: DiagramBuilder, scenario: Scenario) -> tuple[YoubotPlant, Diagram]:
+    """The simulated youBot as one sub-diagram: actuation → state, tip_acceleration, query, body_poses."""
+    inner = DiagramBuilder()
+    yb = add_youbot_plant(inner, scenario.robot, scenario.plant, accelerometer=True)
+    assert yb.accelerometer is not None
+    inner.ExportInput(yb.plant.get_actuation_input_port(), "actuation")
+    inner.ExportOutput(yb.plant.get_state_output_port(), "state")
+    inner.ExportOutput(yb.accelerometer.output, "tip_acceleration")
+    inner.ExportOutput(yb.scene_graph.get_query_output_port(), "query")
+    inner.ExportOutput(yb.plant.get_body_poses_output_port(), "body_poses")
+    box = inner.Build()
+    box.set_name(PLANT_BOX)
+    builder.AddSystem(box)
+    return yb, box
+
+
+def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
+    """The closed loop of the scenario's generator on the simulated youBot, with loggers (and Meshcat)."""
+    period = scenario.controller.period
+    builder = DiagramBuilder()
+    yb, plant_box = _add_plant_box(builder, scenario)
+    rigid = RigidModel(scenario.robot, scenario.plant)
+
+    def add(name: str, system: LeafSystem) -> LeafSystem:
+        builder.AddSystem(system)
+        system.set_name(name)
+        return system
+
+    proj = add("state_projection", StateProjection(yb.state_map, period))
+    dyn = add("rigid_dynamics", RigidDynamics(rigid))
+    dm = add("DM", DynamicModel())
+    blocks: dict[str, LeafSystem] = {"projection": proj, "dynamics": dyn, "dm": dm}
+    builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))
+    builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
+    builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
+    parts = Parts(builder, add, blocks, scenario, rigid)
+    u_port = add_reference(scenario.reference_source, parts)
+
+    tau_hold = add("tau_hold", ZeroOrderHold(period, N_CONTROLS))
+    u_hold = add("u_hold", ZeroOrderHold(period, 1))
+    builder.Connect(dm.GetOutputPort("tau"), tau_hold.get_input_port())
+    builder.Connect(u_port, u_hold.get_input_port())
+    to_actuation = add("tau_to_actuation", MatrixGain(as_drake(actuation_gain_matrix(yb))))
+    builder.Connect(tau_hold.get_output_port(), to_actuation.get_input_port())
+    builder.Connect(to_actuation.get_output_port(), plant_box.GetInputPort("actuation"))
+
+    loggers = {
+        "state": LogVectorOutput(proj.GetOutputPort("state_held"), builder, period),
+        "tau": LogVectorOutput(tau_hold.get_output_port(), builder, period),
+        "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
+    }
+    for name in ("error", "warp", "reference", "nu_ddot"):  # the order of the logs before the seam
+        if name in parts.logged:
+            loggers[name] = LogVectorOutput(parts.logged[name], builder, period)
+    loggers["plant_state"] = LogVectorOutput(plant_box.GetOutputPort("state"), builder, period)
+    elastic = ElasticSignals(yb.plant, yb.state_map)
+    derived = {
+        "q": DerivedLog("state", lambda x: x[:, :N_Q].copy()),
+        "qdot": DerivedLog("state", lambda x: x[:, N_Q:].copy()),
+        "deflection": DerivedLog("plant_state", elastic.deflection),
+        "tip_true": DerivedLog("plant_state", elastic.tip),
+    }
+    for name, log in loggers.items():
+        log.set_name(f"log_{name}")
+    assert yb.accelerometer is not None
+    loggers["accel"] = yb.accelerometer.logger  # inside the plant's box; FindLog takes the root context
+
+    if meshcat is not None:
+        from etg_drake.plant.meshcat import add_meshcat_visualizer
+
+        add_meshcat_visualizer(builder, plant_box.GetOutputPort("query"), meshcat)
+    diagram = builder.Build()
+    diagram.set_name(f"etg_drake_{scenario.generator}")
+    return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid, derived, parts.generator_state)
