@@ -34,6 +34,7 @@ from etg_drake.systems import (
     VirtualControlCalculator,
 )
 from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.signals import AffineControls, Directions, TrackingFeedback, size
 
 ROBOT, CTRL = RobotParams(), ControllerParams()
 TARGET = np.array([2.0, 1.0, 0.3])
@@ -192,3 +193,23 @@ def test_vcc_counts_empty_intersections() -> None:
     state = blk.AllocateDiscreteVariables()
     blk.CalcForcedDiscreteVariableUpdate(ctx, state)
     assert state.get_vector(0).GetAtIndex(1) == 1.0
+
+
+def test_signal_views_name_the_packed_ports() -> None:
+    """The namedviews of the packed vectors: fields in port order, halves as write-through views."""
+    assert size(Directions) == 2 * N_Q and size(AffineControls) == 12 and size(TrackingFeedback) == 18
+    d = np.arange(2.0 * N_Q)
+    view = Directions(d)
+    assert view.e_inv_v1_theta == d[THETA] and view.e_inv_v2_x_c == d[N_Q]
+    np.testing.assert_array_equal(view.e_inv_v2, d[N_Q:])
+    view.e_inv_v1[:] = -1.0  # a view, not a copy
+    assert np.all(d[:N_Q] == -1.0)
+    ab = np.arange(12.0)
+    assert AffineControls(ab).b_phi1 == 6.0 and AffineControls(ab).a_q4 == 5.0
+    fb = TrackingFeedback(np.arange(18.0))
+    assert fb.w_phi1 == 6.0 and fb.position_error[0] == 12.0 and fb.nu_ddot[-1] == 5.0
+    for port_size, blk in (
+        (size(Directions), TrajectoryGenerator(TARGET, ROBOT, CTRL).GetOutputPort("directions")),
+        (size(AffineControls), DynamicParameters().GetOutputPort("ab")),
+    ):
+        assert blk.size() == port_size

@@ -4,20 +4,22 @@ Each block is a thin wrapper: it declares named ports (and state, where the
 block has memory) and calls one pure function of :mod:`etg_drake.model`.
 Every output declares what it depends on (its inputs, and its discrete state
 where it has one, never time), so a value computed for a controller update is
-reused by the loggers that sample it, instead of being computed again.
+reused by the loggers that sample it, instead of being computed again.  The packed vectors
+the blocks pass (directions, ab, the tracking feedback) are named by the ``namedview``s of
+``signals.py``.
 
 =========================  ============================  ==============================
 block (paper)              file                          function
 =========================  ============================  ==============================
-state → (q, q̇)             ``state_projection.py``       plant ``StateMap.to_paper_state``
+state → (q, q̇)             ``state_projection.py``       plant ``StateMap.paper_state_into``
 error e, k/HC/AC (Eq. 10)  ``error_block.py``            ``model.trajectory_generator.ErrorModel``
 TG (Eq. 12)                ``trajectory_generator.py``   ``model.trajectory_generator.directions_from_terms``
 M(q), c(q, q̇) (Eq. 13)     ``rigid_model.py``            ``RigidModel.controller_terms``
 DP (Eq. 18)                ``dynamic_parameters.py``     ``dynamic_parameters_projected``
 VCC (Eqs. 19–22)           ``virtual_control.py``        ``model.virtual_control``
 TS (Eq. 17)                ``trajectory_scaling.py``     q̈ = −E⁻¹v₁ − u E⁻¹v₂
-DM (Eq. 15)                ``dynamic_model.py``          ``model.dynamic_model.controls_projected``
-reference model x_r        ``reference_model.py``        ``model.tracking.reference_step``
+DM (Eq. 15)                ``dynamic_model.py``          ``model.dynamic_model.controls_into``
+reference model x_r        ``reference_model.py``        ``model.tracking.reference_step_into``
 tracking PID (ν̈_fb)        ``joint_tracking.py``         ``model.tracking``
 offline reference q(t)     ``trajectory_reference.py``   a pydrake ``Trajectory``
 etg_timewarp blocks        ``time_warp.py``              ``model.time_warp``

@@ -5,10 +5,11 @@ from __future__ import annotations
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
-from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.coordinates import N_CONTROLS
 from etg_drake.model.dynamic_model import affine_controls_into
 from etg_drake.systems._ports import set_vector, storage, value, vector
 from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.signals import AffineControls, Directions, size
 
 
 class DynamicParameters(LeafSystem):
@@ -17,10 +18,10 @@ class DynamicParameters(LeafSystem):
 
     def __init__(self) -> None:
         super().__init__()
-        self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
+        self._dirs = self.DeclareVectorInputPort("directions", size(Directions))
         self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
         self._ab = self.DeclareVectorOutputPort(
-            "ab", 2 * N_CONTROLS, self._calc_ab, prerequisites_of_calc={self.all_input_ports_ticket()}
+            "ab", size(AffineControls), self._calc_ab, prerequisites_of_calc={self.all_input_ports_ticket()}
         )
         self.DeclareVectorOutputPort(
             "a", N_CONTROLS, self._calc_a, prerequisites_of_calc={self.all_input_ports_ticket()}
@@ -35,7 +36,7 @@ class DynamicParameters(LeafSystem):
         affine_controls_into(dyn.pm, dyn.pc, vector(self._dirs, context), storage(output))
 
     def _calc_a(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, vector(self._ab, context)[:N_CONTROLS])
+        set_vector(output, AffineControls(vector(self._ab, context)).a)
 
     def _calc_b(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, vector(self._ab, context)[N_CONTROLS:])
+        set_vector(output, AffineControls(vector(self._ab, context)).b)

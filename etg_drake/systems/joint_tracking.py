@@ -24,6 +24,7 @@ from etg_drake.systems._ports import (
     vector,
 )
 from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.signals import Directions, TrackingFeedback, size
 
 
 class JointTracking(LeafSystem):
@@ -48,7 +49,7 @@ class JointTracking(LeafSystem):
         self._ref = self.DeclareVectorInputPort("reference", 2 * N_Q)
         self._x = self.DeclareVectorInputPort("state", 2 * N_Q)
         self._dyn = self.DeclareAbstractInputPort("dynamics", AbstractValue.Make(None))
-        self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
+        self._dirs = self.DeclareVectorInputPort("directions", size(Directions))
         self._state = self.DeclareDiscreteState(2 * N_CONTROLS)
         self._state_i = int(self._state)
         self._held = self.DeclareDiscreteState(N_CONTROLS)
@@ -58,19 +59,20 @@ class JointTracking(LeafSystem):
         self.DeclareInitializationDiscreteUpdateEvent(self._hold)
         deps = {self.all_input_ports_ticket(), self.discrete_state_ticket(self._state)}
         self._fb = self.DeclareVectorOutputPort(
-            "feedback", 3 * N_CONTROLS, self._calc_feedback, prerequisites_of_calc=deps
+            "feedback", size(TrackingFeedback), self._calc_feedback, prerequisites_of_calc=deps
         )
         self._nu_ddot = self.DeclareVectorOutputPort(
             "nu_ddot", N_CONTROLS, self._calc_nu_ddot, prerequisites_of_calc=deps
         )
-        self.DeclareVectorOutputPort("directions", 2 * N_Q, self._calc_directions, prerequisites_of_calc=deps)
+        self.DeclareVectorOutputPort(
+            "directions", size(Directions), self._calc_directions, prerequisites_of_calc=deps
+        )
         self.DeclareStateOutputPort("nu_ddot_held", self._held)
 
     def _calc_feedback(self, context: Context, output: BasicVector) -> None:
-        """[ν̈_fb, w, ν_r − ν] of this step (``feedback_into``)."""
-        out = storage(output)
+        """:data:`TrackingFeedback` of this step (``feedback_into``)."""
+        out = TrackingFeedback(storage(output))
         g = self._gains
-        n = N_CONTROLS
         feedback_into(
             vector(self._ref, context),
             vector(self._x, context),
@@ -79,22 +81,22 @@ class JointTracking(LeafSystem):
             g.kd,
             g.ki,
             g.alpha,
-            out[:n],
-            out[n : 2 * n],
-            out[2 * n :],
+            out.nu_ddot,
+            out.w,
+            out.position_error,
         )
 
     def _calc_nu_ddot(self, context: Context, output: BasicVector) -> None:
-        set_vector(output, vector(self._fb, context)[:N_CONTROLS])
+        set_vector(output, TrackingFeedback(vector(self._fb, context)).nu_ddot)
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         dyn: DynamicsTerms = value(self._dyn, context)
-        fb = vector(self._fb, context)[:N_CONTROLS]
-        shifted_directions_into(vector(self._dirs, context), dyn.n, fb, storage(output))
+        fb = TrackingFeedback(vector(self._fb, context))
+        shifted_directions_into(vector(self._dirs, context), dyn.n, fb.nu_ddot, storage(output))
 
     def _hold(self, context: Context, state: DiscreteValues) -> EventStatus:
-        set_discrete(state, self._held, vector(self._fb, context)[:N_CONTROLS])
-        return EventStatus.Succeeded()
+        set_discrete(state, self._held, TrackingFeedback(vector(self._fb, context)).nu_ddot)
+        return SUCCEEDED
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         integrate_feedback_into(

@@ -9,6 +9,7 @@ from pydrake.systems.framework import Context, DiscreteValues, EventStatus, Leaf
 from etg_drake.coordinates import N_Q
 from etg_drake.model.tracking import reference_step_into
 from etg_drake.systems._ports import SUCCEEDED, as_drake, discrete_view, next_discrete, vector
+from etg_drake.systems.signals import Directions, size
 
 
 class ReferenceModel(LeafSystem):
@@ -22,7 +23,7 @@ class ReferenceModel(LeafSystem):
     def __init__(self, x_init: ArrayLike, period: float) -> None:
         super().__init__()
         self._h = period
-        self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
+        self._dirs = self.DeclareVectorInputPort("directions", size(Directions))
         self._u = self.DeclareVectorInputPort("u", 1)
         x0 = np.asarray(x_init, dtype=float)
         if x0.shape != (2 * N_Q,):

@@ -15,6 +15,7 @@ from etg_drake.model.trajectory_generator import (
 )
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.systems._ports import set_vector, storage, value, vector
+from etg_drake.systems.signals import Directions, size
 
 
 class TrajectoryGenerator(LeafSystem):
@@ -32,7 +33,7 @@ class TrajectoryGenerator(LeafSystem):
         self._terms = self.DeclareAbstractInputPort("terms", AbstractValue.Make(None))
         self._dirs = self.DeclareVectorOutputPort(
             "directions",
-            2 * N_Q,
+            size(Directions),
             self._calc_directions,
             prerequisites_of_calc={self.all_input_ports_ticket()},
         )

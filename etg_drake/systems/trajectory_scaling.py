@@ -7,6 +7,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem
 from etg_drake.coordinates import N_Q
 from etg_drake.model.trajectory_generator import scaled_acceleration_into
 from etg_drake.systems._ports import storage, vector
+from etg_drake.systems.signals import Directions, size
 
 
 class TrajectoryScaling(LeafSystem):
@@ -14,7 +15,7 @@ class TrajectoryScaling(LeafSystem):
 
     def __init__(self) -> None:
         super().__init__()
-        self._dirs = self.DeclareVectorInputPort("directions", 2 * N_Q)
+        self._dirs = self.DeclareVectorInputPort("directions", size(Directions))
         self._u = self.DeclareVectorInputPort("u", 1)
         self.DeclareVectorOutputPort(
             "qddot", N_Q, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()}

@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
-from etg_drake.coordinates import CONTROL_NAMES, N_CONTROLS, N_Q
+from etg_drake.coordinates import CONTROL_NAMES, N_Q
 from etg_drake.model.virtual_control import (
     VirtualControl,
     least_violating,
@@ -15,6 +15,7 @@ from etg_drake.model.virtual_control import (
 )
 from etg_drake.params import ControllerParams
 from etg_drake.systems._ports import SUCCEEDED, as_drake, discrete_view, next_discrete, storage, vector
+from etg_drake.systems.signals import AffineControls, size
 
 VccState = namedview("VccState", ["u", "infeasible_steps"])
 """VCC's discrete state: u of the last step and the count of steps with an empty Eq. (20) set."""
@@ -43,7 +44,7 @@ class VirtualControlCalculator(LeafSystem):
         self._lo, self._hi = safety_margins(
             np.array(controller.tau_min), np.array(controller.tau_max), controller.eps_tau
         )
-        self._ab = self.DeclareVectorInputPort("ab", 2 * N_CONTROLS)
+        self._ab = self.DeclareVectorInputPort("ab", size(AffineControls))
         self._rho_min, self._rho_max, self._period = controller.rho_min, controller.rho_max, controller.period
         self._e = self.DeclareVectorInputPort("e", N_Q)
         u_init = 1.0 if controller.u_initial == "largest_feasible" else controller.u0
@@ -67,8 +68,9 @@ class VirtualControlCalculator(LeafSystem):
         if found:
             return VirtualControl(u, True)
         # empty intersection of Eq. (20): the least violation
+        view = AffineControls(ab)
         return VirtualControl(
-            least_violating(ab[self._idx], ab[N_CONTROLS + self._idx], self._lo, self._hi), False
+            least_violating(view.a[self._idx], view.b[self._idx], self._lo, self._hi), False
         )
 
     def _calc_selection(self, context: Context, output: BasicVector) -> None:
