@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from etg_drake.params import GENERATORS
+
 EXIT_BAD_INPUT = 2
 
 
@@ -309,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
     simulate.add_argument(
         "--generator",
-        choices=("tg", "etg", "etg_timewarp"),
+        choices=GENERATORS,
         help="override the scenario's generator (etg_timewarp: the time-warped ETG, not in the paper)",
     )
     simulate.add_argument(
@@ -393,7 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
     diagram.add_argument(
         "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario (default: paper's)"
     )
-    diagram.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
+    diagram.add_argument("--generator", choices=GENERATORS, help="override the scenario's generator")
     diagram.add_argument(
         "--out", metavar="FILE", help="FILE.svg, FILE.png or FILE.dot (default out/diagram_<generator>.svg)"
     )
@@ -417,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     modes.add_argument(
         "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: defaults)"
     )
-    modes.add_argument("--generator", choices=("tg", "etg"), help="override the scenario's generator")
+    modes.add_argument("--generator", choices=GENERATORS, help="override the scenario's generator")
     modes.add_argument(
         "--out", metavar="DIR", default="out/modes", help="output directory (default out/modes)"
     )

@@ -20,6 +20,11 @@ from typing import Any, TypeVar
 from etg_drake.coordinates import CONTROL_NAMES, N_CONSTRAINTS, N_TASK, Q_NAMES
 from etg_drake.errors import ConfigError
 
+GENERATORS = ("tg", "etg", "etg_timewarp")
+"""A scenario's ``generator``: the paper's TG (Eq. 12) and ETG (Fig. 2), and ``etg_timewarp``
+(not in the paper: the time-warped ETG, docs/controller.md).  Here, in a module without pydrake,
+so that the command line lists them without loading Drake."""
+
 # Arm joint ranges (rad) of the public youBot description, J1…J4.  The paper
 # does not list its limits (Eq. 6); we centre each range on the arm pose of
 # q₀ (Section 5.2), see docs/paper-notes.md.

@@ -23,6 +23,7 @@ from etg_drake.coordinates import N_Q, N_TASK, Q_NAMES
 from etg_drake.errors import ConfigError, SingularConfigurationError
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
 from etg_drake.params import (
+    GENERATORS,
     ControllerParams,
     RobotParams,
     TrackingParams,
@@ -32,8 +33,6 @@ from etg_drake.params import (
 )
 from etg_drake.plant.params import PlantParams
 from etg_drake.reference import ReferenceSource, TrajectoryReference, resolve_reference
-
-GENERATORS = ("tg", "etg", "etg_timewarp")
 
 
 def experiment_controller() -> ControllerParams:
