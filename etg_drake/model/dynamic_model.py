@@ -41,16 +41,11 @@ def projected_dynamics(m: FloatArray, c: FloatArray, p: FloatArray) -> tuple[Flo
     return np.asarray(p @ m, dtype=np.float64), np.asarray(p @ c, dtype=np.float64)
 
 
-@kernel
 def controls_into(pm: FloatArray, pc: FloatArray, qddot: FloatArray, tau: FloatArray) -> None:
     """τ = P M q̈ + P c of Eq. (15) into ``tau`` from (P M, P c) of :func:`projected_dynamics`
-    (what DM runs).  Compiled by numba."""
-    n_c, n_q = pm.shape
-    for i in range(n_c):
-        s = 0.0
-        for j in range(n_q):
-            s += pm[i, j] * qddot[j]
-        tau[i] = s + pc[i]
+    (what DM runs): numpy's product, written in place."""
+    np.matmul(pm, qddot, out=tau)
+    tau += pc
 
 
 def controls_projected(pm: FloatArray, pc: FloatArray, qddot: FloatArray) -> FloatArray:
