@@ -139,3 +139,17 @@ def test_the_model_and_block_tests_also_pass_interpreted() -> None:
         timeout=600,
     )
     assert proc.returncode == 0, proc.stdout[-3000:]
+
+
+def test_a_kernel_calling_other_modules_is_recompiled_when_they_change() -> None:
+    """numba's cache checks the caller's own file only; kernel_calling adds its callees' files to the
+    stamp (the rigid model's one compiled call runs the generated M, c, the friction, N and P M, P c)."""
+    from etg_drake._jit import jit_enabled, source_stamp
+    from etg_drake.model import constraints, dynamic_model
+    from etg_drake.plant import _generated_rigid, friction, rigid_model
+
+    if not jit_enabled():
+        pytest.skip("ETG_DRAKE_JIT=0: nothing is cached")
+    stamp = rigid_model._controller_terms_into._cache._cache_file._source_stamp  # type: ignore[attr-defined]
+    modules = (_generated_rigid, friction, constraints, dynamic_model)
+    assert stamp[1:] == tuple(source_stamp(m) for m in modules)

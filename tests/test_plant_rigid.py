@@ -192,12 +192,22 @@ def test_the_interpreted_generated_dynamics_equal_the_compiled() -> None:
     rng = np.random.default_rng(3)
     q, v = rng.normal(size=9), rng.normal(size=9)
     outs = []
-    for fn in (_generated_rigid.controller_dynamics_into, rigid_model._GENERATED):
-        arrays = (np.empty((9, 9)), np.empty(9), np.empty((9, 6)), np.empty((6, 9)), np.empty(6))
-        fn(q, v, 0.05, 0.15, 0.01, 50.0, 0.002, *arrays)
+    for fn in (_generated_rigid.rigid_dynamics_into, rigid_model._GENERATED):
+        arrays = (np.empty((9, 9)), np.empty(9))
+        fn(q, v, *arrays)
         outs.append(arrays)
     for interpreted, compiled in zip(*outs, strict=True):
         np.testing.assert_allclose(interpreted, compiled, rtol=1e-13, atol=1e-14)
+
+
+def test_the_controller_and_the_plant_share_one_friction_formula(model: RigidModel) -> None:
+    """The rigid model's friction (compiled) is the plant's Coulomb + viscous parts (numpy), Eq. (26)."""
+    qd = np.random.default_rng(5).uniform(-8.0, 8.0, size=9)
+    f = model.friction(qd)
+    np.testing.assert_allclose(
+        f[[PHI1, PHI2]], wheel_friction_torque(qd[[PHI1, PHI2]], ROBOT, model.v_s), rtol=1e-14, atol=1e-18
+    )
+    assert np.count_nonzero(f) == 2
 
 
 def test_another_model_uses_the_plant_not_the_generated_code() -> None:

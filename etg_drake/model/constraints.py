@@ -74,13 +74,23 @@ def null_space_basis(q: FloatArray, robot: RobotParams) -> FloatArray:
     selects those coordinates, Nᵀ(q) B = I and Eq. (15) reads
     τ = Nᵀ(q) (M(q) q̈ + c(q, q̇)).
     """
-    n = _N_CONSTANT.copy()
-    c, s, w = platform_factors(float(q[THETA]), robot)  # the platform rows of the wheel columns
+    n = np.empty((N_Q, N_CONTROLS))
+    null_space_into(*platform_factors(float(q[THETA]), robot), n)
+    return n
+
+
+@kernel
+def null_space_into(c: float, s: float, w: float, n: FloatArray) -> None:
+    """N(q) of :func:`null_space_basis` into ``n`` (9, 6) from c, s, w = (r/2) cos θ, (r/2) sin θ,
+    r/(2d) (:func:`platform_factors`): the driven rows' identity, and the wheel columns' platform rows
+    (the motion of one unit of φ₁ or φ₂).  Compiled by numba (:mod:`etg_drake._jit`)."""
+    for i in range(N_Q):
+        for j in range(N_CONTROLS):
+            n[i, j] = _N_CONSTANT[i, j]
     n[X_C, 0] = n[X_C, 1] = c
     n[Y_C, 0] = n[Y_C, 1] = s
     n[THETA, 0] = w
     n[THETA, 1] = -w
-    return n
 
 
 def _constant_part() -> FloatArray:

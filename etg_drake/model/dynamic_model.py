@@ -36,9 +36,31 @@ def projected_dynamics(m: FloatArray, c: FloatArray, p: FloatArray) -> tuple[Flo
     """(P M, P c): Eq. (15) with the projection applied once, so τ = (P M) q̈ + P c; (6, 9) and (6,).
 
     DP and DM both need τ as a function of q̈ at the same (q, q̇); the rigid
-    dynamics block forms these two products once per step.
+    dynamics block forms these two products once per step (:func:`projected_dynamics_into`).
     """
-    return np.asarray(p @ m, dtype=np.float64), np.asarray(p @ c, dtype=np.float64)
+    pm = np.empty((p.shape[0], m.shape[1]))
+    pc = np.empty(p.shape[0])
+    projected_dynamics_into(p, m, c, pm, pc)
+    return pm, pc
+
+
+@kernel
+def projected_dynamics_into(
+    p: FloatArray, m: FloatArray, c: FloatArray, pm: FloatArray, pc: FloatArray
+) -> None:
+    """P M into ``pm`` and P c into ``pc`` (:func:`projected_dynamics`), each entry summed over the
+    rows of M in order.  Compiled by numba (:mod:`etg_drake._jit`)."""
+    n_c, n_q = p.shape
+    for i in range(n_c):
+        for j in range(m.shape[1]):
+            acc = 0.0
+            for k in range(n_q):
+                acc += p[i, k] * m[k, j]
+            pm[i, j] = acc
+        acc = 0.0
+        for k in range(n_q):
+            acc += p[i, k] * c[k]
+        pc[i] = acc
 
 
 def controls_projected(pm: FloatArray, pc: FloatArray, qddot: FloatArray) -> FloatArray:

@@ -22,10 +22,10 @@ reference (``*_mbp`` methods).  For the default model (RobotParams() and
 nominal PlantParams(), recognised by :func:`model_fingerprint`) M and
 C q̇ − τ_g also exist as code generated from this very plant by
 ``tools/generate_rigid_dynamics.py`` (Drake's symbolic MultibodyPlant →
-sympy CSE → ``_generated_rigid.py``), compiled by numba (its cost against pydrake's:
-docs/plant.md, ``benchmarks/bench_rigid.py``).  :meth:`mass_matrix_and_bias` and the methods built
-on it use the generated code when the fingerprint matches, the plant
-otherwise; the tests check both agree at random states.
+sympy CSE → ``_generated_rigid.py``, nothing but those expressions), compiled by numba
+(its cost against pydrake's: docs/plant.md, ``benchmarks/bench_rigid.py``).
+:meth:`mass_matrix_and_bias` and the methods built on it use the generated code when the
+fingerprint matches, the plant otherwise; the tests check both agree at random states.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,13 +42,15 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, PlanarJoint
 
-from etg_drake._jit import kernel
-from etg_drake.coordinates import GRAVITY, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake._jit import kernel, kernel_calling
+from etg_drake.coordinates import GRAVITY, N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake.model import constraints, dynamic_model
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
 from etg_drake.model.dynamic_model import control_projection, controls, projected_dynamics
 from etg_drake.params import RobotParams
+from etg_drake.plant import _generated_rigid, friction
 from etg_drake.plant._typing import arr
-from etg_drake.plant.friction import wheel_friction_torque
+from etg_drake.plant.friction import add_wheel_friction_into
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf import ARM_JOINTS, PLATFORM_BODY, WHEEL_JOINTS, render_sdf
 
@@ -62,18 +65,42 @@ def model_fingerprint(robot: RobotParams, rigid_params: PlantParams) -> str:
 
 def _load_generated() -> tuple[str, Callable[..., None] | None]:
     """(fingerprint, kernel) of the generated module; no kernel while the generator itself runs."""
-    from etg_drake.plant import _generated_rigid
-
-    fn = getattr(_generated_rigid, "controller_dynamics_into", None)
+    fn = getattr(_generated_rigid, "rigid_dynamics_into", None)
     return _generated_rigid.MODEL_FINGERPRINT, None if fn is None else kernel(fn)
 
 
 _GENERATED_FINGERPRINT, _GENERATED = _load_generated()
+_RIGID_DYNAMICS_INTO: Any = _GENERATED
+"""The generated kernel as the compiled caller below sees it (it runs only when the kernel exists)."""
 
 
 def _generated_kernel(fingerprint: str) -> Callable[..., None] | None:
-    """The generated M, c writer if it was generated for this model, else None."""
+    """The generated M, C q̇ − τ_g writer if it was generated for this model, else None."""
     return _GENERATED if fingerprint == _GENERATED_FINGERPRINT else None
+
+
+@kernel_calling(_generated_rigid, friction, constraints, dynamic_model)
+def _controller_terms_into(
+    q: FloatArray,
+    qdot: FloatArray,
+    friction_params: tuple[float, float, float, float],
+    platform: tuple[float, float, float],
+    m: FloatArray,
+    c: FloatArray,
+    n: FloatArray,
+    pm: FloatArray,
+    pc: FloatArray,
+) -> None:
+    """M, c, N, P M, P c of the default model into the arrays, in one compiled call: the generated
+    M and C q̇ − τ_g, then the same plain functions as for any other model (the wheel friction, N(q),
+    the projection).  ``friction_params`` = (r, μ_c, μ_v, v_s); ``platform`` = (r/2 cos θ, r/2 sin θ,
+    r/2d) of :func:`~etg_drake.model.constraints.platform_factors`."""
+    _RIGID_DYNAMICS_INTO(q, qdot, m, c)
+    r, mu_c, mu_v, v_s = friction_params
+    friction.add_wheel_friction_into(qdot, r, mu_c, mu_v, v_s, c)
+    hc, hs, w = platform
+    constraints.null_space_into(hc, hs, w, n)
+    dynamic_model.projected_dynamics_into(n.T, m, c, pm, pc)
 
 
 class RigidModel:
@@ -94,9 +121,7 @@ class RigidModel:
         self.v_s = params.coulomb_smoothing_velocity
         self.fingerprint = model_fingerprint(self.robot, params)
         self._generated = _generated_kernel(self.fingerprint)
-        r = self.robot.r
-        self._fric = (r * self.robot.mu_c, r / self.v_s, r * r * self.robot.mu_v)
-        self._rd = (r, self.robot.d)
+        self._fric = (self.robot.r, self.robot.mu_c, self.robot.mu_v, self.v_s)
         plant = MultibodyPlant(0.0)
         Parser(plant).AddModelsFromString(render_sdf(self.robot, params), "sdf")
         platform = plant.GetBodyByName(PLATFORM_BODY)
@@ -176,12 +201,14 @@ class RigidModel:
         m = np.asarray(self.plant.CalcMassMatrix(self.context))[self._ix]
         cv = np.asarray(self.plant.CalcBiasTerm(self.context))
         tau_g = np.asarray(self.plant.CalcGravityGeneralizedForces(self.context))
-        return m, (cv - tau_g)[self.perm] + self.friction(qdot)
+        c = np.ascontiguousarray((cv - tau_g)[self.perm])
+        add_wheel_friction_into(np.asarray(qdot, dtype=np.float64), *self._fric, c)
+        return m, c
 
     def friction(self, qdot: FloatArray) -> FloatArray:
         """The friction part of c: r F_f(r φ̇) (Eq. 26) on φ₁, φ₂, zero elsewhere."""
         f = np.zeros(N_Q)
-        f[[PHI1, PHI2]] = wheel_friction_torque(np.asarray(qdot)[[PHI1, PHI2]], self.robot, self.v_s)
+        add_wheel_friction_into(np.asarray(qdot, dtype=np.float64), *self._fric, f)
         return f
 
     def controller_terms(
@@ -189,31 +216,31 @@ class RigidModel:
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """(M, c, N, P M, P c) at (q, q̇), P = Nᵀ (Eq. 15): everything DP and DM need, in one call.
 
-        N is :func:`~etg_drake.model.constraints.null_space_basis` (whose driven rows are the
-        identity, so (NᵀB)⁻¹Nᵀ = Nᵀ).  Generated code for the default model, else the plant.
+        M and C q̇ − τ_g from the generated code for the default model, else from the plant; then the
+        same plain functions for both: the wheel friction
+        (:func:`~etg_drake.plant.friction.add_wheel_friction_into`),
+        N (:func:`~etg_drake.model.constraints.null_space_basis`, whose driven rows are the identity,
+        so (NᵀB)⁻¹Nᵀ = Nᵀ) and P M, P c (:func:`~etg_drake.model.dynamic_model.projected_dynamics`).
         """
+        q = np.asarray(q, dtype=np.float64)
         if self._generated is None:
             m, c = self.mass_matrix_and_bias_mbp(q, qdot)
-            n = null_space_basis(np.asarray(q, dtype=float), self.robot)
+            n = null_space_basis(q, self.robot)
             return m, c, n, *projected_dynamics(m, c, n.T)
-        m = np.empty((N_Q, N_Q))
-        c = np.empty(N_Q)
-        n = np.empty((N_Q, 6))
-        pm = np.empty((6, N_Q))
-        pc = np.empty(6)
-        coulomb, gain, viscous = self._fric
-        r, d = self._rd
-        self._generated(
-            np.asarray(q, dtype=np.float64), np.asarray(qdot, dtype=np.float64), r, d, coulomb, gain, viscous,
-            m, c, n, pm, pc,
-        )  # fmt: skip
+        m, c, n = np.empty((N_Q, N_Q)), np.empty(N_Q), np.empty((N_Q, N_CONTROLS))
+        pm, pc = np.empty((N_CONTROLS, N_Q)), np.empty(N_CONTROLS)
+        platform = constraints.platform_factors(float(q[THETA]), self.robot)
+        _controller_terms_into(q, np.asarray(qdot, dtype=np.float64), self._fric, platform, m, c, n, pm, pc)
         return m, c, n, pm, pc
 
     def mass_matrix_and_bias(self, q: FloatArray, qdot: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(M(q), c(q, q̇)) of Eq. (13), paper order."""
         if self._generated is None:
             return self.mass_matrix_and_bias_mbp(q, qdot)
-        m, c, _, _, _ = self.controller_terms(q, qdot)
+        qdot = np.asarray(qdot, dtype=np.float64)
+        m, c = np.empty((N_Q, N_Q)), np.empty(N_Q)
+        self._generated(np.asarray(q, dtype=np.float64), qdot, m, c)
+        add_wheel_friction_into(qdot, *self._fric, c)
         return m, c
 
     def mass_matrix(self, q: FloatArray) -> FloatArray:
