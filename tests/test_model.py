@@ -26,7 +26,6 @@ from etg_drake.model.constraints import (
     platform_factors,
 )
 from etg_drake.model.objective import joint_limit_distances, objective_derivatives
-from etg_drake.model.trajectory_generator import _solve
 from etg_drake.model.transversality import (
     check_split,
     transversality_direct,
@@ -198,10 +197,28 @@ def test_singular_split_and_configuration_raise_clear_errors() -> None:
     assert check_split(Q0, ROBOT, CTRL) < 1e3
 
 
-def test_lstsq_fallback_for_exactly_singular_e() -> None:
-    e = np.eye(3)
-    e[2, 2] = 0.0
-    np.testing.assert_allclose(_solve(e, np.array([1.0, 2.0, 0.0])), [1.0, 2.0, 0.0])
+@pytest.mark.parametrize("ctrl", [CTRL, OTHER_SPLIT], ids=["block-solve", "lu"])
+def test_a_singular_e_raises_on_either_solve_path(ctrl: ControllerParams) -> None:
+    """No retry: the block solve fails exactly where E is singular (det E = ±(r/2d) det₄ det₂), and
+    LU of E fails there too; both report it instead of returning a q̈ that misses Eq. (12)."""
+    from etg_drake.model.trajectory_generator import error_terms, solve_into
+
+    q, qd = random_states(1, seed=9)[0]
+    terms = error_terms(q, qd, TARGET, ROBOT, ctrl)
+    if terms.raw is not None:  # the platform pivot (r/2)(cos θ ∂k_y/∂θ − sin θ ∂k_x/∂θ) set to 0
+        raw = terms.raw.copy()
+        c, s, _ = terms.platform
+        raw[3], raw[8] = c, s  # ∂k_x/∂θ, ∂k_y/∂θ parallel to (cos θ, sin θ)
+        terms = terms._replace(raw=raw)
+    else:
+        dense = terms.dense
+        assert dense is not None
+        e_mat = dense.E.copy()
+        e_mat[:, 0] = 0.0  # a zero column: exactly singular
+        terms = terms._replace(dense=dense._replace(E=e_mat))
+    out = np.full(2 * N_Q, np.nan)
+    with pytest.raises(SingularConfigurationError, match="singular"):
+        solve_into(terms, terms.rhs, out)
 
 
 def test_q0_inside_default_joint_limits() -> None:
@@ -232,14 +249,14 @@ def test_error_model_terms_equal_the_dense_assembly_of_eqs10_to_12(ctrl: Control
         np.testing.assert_allclose(fast.q, q, rtol=0, atol=0)
         np.testing.assert_allclose(fast.qdot, qd, rtol=0, atol=0)
         np.testing.assert_allclose(fast.error, dense.error, rtol=1e-12, atol=1e-12)
-        if fast.rhs is None:  # another split: the dense terms themselves
-            assert fast.raw is None and fast.dense is not None
+        np.testing.assert_allclose(fast.rhs[0], dense.v1, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(fast.rhs[1], dense.v2, rtol=1e-12, atol=1e-12)
+        if fast.raw is None:  # another split: the dense terms themselves (TG solves with their E)
+            assert fast.dense is not None
             for a, b in zip(fast.dense, dense, strict=True):
                 np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
             continue
         assert fast.dense is None
-        np.testing.assert_allclose(fast.rhs[0], dense.v1, rtol=1e-12, atol=1e-12)
-        np.testing.assert_allclose(fast.rhs[1], dense.v2, rtol=1e-12, atol=1e-12)
         half_r = 0.5 * ROBOT.r
         expected = (half_r * np.cos(q[THETA]), half_r * np.sin(q[THETA]), half_r / ROBOT.d)
         np.testing.assert_allclose(fast.platform, expected, rtol=1e-12, atol=1e-15)
@@ -257,7 +274,7 @@ def test_error_model_reports_a_singular_configuration() -> None:
 
 @pytest.mark.parametrize(("q", "qd"), random_states(4, seed=12))
 def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray, qd: np.ndarray) -> None:
-    """directions_into (what TG runs) against the dense-capable path; scaled_acceleration_into
+    """directions_into (what TG runs) against directions_from_terms; scaled_acceleration_into
     (Eq. 17, compiled) against its own source interpreted and against −(E⁻¹v₁ + u E⁻¹v₂)."""
     from etg_drake._jit import interpreted
     from etg_drake.model.trajectory_generator import (
@@ -282,6 +299,8 @@ def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray
         np.testing.assert_allclose(qdd, -(x1 + u * x2), rtol=1e-12, atol=1e-12)
         np.testing.assert_array_equal(scaled_acceleration(x1, x2, u), qdd)
     other = error_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT)
-    untouched = np.full(2 * N_Q, np.nan)
-    assert not directions_into(other, untouched)  # other splits solve densely
-    assert np.all(np.isnan(untouched))
+    lu = np.full(2 * N_Q, np.nan)
+    assert directions_into(other, lu)  # other splits: LU of their own E
+    e_mat = generator_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT).E
+    np.testing.assert_allclose(e_mat @ lu[:N_Q], other.rhs[0], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(e_mat @ lu[N_Q:], other.rhs[1], rtol=1e-9, atol=1e-12)

@@ -13,18 +13,16 @@ from etg_drake.errors import ConfigError
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
 from etg_drake.model.dynamic_model import controls_projected
 from etg_drake.model.ideal import closed_form_error_profile, simulate_ideal
+from etg_drake.model.lookahead import braking_rate, speed_bound
 from etg_drake.model.time_warp import (
     N_COEF_ROWS,
-    braking_rate,
-    feasible_scales_into,
-    select_warp,
-    speed_bound,
     warp_coefficients_into,
     warp_directions,
     warped_acceleration,
 )
 from etg_drake.model.trajectory_generator import error_terms, generator_terms, tg_acceleration
 from etg_drake.model.virtual_control import safety_margins
+from etg_drake.model.warp_control import feasible_scales_into, select_warp
 from etg_drake.params import ControllerParams, RobotParams, TimeWarpParams, load_params
 from etg_drake.scenario import load_scenario
 
@@ -150,7 +148,7 @@ def test_directions_at_unit_scale_are_the_tg_and_the_error_dynamics_keep_zeta() 
     for _ in range(5):
         q, qdot = random_state(rng)
         target = np.array(PAPER_TARGET)
-        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL), target, ROBOT, CTRL)
+        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL), CTRL)
         np.testing.assert_allclose(
             warped_acceleration(d, qdot, 1.0, 0.0),
             tg_acceleration(q, qdot, target, ROBOT, CTRL),
@@ -167,10 +165,8 @@ def test_directions_at_unit_scale_are_the_tg_and_the_error_dynamics_keep_zeta() 
             eddot[:6], (beta - sigma * lv) * edot[:6] - sigma**2 * lp * gt.error[:6], rtol=1e-8, atol=1e-8
         )
         np.testing.assert_allclose(eddot[6:], (beta - lii) * edot[6:], rtol=1e-8, atol=1e-8)
-        # the dense path (another split) gives the same directions
-        dense = warp_directions(
-            error_terms(q, qdot, target, ROBOT, CTRL)._replace(raw=None, rhs=None), target, ROBOT, CTRL
-        )
+        # the dense path (another split's solve, LU of E) gives the same directions
+        dense = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL)._replace(raw=None, dense=gt), CTRL)
         np.testing.assert_allclose(dense, d, rtol=1e-8, atol=1e-8)
 
 
@@ -197,7 +193,7 @@ def test_no_overshoot_of_the_task_error_in_the_ideal_model_under_constant_scalin
     sigma, dt, duration = 0.5, 0.01, 16.0
 
     def acc(q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL), target, ROBOT, CTRL)
+        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL), CTRL)
         return warped_acceleration(d, qdot, sigma, 0.0)
 
     run = simulate_ideal(

@@ -24,8 +24,15 @@ quadratic in σ = √u (Eq. 18 is the paper's special case σ² → u, β = 0), 
 admissible (A β q̇ = β A q̇ = 0), it scales the velocity down along the path, and it enters τ
 through g: that is the braking term the paper's u lacks.  VCC's feasible set of Eq. (20) stays in
 closed form: for fixed β it is the set of σ ∈ [0, 1] where k quadratics lie inside their margins,
-a union of intervals whose ends are roots of those quadratics (:func:`feasible_scales_into`); for
-fixed σ it is an interval of β (Eq. 20 itself, :func:`~etg_drake.model.virtual_control.feasible_interval`).
+a union of intervals whose ends are roots of those quadratics
+(:func:`~etg_drake.model.warp_control.feasible_scales_into`); for fixed σ it is an interval of β
+(Eq. 20 itself, :func:`~etg_drake.model.virtual_control.feasible_interval`).
+
+This file holds the directions, DP's coefficients and TS's q̈ of (TW) (the blocks WarpDirections,
+WarpParameters, WarpScaling of :mod:`etg_drake.systems.time_warp`); VCC's choice of (σ, β) is
+:mod:`etg_drake.model.warp_control`, the look-ahead's speed bound :mod:`etg_drake.model.lookahead`.
+q̈ of (TW) is Eq. (17)'s sum with v₂ in parts (:func:`~etg_drake.model.trajectory_scaling.scaled_parts_into`)
+plus the braking term β q̇.
 
 ``damping = "paper"`` keeps the paper's scaling of the error terms (u v_V + u v_P, u = σ) inside
 the same blocks, so each piece can be switched off alone (the ablations of docs/controller.md).
@@ -33,17 +40,15 @@ the same blocks, so each piece can be switched off alone (the ablations of docs/
 
 from __future__ import annotations
 
-import math
-from typing import NamedTuple
-
 import numpy as np
 from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.coordinates import N_CONSTRAINTS, N_Q
-from etg_drake.model.trajectory_generator import ErrorTerms, _solve, block_solve, generator_terms
-from etg_drake.model.virtual_control import feasible_interval, least_violating, worst_violation
-from etg_drake.params import ControllerParams, RobotParams
+from etg_drake.model.error_block import ErrorTerms
+from etg_drake.model.trajectory_generator import solve_into
+from etg_drake.model.trajectory_scaling import scaled_parts_into
+from etg_drake.params import ControllerParams
 
 FloatArray = NDArray[np.float64]
 
@@ -75,31 +80,18 @@ def warp_rhs_into(rhs: FloatArray, e: FloatArray, lambda_p: float, lambda_ii: fl
             out[2, i] = 0.0
 
 
-def warp_directions_into(
-    terms: ErrorTerms, target: FloatArray, robot: RobotParams, controller: ControllerParams, out: FloatArray
-) -> None:
-    """[E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P] (27) of (TW) into ``out`` from the error block's terms.
-
-    The block-structured solve of the TG (default split), else a dense solve of the assembled E.
-    """
-    lp, lii = controller.lambda_p, controller.lambda_ii
+def warp_directions_into(terms: ErrorTerms, controller: ControllerParams, out: FloatArray) -> None:
+    """[E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P] (27) of (TW) into ``out`` from the error block's terms, by
+    TG's one solve of Eq. (12) (:func:`~etg_drake.model.trajectory_generator.solve_into`)."""
     rhs3 = np.empty((3, N_Q))
-    if terms.rhs is not None and terms.raw is not None:
-        warp_rhs_into(terms.rhs, terms.error, lp, lii, rhs3)
-        c, s, w = terms.platform
-        if block_solve(terms.raw, c, s, w, rhs3, out):
-            return
-    dense = terms.dense or generator_terms(terms.q, terms.qdot, target, robot, controller)
-    warp_rhs_into(np.vstack([dense.v1, dense.v2]), dense.error, lp, lii, rhs3)
-    out[:] = _solve(dense.E, rhs3.T).T.reshape(-1)
+    warp_rhs_into(terms.rhs, terms.error, controller.lambda_p, controller.lambda_ii, rhs3)
+    solve_into(terms, rhs3, out)
 
 
-def warp_directions(
-    terms: ErrorTerms, target: FloatArray, robot: RobotParams, controller: ControllerParams
-) -> FloatArray:
+def warp_directions(terms: ErrorTerms, controller: ControllerParams) -> FloatArray:
     """:func:`warp_directions_into` as a new array (27)."""
     out = np.empty(N_DIRECTIONS)
-    warp_directions_into(terms, target, robot, controller, out)
+    warp_directions_into(terms, controller, out)
     return out
 
 
@@ -144,12 +136,12 @@ def warped_acceleration_into(
     directions: FloatArray, qdot: FloatArray, sigma: float, beta: float, paper_damping: bool, out: FloatArray
 ) -> None:
     """q̈ = β q̇ − E⁻¹(v₁ + v_II) − σ E⁻¹v_V − σ² E⁻¹v_P of (TW) into ``out`` (what TS runs for
-    ``etg_timewarp``); with ``paper_damping`` the last two terms are σ (E⁻¹v_V + E⁻¹v_P).
+    ``etg_timewarp``): Eq. (17) with v₂'s parts scaled by (σ, σ²) (:func:`scaled_parts_into`), plus
+    β q̇; with ``paper_damping`` the scales are (σ, σ), the paper's u (v_V + v_P) with u = σ.
     Compiled by numba."""
-    n = out.shape[0]
-    sp = sigma if paper_damping else sigma * sigma
-    for i in range(n):
-        out[i] = beta * qdot[i] - (directions[i] + sigma * directions[n + i] + sp * directions[2 * n + i])
+    scaled_parts_into(directions, (sigma, sigma if paper_damping else sigma * sigma), out)
+    for i in range(out.shape[0]):
+        out[i] = beta * qdot[i] + out[i]
 
 
 def warped_acceleration(
@@ -160,218 +152,3 @@ def warped_acceleration(
     warped_acceleration_into(np.asarray(directions, dtype=float), np.asarray(qdot, dtype=float), sigma, beta,
                              paper_damping, out)  # fmt: skip
     return out
-
-
-@kernel
-def feasible_scales_into(
-    coef: FloatArray,
-    idx: NDArray[np.int64],
-    lo: FloatArray,
-    hi: FloatArray,
-    beta: float,
-    x_max: float,
-    tol: float,
-    out: FloatArray,
-) -> int:
-    """The feasible set of Eq. (20) for (TW-18) at a fixed β: {σ ∈ [0, x_max] : lo_k ≤ f_k(σ) ≤ hi_k for
-    every limited control k}, f_k(σ) = β g + b + σ a_V + σ² a_P, written as n disjoint sorted
-    intervals [out[2j], out[2j+1]] (an isolated point has equal ends); returns n (0 if empty).
-
-    Closed form: each f_k − bound is a quadratic (or linear) in σ, so the set changes only at
-    their roots; the candidates are 0, 1 and every root in (0, 1) (at most 4 per control), and
-    the set is read off by testing each candidate and each gap's midpoint, with ``tol`` N·m of
-    slack at the candidates (the roots are exact up to rounding).  x_max is 1 in the paper's
-    reading (u ≤ 1); the time warp may run faster than the TG (``TimeWarpParams.sigma_max``).
-    ``out`` needs 2 (4 k + 2) entries.  ``coef`` = [g; a_V; a_P; b] (4 n_c).  Compiled by numba.
-    """
-    n_c = coef.shape[0] // 4
-    k = idx.shape[0]
-    cand = np.empty(4 * k + 2)
-    cand[0] = 0.0
-    cand[1] = x_max
-    m = 2
-    for j in range(k):
-        i = idx[j]
-        v = coef[n_c + i]
-        p = coef[2 * n_c + i]
-        c0 = coef[3 * n_c + i] + beta * coef[i]
-        for side in range(2):
-            c = c0 - (lo[j] if side == 0 else hi[j])  # p σ² + v σ + c = 0
-            scale = abs(p) + abs(v) + abs(c)
-            if abs(p) <= 1e-15 * scale:
-                if v != 0.0:
-                    r = -c / v
-                    if 0.0 < r < x_max:
-                        cand[m] = r
-                        m += 1
-                continue
-            disc = v * v - 4.0 * p * c
-            if disc < 0.0:
-                continue
-            sq = math.sqrt(disc)
-            qq = -0.5 * (v + sq if v >= 0.0 else v - sq)
-            r1 = qq / p
-            if 0.0 < r1 < x_max:
-                cand[m] = r1
-                m += 1
-            if qq != 0.0:
-                r2 = c / qq
-                if 0.0 < r2 < x_max:
-                    cand[m] = r2
-                    m += 1
-    cs = np.sort(cand[:m])
-    n_out = 0
-    open_interval = False
-    for t in range(2 * m - 1):  # candidate 0, gap 0-1, candidate 1, …
-        if t % 2 == 0:
-            x = cs[t // 2]
-            slack = tol
-        else:
-            x = 0.5 * (cs[t // 2] + cs[t // 2 + 1])
-            slack = 0.0
-            if cs[t // 2 + 1] - cs[t // 2] <= 0.0:
-                continue
-        ok = True
-        for j in range(k):
-            i = idx[j]
-            f = coef[3 * n_c + i] + beta * coef[i] + x * (coef[n_c + i] + x * coef[2 * n_c + i])
-            if f < lo[j] - slack or f > hi[j] + slack:
-                ok = False
-                break
-        if ok:
-            if not open_interval:
-                out[2 * n_out] = x
-                open_interval = True
-                n_out += 1
-            out[2 * n_out - 1] = x
-        else:
-            open_interval = False
-    return n_out
-
-
-class WarpControl(NamedTuple):
-    """What VCC chooses for (TW) in one step."""
-
-    sigma: float
-    """σ = √u (or u for ``damping: paper``): the warp speed of the error dynamics, in [0, σ_max]."""
-    beta: float
-    """β = σ̇/σ ≤ 0, 1/s: the braking rate along q̇."""
-    feasible: bool
-    """False when no (σ, β) met Eq. (20) and the least-violating pair was taken."""
-    braked: bool
-    """True when β is not the look-ahead's β_des (the velocity terms alone needed braking)."""
-
-
-def pick_scale(intervals: FloatArray, n: int, x_rec: float) -> float:
-    """The largest σ of the set (n intervals) not above x_rec; if none, the set's lowest point above it."""
-    best = -1.0
-    for j in range(n):
-        lo_j, hi_j = float(intervals[2 * j]), float(intervals[2 * j + 1])
-        if lo_j <= x_rec <= hi_j:
-            return x_rec
-        if hi_j <= x_rec:
-            best = max(best, hi_j)
-    if best >= 0.0:
-        return best
-    return float(intervals[0])  # every interval lies above x_rec
-
-
-def torque_terms(coef: FloatArray, idx: NDArray[np.int64], sigma: float) -> tuple[FloatArray, FloatArray]:
-    """(g_k, f_k(σ)) of the limited controls: τ_k = β g_k + f_k(σ) (TW-18)."""
-    n_c = coef.shape[0] // 4
-    g = coef[idx]
-    f = coef[3 * n_c + idx] + sigma * (coef[n_c + idx] + sigma * coef[2 * n_c + idx])
-    return g, f
-
-
-def select_warp(
-    coef: FloatArray,
-    idx: NDArray[np.int64],
-    lo: FloatArray,
-    hi: FloatArray,
-    x_rec: float,
-    beta_des: float,
-    brake_max: float,
-    x_max: float = 1.0,
-    tol: float = 1e-12,
-) -> WarpControl:
-    """(σ, β) for this step (the VCC of ``etg_timewarp``).
-
-    1. At β = β_des (0 unless the look-ahead asks to slow down), σ is the largest point of the
-       closed-form feasible set (:func:`feasible_scales_into`) not above the recovering value
-       x_rec; if x_rec lies below the set, the set's lowest point (the paper's rule, Eq. 20).
-    2. If that set is empty, the velocity terms break the limits for every σ: brake.  For each
-       σ among x_rec and the set's candidate points at β = 0 (0, 1, the roots), the β-interval
-       of Eq. (20) within [−brake_max, 0] is closed form (τ is affine in β); the pair whose β is
-       nearest β_des wins (ties: the larger σ).
-    3. If no candidate has a feasible β, the pair with the least worst violation (Eq. 20's
-       least-violating rule over β for each candidate σ); counted as infeasible.
-    """
-    k = idx.shape[0]
-    work = np.empty(4 * (2 * k + 1))
-    n = feasible_scales_into(coef, idx, lo, hi, beta_des, x_max, tol, work)
-    if n > 0:
-        return WarpControl(pick_scale(work, n, x_rec), beta_des, True, False)
-    cands = [x_rec, 0.0, x_max]
-    n_c = coef.shape[0] // 4
-    for j in range(k):  # the β = 0 roots: where a control meets a margin without braking
-        i = int(idx[j])
-        p, v, b0 = coef[2 * n_c + i], coef[n_c + i], coef[3 * n_c + i]
-        for bound in (lo[j], hi[j]):
-            for r in np.roots([p, v, b0 - bound]) if (p != 0.0 or v != 0.0) else []:
-                if abs(r.imag) < 1e-12 and 0.0 < r.real < x_max:
-                    cands.append(float(r.real))
-    best: tuple[float, float, float] | None = None  # (|β − β_des|, −σ, β)
-    for x in cands:
-        g, f = torque_terms(coef, idx, x)
-        # β = −brake_max w, w ∈ [0, 1]: Eq. (20)'s interval in w
-        w_lo, w_hi = feasible_interval(-brake_max * g, f, lo, hi)
-        if w_lo > w_hi:
-            continue
-        w_des = min(max(-beta_des / brake_max, w_lo), w_hi) if brake_max > 0.0 else 0.0
-        beta = -brake_max * w_des
-        key = (abs(beta - beta_des), -x, beta)
-        if best is None or key < best:
-            best = key
-    if best is not None:
-        return WarpControl(-best[1], best[2], True, True)
-    worst: tuple[float, float, float] | None = None  # (violation, −σ, β)
-    for x in cands:
-        g, f = torque_terms(coef, idx, x)
-        w = least_violating(-brake_max * g, f, lo, hi) if brake_max > 0.0 else 0.0
-        viol = worst_violation(w, -brake_max * g, f, lo, hi)
-        key = (viol, -x, -brake_max * w)
-        if worst is None or key < worst:
-            worst = key
-    assert worst is not None
-    return WarpControl(-worst[1], worst[2], False, True)
-
-
-def warp_ceiling(distance: float, sigma_max: float, blend_distance: float) -> float:
-    """The largest σ at task distance ‖k − p_f‖: σ_max far away, falling linearly to 1 within
-    ``blend_distance`` of the target (so that the gains at the goal are Eq. (11)'s)."""
-    if blend_distance <= 0.0 or distance >= blend_distance:
-        return sigma_max
-    return 1.0 + (sigma_max - 1.0) * distance / blend_distance
-
-
-def speed_bound(b: FloatArray, lo: FloatArray, hi: FloatArray, fraction: float) -> float:
-    """λ ∈ [0, 1]: the velocity factor that brings the velocity-dependent torque b of (TW-18) inside
-    ``fraction`` of the margins, reading b as quadratic in the velocity (b(q, λ q̇) ≈ λ² b(q, q̇)).
-
-    For each limited control, the side b points to: λ_k = √(fraction · bound / |b_k|), 1 if inside.
-    """
-    lam = 1.0
-    for bk, lk, hk in zip(b.tolist(), lo.tolist(), hi.tolist(), strict=True):
-        cap = fraction * (hk if bk > 0.0 else -lk)
-        mag = abs(bk)
-        if mag > cap:
-            lam = min(lam, math.sqrt(max(cap, 0.0) / mag))
-    return lam
-
-
-def braking_rate(lam: float, brake_time: float) -> float:
-    """β_des = ln(λ) / T_b ≤ 0: the rate that scales the velocity by λ within T_b (0 for λ ≥ 1)."""
-    if lam >= 1.0:
-        return 0.0
-    return math.log(max(lam, 1e-6)) / brake_time

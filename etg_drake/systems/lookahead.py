@@ -1,0 +1,101 @@
+"""The look-ahead of ``generator: etg_timewarp``: the speed bound along the generator's predicted
+trajectory (:mod:`etg_drake.model.lookahead`), as [σ cap, β_des] for VCC."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
+
+from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.model.error_block import ErrorModel
+from etg_drake.model.lookahead import braking_rate, speed_bound
+from etg_drake.model.time_warp import (
+    N_COEF_ROWS,
+    warp_coefficients_into,
+    warp_directions,
+    warped_acceleration_into,
+)
+from etg_drake.model.tracking import reference_step
+from etg_drake.params import ControllerParams, RobotParams
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.systems._ports import as_drake, discrete, set_discrete, set_vector, vector
+from etg_drake.systems.warp_control import N_WARP, _Limits
+
+
+class LookAhead(LeafSystem):
+    """The look-ahead of (TW): predicts the generator's own trajectory from the measured state at the
+    current σ (β = 0, semi-implicit Euler with ``lookahead_step_s``), one predicted step per
+    controller period, and bounds the speed so that the velocity-dependent torque b of (TW-18)
+    along the prediction stays inside ``lookahead_torque_fraction`` of the margins.
+
+    Inputs ``state`` (18, the measured [q; q̇]) and ``warp`` (VCC's, for this step's σ: read in the
+    update only, so there is no loop through the output); output
+    ``bound`` = [σ cap, β_des] (from the state only: no feedthrough).  When the speed bound
+    λ < 1 (:func:`~etg_drake.model.time_warp.speed_bound`, the smallest over the last horizon and
+    over this one so far), σ cap = λ σ(start of the horizon) and
+    β_des = ln(λ)/``brake_time_s``; otherwise [σ_max, 0].  State: [x_p (18), step index, λ so far,
+    σ at the horizon's start, λ of the last horizon, σ cap, β_des].
+    """
+
+    def __init__(
+        self, target: np.ndarray, robot: RobotParams, controller: ControllerParams, rigid: RigidModel
+    ) -> None:
+        super().__init__()
+        tw = controller.time_warp
+        self._model = ErrorModel(target, robot, controller)
+        self._c = controller
+        self._rigid, self._lim = rigid, _Limits(controller)
+        self._k_max, self._h, self._paper = tw.lookahead_steps(), tw.lookahead_step_s, tw.paper_damping
+        self._fraction, self._brake_time, self._x_max = (
+            tw.lookahead_torque_fraction,
+            tw.brake_time_s,
+            tw.sigma_max,
+        )
+        self._x = self.DeclareVectorInputPort("state", 2 * N_Q)
+        self._vcc = self.DeclareVectorInputPort("warp", N_WARP)
+        init = np.zeros(2 * N_Q + 6)
+        init[2 * N_Q + 1 :] = [1.0, 1.0, 1.0, tw.sigma_max, 0.0]
+        self._state = self.DeclareDiscreteState(as_drake(init))
+        if self._k_max > 0:
+            self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
+            self.DeclareForcedDiscreteUpdateEvent(self._update)
+        self.DeclareVectorOutputPort("bound", 2, self._calc, prerequisites_of_calc={self.xd_ticket()})
+
+    def _calc(self, context: Context, output: BasicVector) -> None:
+        set_vector(output, discrete(context, self._state)[2 * N_Q + 4 :])
+
+    def predict(self, x_p: np.ndarray, sigma: float) -> tuple[np.ndarray, float]:
+        """One predicted step from x_p at the scale σ: (the next x_p, the speed bound λ at x_p)."""
+        q, qdot = x_p[:N_Q], x_p[N_Q:]
+        d = warp_directions(self._model(x_p), self._c)
+        _, _, _, pm, pc = self._rigid.controller_terms(q, qdot)
+        coef = np.empty(N_COEF_ROWS * N_CONTROLS)
+        warp_coefficients_into(pm, pc, d, qdot, self._paper, coef)
+        lam = speed_bound(coef[3 * N_CONTROLS + self._lim.idx], self._lim.lo, self._lim.hi, self._fraction)
+        qddot = np.empty(N_Q)
+        warped_acceleration_into(d, qdot, sigma, 0.0, self._paper, qddot)
+        # semi-implicit Euler: reference_step with q̈ = −(E⁻¹v₁ + u E⁻¹v₂) for E⁻¹v₁ = −q̈, u = 0
+        return reference_step(x_p, -qddot, qddot, 0.0, self._h), lam
+
+    def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
+        s = discrete(context, self._state)
+        n = 2 * N_Q
+        k, lam_run, sigma0, lam_done, cap, beta_des = s[n:].tolist()
+        if k == 0.0:
+            s[:n] = vector(self._x, context)
+            sigma0 = float(vector(self._vcc, context)[0])  # σ of this step (VCC's output)
+            lam_run = 1.0
+        x_next, lam = self.predict(s[:n], sigma0)
+        lam_run = min(lam_run, lam)
+        k += 1.0
+        # the bound holds the smallest λ of the last horizon until this one is done, and this one's
+        # so far (the first predicted step is the measured state: a bound there acts at once)
+        lam_eff = min(lam_done, lam_run)
+        cap = lam_eff * sigma0 if lam_eff < 1.0 else self._x_max
+        beta_des = braking_rate(lam_eff, self._brake_time)
+        if k >= self._k_max:
+            lam_done, k = lam_run, 0.0
+        s[:n] = x_next
+        s[n:] = [k, lam_run, sigma0, lam_done, cap, beta_des]
+        set_discrete(state, self._state, s)
+        return EventStatus.Succeeded()
