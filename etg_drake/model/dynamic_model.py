@@ -79,16 +79,24 @@ def dynamic_parameters_projected(
 
 @kernel
 def affine_controls_into(pm: FloatArray, pc: FloatArray, directions: FloatArray, ab: FloatArray) -> None:
-    """[a; b] of Eq. (18) into ``ab`` from P M, P c and ``directions`` = [E⁻¹v₁; E⁻¹v₂] (what DP runs)."""
+    """[a; b] of Eq. (18) into ``ab`` from P M, P c and ``directions`` = [E⁻¹v₁; E⁻¹v₂] (what DP runs).
+
+    With v₂ in K parts, ``directions`` = [E⁻¹v₁; E⁻¹v₂₁; …; E⁻¹v₂ₖ] and τ = Σ_k u_k a_k + b: ``ab`` =
+    [a₁; …; a_K; b], a_k = −P M E⁻¹v₂ₖ (K = 1 is Eq. 18; the time warp's (TW-18) is K = 3).
+    Compiled by numba (:mod:`etg_drake._jit`).
+    """
     n_c, n_q = pm.shape
+    n_parts = directions.shape[0] // n_q - 1
     for i in range(n_c):
         s1 = 0.0
-        s2 = 0.0
         for j in range(n_q):
             s1 += pm[i, j] * directions[j]
-            s2 += pm[i, j] * directions[n_q + j]
-        ab[i] = -s2
-        ab[n_c + i] = pc[i] - s1
+        ab[n_parts * n_c + i] = pc[i] - s1
+        for k in range(1, n_parts + 1):
+            s2 = 0.0
+            for j in range(n_q):
+                s2 += pm[i, j] * directions[k * n_q + j]
+            ab[(k - 1) * n_c + i] = -s2
 
 
 def controls(m: FloatArray, c: FloatArray, p: FloatArray, qddot: FloatArray) -> FloatArray:

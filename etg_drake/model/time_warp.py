@@ -31,8 +31,10 @@ a union of intervals whose ends are roots of those quadratics
 This file holds the directions, DP's coefficients and TS's q̈ of (TW) (the blocks WarpDirections,
 WarpParameters, WarpScaling of :mod:`etg_drake.systems.time_warp`); VCC's choice of (σ, β) is
 :mod:`etg_drake.model.warp_control`, the look-ahead's speed bound :mod:`etg_drake.model.lookahead`.
-q̈ of (TW) is Eq. (17)'s sum with v₂ in parts (:func:`~etg_drake.model.trajectory_scaling.scaled_parts_into`)
-plus the braking term β q̇.
+q̈ of (TW) is Eq. (17)'s sum with v₂ in parts
+(:func:`~etg_drake.model.trajectory_scaling.scaled_parts_into`) plus the braking term β q̇, and
+DP's coefficients are Eq. (18)'s products with the same parts
+(:func:`~etg_drake.model.dynamic_model.affine_controls_into`).
 
 ``damping = "paper"`` keeps the paper's scaling of the error terms (u v_V + u v_P, u = σ) inside
 the same blocks, so each piece can be switched off alone (the ablations of docs/controller.md).
@@ -43,11 +45,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from etg_drake._jit import kernel
+from etg_drake._jit import kernel, kernel_calling
 from etg_drake.coordinates import N_CONSTRAINTS, N_Q
+from etg_drake.model import dynamic_model, trajectory_scaling
 from etg_drake.model.error_block import ErrorTerms
 from etg_drake.model.trajectory_generator import solve_into
-from etg_drake.model.trajectory_scaling import scaled_parts_into
 from etg_drake.params import ControllerParams
 
 FloatArray = NDArray[np.float64]
@@ -95,7 +97,7 @@ def warp_directions(terms: ErrorTerms, controller: ControllerParams) -> FloatArr
     return out
 
 
-@kernel
+@kernel_calling(dynamic_model)
 def warp_coefficients_into(
     pm: FloatArray,
     pc: FloatArray,
@@ -107,39 +109,34 @@ def warp_coefficients_into(
     """[g; a_V; a_P; b] (4 × n_c, row after row) of (TW-18) into ``out``, from P M, P c (Eq. 15),
     ``directions`` = [E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P] and q̇ (what DP runs for ``etg_timewarp``).
 
-    With ``paper_damping`` the error terms scale as the paper's (u (v_V + v_P), u = σ): a_V then
-    holds −P M E⁻¹(v_V + v_P) and a_P is 0, so τ = β g + σ a_V + b.  Compiled by numba.
+    Eq. (18)'s products with v₂ in parts (:func:`~etg_drake.model.dynamic_model.affine_controls_into`),
+    the parts' directions being −q̇ (so that its a is g = P M q̇), E⁻¹v_V and E⁻¹v_P.  With
+    ``paper_damping`` the error terms scale as the paper's (u (v_V + v_P), u = σ): a_V then holds
+    −P M E⁻¹(v_V + v_P) and a_P is 0, so τ = β g + σ a_V + b.  Compiled by numba.
     """
     n_c, n_q = pm.shape
-    for i in range(n_c):
-        s_g = 0.0
-        s_1 = 0.0
-        s_v = 0.0
-        s_p = 0.0
-        for j in range(n_q):
-            s_g += pm[i, j] * qdot[j]
-            s_1 += pm[i, j] * directions[j]
-            s_v += pm[i, j] * directions[n_q + j]
-            s_p += pm[i, j] * directions[2 * n_q + j]
-        out[i] = s_g
-        if paper_damping:
-            out[n_c + i] = -(s_v + s_p)
+    parts = np.empty(4 * n_q)
+    for j in range(n_q):
+        parts[j] = directions[j]
+        parts[n_q + j] = -qdot[j]
+        parts[2 * n_q + j] = directions[n_q + j]
+        parts[3 * n_q + j] = directions[2 * n_q + j]
+    dynamic_model.affine_controls_into(pm, pc, parts, out)
+    if paper_damping:
+        for i in range(n_c):
+            out[n_c + i] += out[2 * n_c + i]
             out[2 * n_c + i] = 0.0
-        else:
-            out[n_c + i] = -s_v
-            out[2 * n_c + i] = -s_p
-        out[3 * n_c + i] = pc[i] - s_1
 
 
-@kernel
+@kernel_calling(trajectory_scaling)
 def warped_acceleration_into(
     directions: FloatArray, qdot: FloatArray, sigma: float, beta: float, paper_damping: bool, out: FloatArray
 ) -> None:
     """q̈ = β q̇ − E⁻¹(v₁ + v_II) − σ E⁻¹v_V − σ² E⁻¹v_P of (TW) into ``out`` (what TS runs for
-    ``etg_timewarp``): Eq. (17) with v₂'s parts scaled by (σ, σ²) (:func:`scaled_parts_into`), plus
-    β q̇; with ``paper_damping`` the scales are (σ, σ), the paper's u (v_V + v_P) with u = σ.
-    Compiled by numba."""
-    scaled_parts_into(directions, (sigma, sigma if paper_damping else sigma * sigma), out)
+    ``etg_timewarp``): Eq. (17) with v₂'s parts scaled by (σ, σ²)
+    (:func:`~etg_drake.model.trajectory_scaling.scaled_parts_into`), plus β q̇; with ``paper_damping``
+    the scales are (σ, σ), the paper's u (v_V + v_P) with u = σ.  Compiled by numba."""
+    trajectory_scaling.scaled_parts_into(directions, (sigma, sigma if paper_damping else sigma * sigma), out)
     for i in range(out.shape[0]):
         out[i] = beta * qdot[i] + out[i]
 
