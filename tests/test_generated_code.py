@@ -158,3 +158,20 @@ def test_a_kernel_calling_other_modules_is_recompiled_when_they_change() -> None
     ):
         stamp = fn._cache._cache_file._source_stamp  # type: ignore[attr-defined]
         assert stamp[1:] == tuple(source_stamp(m) for m in modules), fn
+
+
+def test_the_rigid_check_finds_hand_written_code_in_the_generated_module() -> None:
+    """--check's template test can fail: a line appended by hand, or an update inside the body, is not
+    of the generated form, so re-rendering the module without it changes the text."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import generate_rigid_dynamics as tool
+    finally:
+        sys.path.remove(str(ROOT / "tools"))
+    text = tool.OUT.read_text()
+    assert tool.rerendered(text) == text
+    for edit in (
+        text + "    c[3] += 0.01 * v[3]\n",
+        text.replace("\n    x0 = ", "\n    m[0, 0] += 1.0\n    x0 = ", 1),
+    ):
+        assert edit != text and tool.rerendered(edit) != edit
