@@ -139,3 +139,39 @@ def test_the_model_and_block_tests_also_pass_interpreted() -> None:
         timeout=600,
     )
     assert proc.returncode == 0, proc.stdout[-3000:]
+
+
+def test_a_kernel_calling_other_modules_is_recompiled_when_they_change() -> None:
+    """numba's cache checks the caller's own file only; kernel_calling adds its callees' files to the
+    stamp: the rigid model's one compiled call (the generated M, c, the friction, N and P M, P c) and
+    the time warp's q̈ and coefficients (Eqs. 17 and 18 with v₂ in parts)."""
+    from etg_drake._jit import jit_enabled, source_stamp
+    from etg_drake.model import constraints, dynamic_model, time_warp, trajectory_scaling
+    from etg_drake.plant import _generated_rigid, friction, rigid_model
+
+    if not jit_enabled():
+        pytest.skip("ETG_DRAKE_JIT=0: nothing is cached")
+    for fn, modules in (
+        (rigid_model._controller_terms_into, (_generated_rigid, friction, constraints, dynamic_model)),
+        (time_warp.warped_acceleration_into, (trajectory_scaling,)),
+        (time_warp.warp_coefficients_into, (dynamic_model,)),
+    ):
+        stamp = fn._cache._cache_file._source_stamp  # type: ignore[attr-defined]
+        assert stamp[1:] == tuple(source_stamp(m) for m in modules), fn
+
+
+def test_the_rigid_check_finds_hand_written_code_in_the_generated_module() -> None:
+    """--check's template test can fail: a line appended by hand, or an update inside the body, is not
+    of the generated form, so re-rendering the module without it changes the text."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import generate_rigid_dynamics as tool
+    finally:
+        sys.path.remove(str(ROOT / "tools"))
+    text = tool.OUT.read_text()
+    assert tool.rerendered(text) == text
+    for edit in (
+        text + "    c[3] += 0.01 * v[3]\n",
+        text.replace("\n    x0 = ", "\n    m[0, 0] += 1.0\n    x0 = ", 1),
+    ):
+        assert edit != text and tool.rerendered(edit) != edit
