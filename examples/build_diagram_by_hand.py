@@ -25,7 +25,7 @@ from etg_drake.systems import (
     DynamicModel,
     DynamicParameters,
     ErrorBlock,
-    RigidDynamics,
+    RigidModelBlock,
     StateProjection,
     TrajectoryGenerator,
     TrajectoryScaling,
@@ -47,8 +47,8 @@ def main() -> None:
     blocks = {
         "projection": StateProjection(youbot.state_map, period),  # plant state -> (q, q̇)
         "error": ErrorBlock(target, robot, controller),  # e of Eq. (10)
-        "TG": TrajectoryGenerator(target, robot, controller),  # Eq. (12)
-        "dynamics": RigidDynamics(RigidModel(robot, plant_params)),  # M, c, N, B
+        "TG": TrajectoryGenerator(),  # Eq. (12), from the error block's terms
+        "dynamics": RigidModelBlock(RigidModel(robot, plant_params)),  # M, c, N, B
         "DP": DynamicParameters(),  # a, b of Eq. (18)
         "VCC": VirtualControlCalculator(controller),  # u of Eqs. (19)-(22)
         "TS": TrajectoryScaling(),  # Eq. (17)

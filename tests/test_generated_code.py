@@ -146,7 +146,7 @@ def test_a_kernel_calling_other_modules_is_recompiled_when_they_change() -> None
     stamp: the rigid model's one compiled call (the generated M, c, the friction, N and P M, P c) and
     the time warp's q̈ and coefficients (Eqs. 17 and 18 with v₂ in parts)."""
     from etg_drake._jit import jit_enabled, source_stamp
-    from etg_drake.model import constraints, dynamic_model, time_warp, trajectory_scaling
+    from etg_drake.model import constraints, dynamic_model, dynamic_parameters, time_warp, trajectory_scaling
     from etg_drake.plant import _generated_rigid, friction, rigid_model
 
     if not jit_enabled():
@@ -154,7 +154,7 @@ def test_a_kernel_calling_other_modules_is_recompiled_when_they_change() -> None
     for fn, modules in (
         (rigid_model._controller_terms_into, (_generated_rigid, friction, constraints, dynamic_model)),
         (time_warp.warped_acceleration_into, (trajectory_scaling,)),
-        (time_warp.warp_coefficients_into, (dynamic_model,)),
+        (time_warp.warp_coefficients_into, (dynamic_parameters,)),
     ):
         stamp = fn._cache._cache_file._source_stamp  # type: ignore[attr-defined]
         assert stamp[1:] == tuple(source_stamp(m) for m in modules), fn

@@ -286,9 +286,9 @@ def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray
     )
 
     terms = error_terms(q, qd, TARGET, ROBOT, CTRL)
-    x1, x2 = directions_from_terms(terms, TARGET, ROBOT, CTRL)
+    x1, x2 = directions_from_terms(terms)
     out = np.full(2 * N_Q, np.nan)
-    assert directions_into(terms, out)
+    directions_into(terms, out)
     np.testing.assert_allclose(out, np.concatenate([x1, x2]), rtol=1e-12, atol=1e-12)
     for u in (1.0, 0.3, 0.0):
         qdd = np.empty(N_Q)
@@ -300,7 +300,7 @@ def test_direction_and_scaling_kernels_equal_their_plain_functions(q: np.ndarray
         np.testing.assert_array_equal(scaled_acceleration(x1, x2, u), qdd)
     other = error_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT)
     lu = np.full(2 * N_Q, np.nan)
-    assert directions_into(other, lu)  # other splits: LU of their own E
+    directions_into(other, lu)  # other splits: LU of their own E
     e_mat = generator_terms(q, qd, TARGET, ROBOT, OTHER_SPLIT).E
     np.testing.assert_allclose(e_mat @ lu[:N_Q], other.rhs[0], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(e_mat @ lu[N_Q:], other.rhs[1], rtol=1e-9, atol=1e-12)

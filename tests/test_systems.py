@@ -12,7 +12,8 @@ from pydrake.systems.framework import DiagramBuilder
 from etg_drake.coordinates import N_Q, THETA
 from etg_drake.model import error, tg_acceleration, tg_directions
 from etg_drake.model.constraints import actuation_matrix, null_space_basis
-from etg_drake.model.dynamic_model import control_projection, controls, dynamic_parameters
+from etg_drake.model.dynamic_model import control_projection, controls
+from etg_drake.model.dynamic_parameters import dynamic_parameters
 from etg_drake.model.trajectory_generator import error_terms, scaled_acceleration
 from etg_drake.model.virtual_control import (
     growth_coefficient,
@@ -27,13 +28,13 @@ from etg_drake.systems import (
     DynamicModel,
     DynamicParameters,
     ErrorBlock,
-    RigidDynamics,
+    RigidModelBlock,
     StateProjection,
     TrajectoryGenerator,
     TrajectoryScaling,
     VirtualControlCalculator,
 )
-from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.rigid_model import RigidModelTerms
 from etg_drake.systems.signals import AffineControls, Directions, TrackingFeedback, size
 
 ROBOT, CTRL = RobotParams(), ControllerParams()
@@ -48,10 +49,10 @@ def rigid() -> RigidModel:
     return RigidModel(ROBOT)
 
 
-def dyn_terms(rigid: RigidModel) -> DynamicsTerms:
+def dyn_terms(rigid: RigidModel) -> RigidModelTerms:
     n, b = null_space_basis(Q, ROBOT), actuation_matrix()
     m, c, p = rigid.mass_matrix(Q), rigid.bias(Q, QD), control_projection(n, b)
-    return DynamicsTerms(m, c, n, b, p, p @ m, p @ c)
+    return RigidModelTerms(m, c, n, b, p, p @ m, p @ c)
 
 
 def test_state_projection_maps_and_unwraps_heading() -> None:
@@ -87,7 +88,7 @@ def test_error_block_equals_eq10() -> None:
 
 
 def test_trajectory_generator_equals_eq12() -> None:
-    blk = TrajectoryGenerator(TARGET, ROBOT, CTRL)
+    blk = TrajectoryGenerator()
     ctx = blk.CreateDefaultContext()
     blk.GetInputPort("terms").FixValue(ctx, AbstractValue.Make(error_terms(Q, QD, TARGET, ROBOT, CTRL)))
     x1, x2 = tg_directions(Q, QD, TARGET, ROBOT, CTRL)
@@ -102,8 +103,8 @@ def test_trajectory_generator_equals_eq12() -> None:
     )
 
 
-def test_rigid_dynamics_block_equals_rigid_model(rigid: RigidModel) -> None:
-    blk = RigidDynamics(rigid)
+def test_rigid_model_block_equals_rigid_model(rigid: RigidModel) -> None:
+    blk = RigidModelBlock(rigid)
     ctx = blk.CreateDefaultContext()
     blk.GetInputPort("state").FixValue(ctx, np.concatenate([Q, QD]))
     out = blk.GetOutputPort("dynamics").Eval(ctx)
@@ -209,7 +210,7 @@ def test_signal_views_name_the_packed_ports() -> None:
     fb = TrackingFeedback(np.arange(18.0))
     assert fb.w_phi1 == 6.0 and fb.position_error[0] == 12.0 and fb.nu_ddot[-1] == 5.0
     for port_size, blk in (
-        (size(Directions), TrajectoryGenerator(TARGET, ROBOT, CTRL).GetOutputPort("directions")),
+        (size(Directions), TrajectoryGenerator().GetOutputPort("directions")),
         (size(AffineControls), DynamicParameters().GetOutputPort("ab")),
     ):
         assert blk.size() == port_size

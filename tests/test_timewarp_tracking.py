@@ -27,7 +27,7 @@ from etg_drake.reference import OnlineReference
 from etg_drake.scenario import paper_scenario
 from etg_drake.simulate import RunOutcome, run
 from etg_drake.systems._ports import as_drake
-from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.rigid_model import RigidModelTerms
 from etg_drake.systems.time_warp import WarpFeedback, WarpScaling
 
 RNG = np.random.default_rng(14)
@@ -45,7 +45,7 @@ def test_warp_feedback_shifts_the_unscaled_directions_only() -> None:
     )
     z9 = np.zeros((N_Q, N_Q))
     blk.GetInputPort("directions").FixValue(ctx, d)
-    blk.GetInputPort("dynamics").FixValue(ctx, DynamicsTerms(z9, np.zeros(N_Q), n, n, n.T, pm, pc))
+    blk.GetInputPort("dynamics").FixValue(ctx, RigidModelTerms(z9, np.zeros(N_Q), n, n, n.T, pm, pc))
     blk.GetInputPort("nu_ddot").FixValue(ctx, fb)
     out = blk.GetOutputPort("directions").Eval(ctx)
     np.testing.assert_allclose(out[:N_Q], d[:N_Q] - n @ fb, atol=1e-14)
@@ -103,7 +103,9 @@ def test_the_warp_closes_on_the_reference_model_and_the_feedback_is_in_the_torqu
     tgt, robot, ctrl = sc.target_array, sc.robot, sc.controller
     raw = warp_directions(ErrorModel(tgt, robot, ctrl)(x_r), ctrl)
     np.testing.assert_allclose(out("warp_directions", "directions"), raw, rtol=1e-9, atol=1e-12)
-    dyn: DynamicsTerms = b["dynamics"].GetOutputPort("dynamics").Eval(b["dynamics"].GetMyContextFromRoot(ctx))
+    dyn: RigidModelTerms = (
+        b["dynamics"].GetOutputPort("dynamics").Eval(b["dynamics"].GetMyContextFromRoot(ctx))
+    )
     fb = out("tracking", "nu_ddot")
     assert np.linalg.norm(fb) > 0.0
     sigma, beta, _ = out("vcc", "warp")

@@ -24,7 +24,7 @@ from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.scenario import paper_scenario
 from etg_drake.simulate import run
 from etg_drake.systems import JointTracking, ReferenceModel
-from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.rigid_model import RigidModelTerms
 
 ROBOT = RobotParams()
 PARAMS = TrackingParams(enabled=True)
@@ -168,7 +168,7 @@ def test_joint_tracking_block_equals_the_kernels_and_integrates() -> None:
     z9, z6 = np.zeros((N_Q, N_Q)), np.zeros((N_CONTROLS, N_Q))
     blk.GetInputPort("reference").FixValue(ctx, x_r)
     blk.GetInputPort("state").FixValue(ctx, x)
-    blk.GetInputPort("dynamics").FixValue(ctx, DynamicsTerms(z9, np.zeros(N_Q), n, n, z6, z6, np.zeros(6)))
+    blk.GetInputPort("dynamics").FixValue(ctx, RigidModelTerms(z9, np.zeros(N_Q), n, n, z6, z6, np.zeros(6)))
     blk.GetInputPort("directions").FixValue(ctx, d)
     s0 = RNG.normal(size=2 * N_CONTROLS)
     ctx.SetDiscreteState(0, s0)

@@ -1,7 +1,7 @@
 """The one place that builds the controller-and-plant diagram of Figs. 1–2 from a scenario.
 
     plant state ─► StateProjection ─► [q; q̇] ─► ErrorBlock (Eq. 10) ─► TG (Eq. 12)
-                                        └──► RigidDynamics (M, c, N, B)
+                                        └──► RigidModelBlock (M, c, N, B)
     tg:   TG.q̈' ───────────────────────────────────────────► DM (Eq. 15) ─► ZOH ─► τ ─► plant
     etg:  TG ─► DP (Eq. 18) ─► VCC (Eqs. 19–22) ─► TS (Eq. 17) ─► DM ─► ZOH ─► τ ─► plant
     etg_timewarp (not in the paper): e's terms ─► WarpDirections ─► DP ─► VCC (σ, β) ─► TS ─► DM …,

@@ -25,7 +25,7 @@ from etg_drake.scenario import Scenario
 from etg_drake.systems import (
     DynamicModel,
     ReferenceModel,
-    RigidDynamics,
+    RigidModelBlock,
     StateProjection,
 )
 from etg_drake.systems._ports import as_drake
@@ -113,7 +113,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         return system
 
     proj = add("state_projection", StateProjection(yb.state_map, period))
-    dyn = add("rigid_dynamics", RigidDynamics(rigid))
+    dyn = add("rigid_model", RigidModelBlock(rigid))
     dm = add("DM", DynamicModel())
     blocks: dict[str, LeafSystem] = {"projection": proj, "dynamics": dyn, "dm": dm}
     builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))

@@ -106,7 +106,7 @@ def _add_generator(parts: Parts, state: OutputPort) -> OutputPort:
     sc = parts.scenario
     robot = state is parts.port("projection", "state")
     err = parts.add("error_e", ErrorBlock(sc.target_array, sc.robot, sc.controller, hold=robot))
-    tg = parts.add("TG", TrajectoryGenerator(sc.target_array, sc.robot, sc.controller))
+    tg = parts.add("TG", TrajectoryGenerator())
     parts.blocks.update(error=err, tg=tg)
     parts.generator_state = parts.port("projection", "state_held") if robot else state
     parts.builder.Connect(state, err.GetInputPort("state"))

@@ -1,9 +1,9 @@
-"""Controls from the constrained dynamics: τ of Eq. (15) and its affine form in u, Eq. (18).
+"""DM of Fig. 1: the controls from the constrained dynamics, τ of Eq. (15).
 
     M(q) q̈ + c(q, q̇) + Aᵀ(q) λ = B τ                                  (Eq. 13)
     τ = (NᵀB)⁻¹ Nᵀ (M q̈ + c)                                             (Eq. 15)
-    with q̈ = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17):   τ(u) = a u + b                  (Eq. 18)
-    a = −(NᵀB)⁻¹ Nᵀ M E⁻¹v₂,    b = −(NᵀB)⁻¹ Nᵀ (M E⁻¹v₁ − c)
+
+Its affine form in u (Eq. 18, DP of Fig. 2) is :mod:`etg_drake.model.dynamic_parameters`.
 
 M and c come from the controller's rigid model
 (:class:`etg_drake.plant.rigid_model.RigidModel`); N and B from
@@ -77,44 +77,6 @@ def controls_projected(pm: FloatArray, pc: FloatArray, qddot: FloatArray) -> Flo
     return tau
 
 
-def dynamic_parameters_projected(
-    pm: FloatArray, pc: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """(a, b) of Eq. (18) from (P M, P c): a = −P M E⁻¹v₂, b = P c − P M E⁻¹v₁."""
-    ab = np.empty(2 * pc.shape[0])
-    affine_controls_into(pm, pc, np.concatenate((e_inv_v1, e_inv_v2)), ab)
-    return ab[: pc.shape[0]], ab[pc.shape[0] :]
-
-
-@kernel
-def affine_controls_into(pm: FloatArray, pc: FloatArray, directions: FloatArray, ab: FloatArray) -> None:
-    """[a; b] of Eq. (18) into ``ab`` from P M, P c and ``directions`` = [E⁻¹v₁; E⁻¹v₂] (what DP runs).
-
-    With v₂ in K parts, ``directions`` = [E⁻¹v₁; E⁻¹v₂₁; …; E⁻¹v₂ₖ] and τ = Σ_k u_k a_k + b: ``ab`` =
-    [a₁; …; a_K; b], a_k = −P M E⁻¹v₂ₖ (K = 1 is Eq. 18; the time warp's (TW-18) is K = 3).
-    Compiled by numba (:mod:`etg_drake._jit`).
-    """
-    n_c, n_q = pm.shape
-    n_parts = directions.shape[0] // n_q - 1
-    for i in range(n_c):
-        s1 = 0.0
-        for j in range(n_q):
-            s1 += pm[i, j] * directions[j]
-        ab[n_parts * n_c + i] = pc[i] - s1
-        for k in range(1, n_parts + 1):
-            s2 = 0.0
-            for j in range(n_q):
-                s2 += pm[i, j] * directions[k * n_q + j]
-            ab[(k - 1) * n_c + i] = -s2
-
-
 def controls(m: FloatArray, c: FloatArray, p: FloatArray, qddot: FloatArray) -> FloatArray:
     """τ of Eq. (15) for the accelerations q̈, with P = (NᵀB)⁻¹Nᵀ from :func:`control_projection`; (6,)."""
     return controls_projected(*projected_dynamics(m, c, p), qddot)
-
-
-def dynamic_parameters(
-    m: FloatArray, c: FloatArray, p: FloatArray, e_inv_v1: FloatArray, e_inv_v2: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """(a, b) of Eq. (18) from M, c, P = (NᵀB)⁻¹Nᵀ and the generator directions E⁻¹v₁, E⁻¹v₂."""
-    return dynamic_parameters_projected(*projected_dynamics(m, c, p), e_inv_v1, e_inv_v2)

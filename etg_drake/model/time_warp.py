@@ -34,7 +34,7 @@ WarpParameters, WarpScaling of :mod:`etg_drake.systems.time_warp`); VCC's choice
 q̈ of (TW) is Eq. (17)'s sum with v₂ in parts
 (:func:`~etg_drake.model.trajectory_scaling.scaled_parts_into`) plus the braking term β q̇, and
 DP's coefficients are Eq. (18)'s products with the same parts
-(:func:`~etg_drake.model.dynamic_model.affine_controls_into`).
+(:func:`~etg_drake.model.dynamic_parameters.affine_controls_into`).
 
 ``damping = "paper"`` keeps the paper's scaling of the error terms (u v_V + u v_P, u = σ) inside
 the same blocks, so each piece can be switched off alone (the ablations of docs/controller.md).
@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel, kernel_calling
 from etg_drake.coordinates import N_CONSTRAINTS, N_Q
-from etg_drake.model import dynamic_model, trajectory_scaling
+from etg_drake.model import dynamic_parameters, trajectory_scaling
 from etg_drake.model.error_block import ErrorTerms
 from etg_drake.model.trajectory_generator import solve_into
 from etg_drake.params import ControllerParams
@@ -97,7 +97,7 @@ def warp_directions(terms: ErrorTerms, controller: ControllerParams) -> FloatArr
     return out
 
 
-@kernel_calling(dynamic_model)
+@kernel_calling(dynamic_parameters)
 def warp_coefficients_into(
     pm: FloatArray,
     pc: FloatArray,
@@ -109,7 +109,7 @@ def warp_coefficients_into(
     """[g; a_V; a_P; b] (4 × n_c, row after row) of (TW-18) into ``out``, from P M, P c (Eq. 15),
     ``directions`` = [E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P] and q̇ (what DP runs for ``etg_timewarp``).
 
-    Eq. (18)'s products with v₂ in parts (:func:`~etg_drake.model.dynamic_model.affine_controls_into`),
+    Eq. (18)'s products with v₂ in parts (:func:`~etg_drake.model.dynamic_parameters.affine_controls_into`),
     the parts' directions being −q̇ (so that its a is g = P M q̇), E⁻¹v_V and E⁻¹v_P.  With
     ``paper_damping`` the error terms scale as the paper's (u (v_V + v_P), u = σ): a_V then holds
     −P M E⁻¹(v_V + v_P) and a_P is 0, so τ = β g + σ a_V + b.  Compiled by numba.
@@ -121,7 +121,7 @@ def warp_coefficients_into(
         parts[n_q + j] = -qdot[j]
         parts[2 * n_q + j] = directions[n_q + j]
         parts[3 * n_q + j] = directions[2 * n_q + j]
-    dynamic_model.affine_controls_into(pm, pc, parts, out)
+    dynamic_parameters.affine_controls_into(pm, pc, parts, out)
     if paper_damping:
         for i in range(n_c):
             out[n_c + i] += out[2 * n_c + i]

@@ -161,24 +161,14 @@ def _singular(q: FloatArray) -> SingularConfigurationError:
     )
 
 
-def directions_into(terms: ErrorTerms, out: FloatArray) -> bool:
-    """[E⁻¹v₁; E⁻¹v₂] (18) into ``out`` (the TG block's per-step path, :func:`solve_into`).
-
-    Always True (a singular E raises): the TG block's call from before, which had a dense retry
-    after a False, keeps working.
-    """
+def directions_into(terms: ErrorTerms, out: FloatArray) -> None:
+    """[E⁻¹v₁; E⁻¹v₂] (18) into ``out`` (the TG block's per-step path, :func:`solve_into`); a
+    singular E raises."""
     solve_into(terms, terms.rhs, out)
-    return True
 
 
-def directions_from_terms(
-    terms: ErrorTerms,
-    target: FloatArray | None = None,
-    robot: RobotParams | None = None,
-    controller: ControllerParams | None = None,
-) -> tuple[FloatArray, FloatArray]:
-    """(E⁻¹v₁, E⁻¹v₂) from the error block's terms (:func:`directions_into` as two arrays; the
-    other arguments are not needed any more and kept for the callers that pass them)."""
+def directions_from_terms(terms: ErrorTerms) -> tuple[FloatArray, FloatArray]:
+    """(E⁻¹v₁, E⁻¹v₂) from the error block's terms (:func:`directions_into` as two arrays)."""
     out = np.empty(2 * N_Q)
     directions_into(terms, out)
     return out[:N_Q], out[N_Q:]

@@ -8,7 +8,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.model.dynamic_model import controls_into
 from etg_drake.systems._ports import storage, value, vector
-from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.rigid_model import RigidModelTerms
 
 
 class DynamicModel(LeafSystem):
@@ -23,5 +23,5 @@ class DynamicModel(LeafSystem):
         )
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        dyn: DynamicsTerms = value(self._dyn, context)
+        dyn: RigidModelTerms = value(self._dyn, context)
         controls_into(dyn.pm, dyn.pc, vector(self._qdd, context), storage(output))

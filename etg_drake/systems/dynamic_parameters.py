@@ -6,9 +6,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS
-from etg_drake.model.dynamic_model import affine_controls_into
+from etg_drake.model.dynamic_parameters import affine_controls_into
 from etg_drake.systems._ports import set_vector, storage, value, vector
-from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.rigid_model import RigidModelTerms
 from etg_drake.systems.signals import AffineControls, Directions, size
 
 
@@ -31,7 +31,7 @@ class DynamicParameters(LeafSystem):
         )
 
     def _calc_ab(self, context: Context, output: BasicVector) -> None:
-        dyn: DynamicsTerms = value(self._dyn, context)
+        dyn: RigidModelTerms = value(self._dyn, context)
         # Eq. (18), written into the output's own storage
         affine_controls_into(dyn.pm, dyn.pc, vector(self._dirs, context), storage(output))
 

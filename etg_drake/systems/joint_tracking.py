@@ -23,7 +23,7 @@ from etg_drake.systems._ports import (
     value,
     vector,
 )
-from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.rigid_model import RigidModelTerms
 from etg_drake.systems.signals import Directions, TrackingFeedback, size
 
 
@@ -90,7 +90,7 @@ class JointTracking(LeafSystem):
         set_vector(output, TrackingFeedback(vector(self._fb, context)).nu_ddot)
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
-        dyn: DynamicsTerms = value(self._dyn, context)
+        dyn: RigidModelTerms = value(self._dyn, context)
         fb = TrackingFeedback(vector(self._fb, context))
         shifted_directions_into(vector(self._dirs, context), dyn.n, fb.nu_ddot, storage(output))
 

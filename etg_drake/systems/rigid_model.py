@@ -14,7 +14,7 @@ from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import state
 
 
-class DynamicsTerms(NamedTuple):
+class RigidModelTerms(NamedTuple):
     m: np.ndarray
     """M(q), (9, 9)"""
     c: np.ndarray
@@ -31,8 +31,8 @@ class DynamicsTerms(NamedTuple):
     """P c, (6,): with ``pm``, τ = P M q̈ + P c, what DP and DM evaluate"""
 
 
-class RigidDynamics(LeafSystem):
-    """Input ``state`` = [q; q̇] (18); output ``dynamics`` (:class:`DynamicsTerms`), once per step."""
+class RigidModelBlock(LeafSystem):
+    """Input ``state`` = [q; q̇] (18); output ``dynamics`` (:class:`RigidModelTerms`), once per step."""
 
     def __init__(self, model: RigidModel) -> None:
         super().__init__()
@@ -40,7 +40,7 @@ class RigidDynamics(LeafSystem):
         self._b = actuation_matrix()
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         z6 = np.zeros((6, N_Q))
-        zero = DynamicsTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b, z6, z6, np.zeros(6))
+        zero = RigidModelTerms(np.eye(N_Q), np.zeros(N_Q), np.zeros((N_Q, 6)), self._b, z6, z6, np.zeros(6))
         self.DeclareAbstractOutputPort(
             "dynamics",
             lambda: AbstractValue.Make(zero),
@@ -52,4 +52,4 @@ class RigidDynamics(LeafSystem):
         q, qdot = state(self._state, context, N_Q)
         m, c, n, pm, pc = self._model.controller_terms(q, qdot)
         # N's driven rows are the identity (NᵀB = I, tests/test_model.py), so P = (NᵀB)⁻¹Nᵀ = Nᵀ
-        output.set_value(DynamicsTerms(m, c, n, self._b, n.T, pm, pc))
+        output.set_value(RigidModelTerms(m, c, n, self._b, n.T, pm, pc))

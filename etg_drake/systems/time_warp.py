@@ -35,7 +35,7 @@ from etg_drake.model.tracking import shifted_directions_into
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.systems._ports import storage, value, vector
 from etg_drake.systems.lookahead import LookAhead
-from etg_drake.systems.rigid_model import DynamicsTerms
+from etg_drake.systems.rigid_model import RigidModelTerms
 from etg_drake.systems.warp_control import N_WARP, WarpControl
 
 __all__ = [
@@ -83,7 +83,7 @@ class WarpFeedback(LeafSystem):
         )
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        dyn: DynamicsTerms = value(self._dyn, context)
+        dyn: RigidModelTerms = value(self._dyn, context)
         d, out = vector(self._dirs, context), storage(output)
         # [E⁻¹(v₁ + v_II); E⁻¹v_V] as the ETG's [E⁻¹v₁; E⁻¹v₂]: the first half shifted, the second copied
         shifted_directions_into(d[: 2 * N_Q], dyn.n, vector(self._fb, context), out[: 2 * N_Q])
@@ -108,7 +108,7 @@ class WarpParameters(LeafSystem):
         )
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        dyn: DynamicsTerms = value(self._dyn, context)
+        dyn: RigidModelTerms = value(self._dyn, context)
         qdot = vector(self._state, context)[N_Q:]
         warp_coefficients_into(
             dyn.pm, dyn.pc, vector(self._dirs, context), qdot, self._paper, storage(output)

@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
 from etg_drake.model.trajectory_generator import (
     ErrorTerms,
-    directions_from_terms,
     directions_into,
     scaled_acceleration_into,
 )
-from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.systems._ports import set_vector, storage, value, vector
+from etg_drake.systems._ports import storage, value, vector
 from etg_drake.systems.signals import Directions, size
 
 
@@ -25,11 +22,8 @@ class TrajectoryGenerator(LeafSystem):
     * ``qddot`` (9): q̈' = −E⁻¹(v₁ + v₂) of Eq. (12).
     """
 
-    def __init__(self, target: np.ndarray, robot: RobotParams, controller: ControllerParams) -> None:
+    def __init__(self) -> None:
         super().__init__()
-        self._target = np.asarray(target, dtype=float)
-        self._robot = robot
-        self._controller = controller
         self._terms = self.DeclareAbstractInputPort("terms", AbstractValue.Make(None))
         self._dirs = self.DeclareVectorOutputPort(
             "directions",
@@ -43,10 +37,7 @@ class TrajectoryGenerator(LeafSystem):
 
     def _calc_directions(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)
-        # the block solve writes into the output's own storage; the dense solve where it cannot
-        if not directions_into(terms, storage(output)):
-            x1, x2 = directions_from_terms(terms, self._target, self._robot, self._controller)
-            set_vector(output, np.concatenate([x1, x2]))
+        directions_into(terms, storage(output))  # written into the output's own storage
 
     def _calc_qddot(self, context: Context, output: BasicVector) -> None:
         # −(E⁻¹v₁ + E⁻¹v₂): Eq. (17) at u = 1
