@@ -150,7 +150,8 @@ def write_side_by_side_replay(
     from etg_drake.model import end_effector_position
     from etg_drake.plant.meshcat import add_meshcat_visualizer
     from etg_drake.plant.sdf import render_sdf
-    from etg_drake.plant.youbot import StateMap, add_ground
+    from etg_drake.plant.state_map import StateMap
+    from etg_drake.plant.youbot import add_ground
     from etg_drake.replay import look_at, record_logged_runs
 
     meshcat = meshcat if meshcat is not None else Meshcat()

@@ -16,7 +16,7 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from etg_drake.plant._typing import arr
 from etg_drake.plant.sdf import TIP_FRAME
-from etg_drake.plant.youbot import StateMap
+from etg_drake.plant.state_map import StateMap
 
 FloatArray = NDArray[np.float64]
 

@@ -10,7 +10,6 @@ and the paper's (q, q̇) (Eq. 23) and between τ and the actuation input.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,8 +26,7 @@ from pydrake.multibody.tree import ForceElementIndex, ModelInstanceIndex, Revolu
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from etg_drake._jit import kernel
-from etg_drake.coordinates import GRAVITY, N_CONTROLS, N_Q, PHI1, PHI2, Q1, THETA, X_C, Y_C
+from etg_drake.coordinates import GRAVITY, N_CONTROLS
 from etg_drake.params import RobotParams
 from etg_drake.plant._typing import arr
 from etg_drake.plant.accelerometer import AccelerometerHandles, add_tip_accelerometer
@@ -36,168 +34,15 @@ from etg_drake.plant.friction import CoulombFrictionSystem
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf import (
     ACTUATED_JOINTS,
-    ARM_JOINTS,
-    PLATFORM_BODY,
-    SPRING_JOINTS,
     TIP_BODY,
     TIP_FRAME,
-    WHEEL_JOINTS,
     render_sdf,
 )
+from etg_drake.plant.state_map import StateMap
 
 FloatArray = NDArray[np.float64]
 GROUND_SIZE = 200.0
 GROUND_THICKNESS = 1.0
-
-
-@kernel
-def yaw(w: float, x: float, y: float, z: float) -> float:
-    """Heading θ (rotation about world z) of the unit quaternion w + x i + y j + z k."""
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-def yaw_from_quaternion(wxyz: FloatArray | list[float]) -> float:
-    """:func:`yaw` of a quaternion given as [w, x, y, z]."""
-    w, x, y, z = (float(v) for v in wxyz)
-    return float(yaw(w, x, y, z))
-
-
-@kernel
-def paper_state_into(
-    x: FloatArray, gather: NDArray[np.intp], quat_start: int, theta_ref: float, unwrap: bool, out: FloatArray
-) -> None:
-    """[q; q̇] (18) of Eq. (23) into ``out`` from the plant state ``x``: ``out[i] = x[gather[i]]``,
-    except θ, the :func:`yaw` of the platform's quaternion ``x[quat_start:quat_start + 4]``,
-    wrapped to (−π, π] or, if ``unwrap``, to the branch nearest ``theta_ref``."""
-    for i in range(gather.shape[0]):
-        out[i] = x[gather[i]]
-    qs = quat_start
-    th = yaw(x[qs], x[qs + 1], x[qs + 2], x[qs + 3])
-    if unwrap:
-        th += 2.0 * math.pi * round((theta_ref - th) / (2.0 * math.pi))
-    out[THETA] = th
-
-
-def _quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Hamilton product a ⊗ b of quaternions [w, x, y, z]."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ]
-    )
-
-
-class StateMap:
-    """Maps between the simulated plant's state x = [q_plant; v_plant] and the paper's (q, q̇).
-
-    The platform is a free body whose body frame is the paper's platform
-    frame O_p, so x_c, y_c are its world x, y and θ its yaw; θ̇ is its world
-    angular velocity about z, ẋ_c, ẏ_c its world translational velocity.
-    Wheel and arm coordinates are looked up by joint name; the arm's are the
-    motor-side joints ``q1``…``q4``, i.e. the encoders' angles.  The platform's
-    height, roll, pitch and the spring deflections δ of the elastic joints
-    (``spring_q``: link angle − motor angle) are not part of q.
-    """
-
-    def __init__(self, plant: MultibodyPlant, z_c: float) -> None:
-        self.num_positions = plant.num_positions()
-        self.num_velocities = plant.num_velocities()
-        self.z_c = z_c
-        platform = plant.GetBodyByName(PLATFORM_BODY)
-        self.quat_start = platform.floating_positions_start()
-        self.pos_start = self.quat_start + 4
-        self.w_start = platform.floating_velocities_start_in_v()
-        self.v_start = self.w_start + 3
-        names = (*WHEEL_JOINTS, *ARM_JOINTS)
-        self.joint_q = np.array([plant.GetJointByName(n).position_start() for n in names], dtype=int)
-        self.joint_v = np.array([plant.GetJointByName(n).velocity_start() for n in names], dtype=int)
-        self.paper_joint_idx = np.array([PHI1, PHI2, Q1, Q1 + 1, Q1 + 2, Q1 + 3], dtype=int)
-        # [q; q̇] = x[_gather] except θ (from the quaternion): paper index -> plant state index
-        gather = np.empty(2 * N_Q, dtype=np.intp)
-        gather[[X_C, Y_C, THETA]] = [self.pos_start, self.pos_start + 1, self.quat_start]
-        gather[self.paper_joint_idx] = self.joint_q
-        nq = self.num_positions
-        gather[N_Q + np.array([X_C, Y_C, THETA])] = nq + np.array(
-            [self.v_start, self.v_start + 1, self.w_start + 2]
-        )
-        gather[N_Q + self.paper_joint_idx] = nq + self.joint_v
-        self._gather = gather
-        self.spring_q: dict[str, int] = {}
-        self.spring_v: dict[str, int] = {}
-        for n in SPRING_JOINTS:
-            if plant.HasJointNamed(n) and plant.GetJointByName(n).num_positions() == 1:
-                self.spring_q[n] = plant.GetJointByName(n).position_start()
-                self.spring_v[n] = plant.GetJointByName(n).velocity_start()
-
-    def deflections(self, x: FloatArray) -> FloatArray:
-        """δ (…, 4) of the arm joints from plant states (…, n_x): link angle − motor angle, 0 where welded."""
-        x = np.asarray(x, dtype=np.float64)
-        out = np.zeros((*x.shape[:-1], len(SPRING_JOINTS)))
-        for i, n in enumerate(SPRING_JOINTS):
-            if n in self.spring_q:
-                out[..., i] = x[..., self.spring_q[n]]
-        return out
-
-    @property
-    def wheel_v_indices(self) -> tuple[int, int]:
-        return int(self.joint_v[0]), int(self.joint_v[1])
-
-    def to_paper_state(self, x: FloatArray, theta_ref: float | None = None) -> FloatArray:
-        """[q; q̇] (18) of Eq. (23) from the plant state, with one gather.  θ is wrapped to (−π, π],
-        or to the branch nearest ``theta_ref`` if given."""
-        out = np.empty(2 * N_Q)
-        self.paper_state_into(np.asarray(x, dtype=np.float64), theta_ref, out)
-        return out
-
-    def paper_state_into(self, x: FloatArray, theta_ref: float | None, out: FloatArray) -> None:
-        """:meth:`to_paper_state` into ``out`` (what StateProjection runs every step)."""
-        unwrap = theta_ref is not None
-        paper_state_into(
-            x, self._gather, self.quat_start, 0.0 if theta_ref is None else theta_ref, unwrap, out
-        )
-
-    def to_paper(self, x: FloatArray, theta_ref: float | None = None) -> tuple[FloatArray, FloatArray]:
-        """(q, q̇) of Eq. (23) from the plant state.  θ is wrapped to (−π, π], or
-        to the branch nearest ``theta_ref`` if given."""
-        both = self.to_paper_state(x, theta_ref)
-        return both[:N_Q].copy(), both[N_Q:].copy()
-
-    def from_paper(
-        self, q: FloatArray, qdot: FloatArray, z: float | None = None, x_base: FloatArray | None = None
-    ) -> FloatArray:
-        """Plant state with the platform level at height ``z`` (default z_c) and the
-        springs undeflected, unless ``x_base`` supplies those entries."""
-        q = np.asarray(q, dtype=float)
-        qdot = np.asarray(qdot, dtype=float)
-        nq = self.num_positions
-        if x_base is None:
-            x = np.zeros(nq + self.num_velocities)
-            x[self.pos_start + 2] = self.z_c if z is None else z
-        else:
-            x = np.array(x_base, dtype=float)
-            if z is not None:
-                x[self.pos_start + 2] = z
-        qs = slice(self.quat_start, self.quat_start + 4)
-        if x_base is None:
-            half = 0.5 * q[THETA]
-            x[qs] = [math.cos(half), 0.0, 0.0, math.sin(half)]
-        else:  # keep the base's roll and pitch, turn its heading to θ
-            half = 0.5 * (q[THETA] - yaw_from_quaternion(x[qs]))
-            x[qs] = _quat_multiply(np.array([math.cos(half), 0.0, 0.0, math.sin(half)]), x[qs])
-        x[self.pos_start] = q[X_C]
-        x[self.pos_start + 1] = q[Y_C]
-        x[self.joint_q] = q[self.paper_joint_idx]
-        v = x[nq:]
-        v[self.w_start + 2] = qdot[THETA]
-        v[self.v_start] = qdot[X_C]
-        v[self.v_start + 1] = qdot[Y_C]
-        v[self.joint_v] = qdot[self.paper_joint_idx]
-        return x
 
 
 def actuation_permutation(plant: MultibodyPlant) -> NDArray[np.int64]:

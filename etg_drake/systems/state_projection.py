@@ -5,7 +5,7 @@ from __future__ import annotations
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import N_Q, THETA
-from etg_drake.plant.youbot import StateMap
+from etg_drake.plant.state_map import StateMap
 from etg_drake.systems._ports import SUCCEEDED, discrete_view, set_discrete, storage, vector
 
 
