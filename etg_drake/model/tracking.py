@@ -29,9 +29,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from etg_drake._jit import kernel
+from etg_drake._jit import kernel, kernel_calling
 from etg_drake.coordinates import DRIVEN, N_CONTROLS, N_Q, PHI1
-from etg_drake.model.trajectory_generator import scaled_acceleration_into
+from etg_drake.model import trajectory_scaling
 from etg_drake.params import TrackingParams
 
 FloatArray = NDArray[np.float64]
@@ -68,12 +68,12 @@ def tracking_gains(params: TrackingParams, period: float) -> TrackingGains:
     return TrackingGains(kp, kd, ki, alpha)
 
 
-@kernel
+@kernel_calling(trajectory_scaling)
 def reference_step_into(x_r: FloatArray, directions: FloatArray, u: float, h: float, out: FloatArray) -> None:
     """The reference model one period on, into ``out``: q̈_r = −E⁻¹v₁ − u E⁻¹v₂ (Eq. 17, at x_r,
     from ``directions`` = [E⁻¹v₁; E⁻¹v₂]), semi-implicit Euler.  Compiled by numba."""
     n = x_r.shape[0] // 2
-    scaled_acceleration_into(directions, u, out[n:])  # q̈_r, then q̇_r in its place
+    trajectory_scaling.scaled_acceleration_into(directions, u, out[n:])  # q̈_r, then q̇_r in its place
     for i in range(n):
         out[n + i] = x_r[n + i] + h * out[n + i]
         out[i] = x_r[i] + h * out[n + i]
