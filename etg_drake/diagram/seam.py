@@ -111,8 +111,8 @@ def _add_generator(parts: Parts, state: OutputPort) -> OutputPort:
     parts.generator_state = parts.port("projection", "state_held") if robot else state
     parts.builder.Connect(state, err.GetInputPort("state"))
     parts.builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
-    # e beside the logged q: the robot's is held like q (StateProjection); a reference model's
-    # state is discrete, so its e at the logger's instant is this step's, already computed
+    # e beside the logged q: the robot's is held like q (StateProjection); on a reference model's
+    # discrete state the logger's e is the next step's, which that step reuses from the cache
     parts.logged["error"] = err.GetOutputPort("e_held" if robot else "e")
     return tg.GetOutputPort("directions")
 

@@ -11,7 +11,7 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Even
 from etg_drake.coordinates import N_Q
 from etg_drake.model.trajectory_generator import ErrorModel, ErrorTerms
 from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.systems._ports import set_discrete, set_vector, value, vector
+from etg_drake.systems._ports import SUCCEEDED, set_discrete, set_vector, value, vector
 
 
 class ErrorBlock(LeafSystem):
@@ -59,4 +59,4 @@ class ErrorBlock(LeafSystem):
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         set_discrete(state, self._held, vector(self._e, context))
-        return EventStatus.Succeeded()
+        return SUCCEEDED

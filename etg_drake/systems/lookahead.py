@@ -18,7 +18,7 @@ from etg_drake.model.time_warp import (
 from etg_drake.model.tracking import reference_step
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
-from etg_drake.systems._ports import as_drake, discrete, set_discrete, set_vector, vector
+from etg_drake.systems._ports import SUCCEEDED, as_drake, discrete, set_discrete, set_vector, vector
 from etg_drake.systems.warp_control import N_WARP, _Limits
 
 
@@ -98,4 +98,4 @@ class LookAhead(LeafSystem):
         s[:n] = x_next
         s[n:] = [k, lam_run, sigma0, lam_done, cap, beta_des]
         set_discrete(state, self._state, s)
-        return EventStatus.Succeeded()
+        return SUCCEEDED

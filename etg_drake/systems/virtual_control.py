@@ -21,9 +21,6 @@ VccState = namedview("VccState", ["u", "infeasible_steps"])
 """VCC's discrete state: u of the last step and the count of steps with an empty Eq. (20) set."""
 Selection = namedview("Selection", ["u", "feasible"])
 """VCC's ``selection`` output: this step's u and 1.0 if Eq. (20)'s intersection was non-empty, else 0.0."""
-_U, _FEASIBLE = (Selection.get_fields().index(f) for f in ("u", "feasible"))
-"""Indices of the per-step fields (u is also VccState's first): read and written without a view."""
-assert VccState.get_fields().index("u") == _U
 
 
 class VirtualControlCalculator(LeafSystem):
@@ -60,7 +57,7 @@ class VirtualControlCalculator(LeafSystem):
         self.DeclareStateOutputPort("state", self._state)
 
     def _select(self, context: Context) -> VirtualControl:
-        u_prev = discrete_view(context, self._state_i)[_U]
+        u_prev = VccState(discrete_view(context, self._state_i)).u
         ab, e = vector(self._ab, context), vector(self._e, context)
         u, found = virtual_control_step(
             ab, e, u_prev, self._idx, self._lo, self._hi, self._rho_min, self._rho_max, self._period
@@ -75,11 +72,11 @@ class VirtualControlCalculator(LeafSystem):
 
     def _calc_selection(self, context: Context, output: BasicVector) -> None:
         vc = self._select(context)
-        out = storage(output)
-        out[_U], out[_FEASIBLE] = vc.u, 1.0 if vc.feasible else 0.0
+        out = Selection(storage(output))
+        out.u, out.feasible = vc.u, 1.0 if vc.feasible else 0.0
 
     def _calc_u(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, vector(self._selection, context)[_U])
+        output.SetAtIndex(0, Selection(vector(self._selection, context)).u)
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         sel = Selection(vector(self._selection, context))

@@ -14,7 +14,7 @@ from etg_drake.model.time_warp import N_COEF_ROWS
 from etg_drake.model.virtual_control import growth_coefficient, recover, safety_margins
 from etg_drake.model.warp_control import select_warp, warp_ceiling
 from etg_drake.params import ControllerParams
-from etg_drake.systems._ports import as_drake, discrete, set_discrete, set_vector, vector
+from etg_drake.systems._ports import SUCCEEDED, as_drake, discrete, set_discrete, set_vector, vector
 
 N_WARP = 3
 """The ``warp`` port: [σ, β, σ cap of the look-ahead]."""
@@ -106,7 +106,7 @@ class WarpControl(LeafSystem):
 
     def _hold(self, context: Context, state: DiscreteValues) -> EventStatus:
         set_discrete(state, self._held, vector(self._sel, context)[:N_WARP])
-        return EventStatus.Succeeded()
+        return SUCCEEDED
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         sigma, _, _, feasible, braked = vector(self._sel, context).tolist()
