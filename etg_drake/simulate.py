@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.primitives import ZeroOrderHold
 
 from etg_drake.coordinates import CONTROL_NAMES, N_Q
 from etg_drake.diagram import LOGGED, SOURCES, BuiltDiagram, build_diagram
@@ -105,14 +106,12 @@ def settled_plant_state(scenario: Scenario) -> FloatArray:
 
 
 def _prime_holds(built: BuiltDiagram, context: Any) -> None:
-    """Start the zero-order holds at the controller's output for the initial state (no zero first step)."""
-    dm = built.blocks["dm"]
-    tau0 = vector(dm.GetOutputPort("tau"), dm.GetMyContextFromRoot(context))
-    u_src = built.blocks.get("vcc")
-    u0 = vector(u_src.GetOutputPort("u"), u_src.GetMyContextFromRoot(context)) if u_src else np.ones(1)
-    for name, value in (("tau_hold", tau0), ("u_hold", u0)):
-        hold = built.diagram.GetSubsystemByName(name)
-        hold.GetMyMutableContextFromRoot(context).SetDiscreteState(as_drake(value))
+    """Start every zero-order hold at what it samples in the initial state (no zeros at the first
+    step), in the order the builder added them: the held [q; q̇] first, which the rest reads."""
+    for system in built.diagram.GetSystems():
+        if isinstance(system, ZeroOrderHold):
+            hold_ctx = system.GetMyMutableContextFromRoot(context)
+            hold_ctx.SetDiscreteState(as_drake(vector(system.get_input_port(), hold_ctx)))
 
 
 def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
@@ -127,7 +126,7 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
         sampled[f"{name}_t"] = sampled[f"{derived.source}_t"].copy()
     out = {
         name + suffix: sampled[name + suffix]
-        for name in dict.fromkeys((*LOGGED, *built.loggers))  # LOGGED's order first
+        for name in dict.fromkeys((*LOGGED, *built.loggers, *built.derived))  # LOGGED's order first
         if name in sampled and name not in SOURCES
         for suffix in ("", "_t")
     }

@@ -45,7 +45,7 @@ def main() -> None:
     builder = DiagramBuilder()
     youbot = add_youbot_plant(builder, robot, plant_params)  # the compliant youBot + accelerometer
     blocks = {
-        "projection": StateProjection(youbot.state_map, period),  # plant state -> (q, q̇)
+        "projection": StateProjection(youbot.state_map),  # plant state -> (q, q̇)
         "error": ErrorBlock(target, robot, controller),  # e of Eq. (10)
         "TG": TrajectoryGenerator(),  # Eq. (12), from the error block's terms
         "dynamics": RigidModelBlock(RigidModel(robot, plant_params)),  # M, c, N, B
@@ -59,6 +59,10 @@ def main() -> None:
         system.set_name(name)
     b = blocks
     builder.Connect(youbot.plant.get_state_output_port(), b["projection"].GetInputPort("plant_state"))
+    # the last step's [q; q̇], held, against which the projection keeps the heading θ continuous
+    state_hold = builder.AddSystem(ZeroOrderHold(period, 18))
+    builder.Connect(b["projection"].GetOutputPort("state"), state_hold.get_input_port())
+    builder.Connect(state_hold.get_output_port(), b["projection"].GetInputPort("held"))
     # [q; q̇] feeds the error block and the rigid dynamics (M, c, N at the measured state)
     builder.Connect(b["projection"].GetOutputPort("state"), b["error"].GetInputPort("state"))
     builder.Connect(b["projection"].GetOutputPort("state"), b["dynamics"].GetInputPort("state"))

@@ -27,9 +27,9 @@ def test_derived_logs_equal_the_signals_at_the_final_state(short_run: RunOutcome
     n = log["q"].shape[0]
     for name in LOGGED:
         assert log[name].shape[0] == n and log[f"{name}_t"][-1] == pytest.approx(0.05), name
-    # q, q̇: the projection's held [q; q̇] (the last step's) at the end
-    proj = built.blocks["projection"]
-    held = vector(proj.GetOutputPort("state_held"), proj.GetMyContextFromRoot(ctx))
+    # q, q̇: the held [q; q̇] (the last step's) at the end
+    hold = built.diagram.GetSubsystemByName("state_hold")
+    held = vector(hold.get_output_port(), hold.GetMyContextFromRoot(ctx))
     np.testing.assert_array_equal(np.concatenate([log["q"][-1], log["qdot"][-1]]), held)
     # e: Eq. (10) at that held state (the paper's loop: the error block holds it)
     sc = built.scenario

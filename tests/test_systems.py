@@ -58,7 +58,7 @@ def dyn_terms(rigid: RigidModel) -> RigidModelTerms:
 def test_state_projection_maps_and_unwraps_heading() -> None:
     builder = DiagramBuilder()
     yb = add_youbot_plant(builder, ROBOT, accelerometer=False)
-    proj = StateProjection(yb.state_map, 1e-3)
+    proj = StateProjection(yb.state_map)
     ctx = proj.CreateDefaultContext()
     q = Q.copy()
     q[THETA] = 2 * math.pi + 0.4  # one full turn plus 0.4
@@ -66,15 +66,9 @@ def test_state_projection_maps_and_unwraps_heading() -> None:
     proj.GetInputPort("plant_state").FixValue(ctx, x)
     held = np.zeros(2 * len(Q))
     held[THETA] = 2 * math.pi  # last sampled heading: a turn already made
-    ctx.SetDiscreteState(0, held)
+    proj.GetInputPort("held").FixValue(ctx, held)
     np.testing.assert_allclose(proj.GetOutputPort("state").Eval(ctx), np.concatenate([q, QD]), atol=1e-12)
-    # the update holds this step's [q; q̇] for the loggers
-    updated = proj.EvalUniquePeriodicDiscreteUpdate(ctx)
-    ctx.SetDiscreteState(updated)
-    np.testing.assert_allclose(
-        proj.GetOutputPort("state_held").Eval(ctx), np.concatenate([q, QD]), atol=1e-12
-    )
-    ctx.SetDiscreteState(0, np.zeros(2 * len(Q)))
+    proj.GetInputPort("held").FixValue(ctx, np.zeros(2 * len(Q)))  # no turn made yet
     assert proj.GetOutputPort("state").Eval(ctx)[THETA] == pytest.approx(0.4)
 
 

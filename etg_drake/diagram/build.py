@@ -37,7 +37,7 @@ generator is built); with a tracking reference also
 gears' δ (4), ``tip_true`` the link-side tip (3), next to the encoder-side k(q) of ``q``."""
 
 
-SOURCES = ("state", "plant_state")
+SOURCES = ("state", "plant_state", "feedback")
 """Loggers whose samples only feed ``BuiltDiagram.derived`` (not part of the run's log)."""
 
 
@@ -64,7 +64,8 @@ class BuiltDiagram:
     (reference, tracking with a tracking reference; no error, tg, dp, vcc with ``TrajectoryReference``)."""
     loggers: dict[str, VectorLogSink]
     """One logger per sampled signal: each entry of :data:`LOGGED` not in ``derived``, and the
-    sources of ``derived`` (``state``: the held [q; q̇]; ``plant_state``)."""
+    sources of ``derived`` (``state``: the held [q; q̇]; ``plant_state``; ``feedback``: the tracking
+    loop's held feedback, where there is one)."""
     rigid_model: RigidModel
     derived: dict[str, DerivedLog] = dataclasses.field(default_factory=dict)
     """The entries of :data:`LOGGED` computed after the run from a logger's samples."""
@@ -112,14 +113,17 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         system.set_name(name)
         return system
 
-    proj = add("state_projection", StateProjection(yb.state_map, period))
+    proj = add("state_projection", StateProjection(yb.state_map))
+    state_hold = add("state_hold", ZeroOrderHold(period, 2 * N_Q))  # the held [q; q̇], in C++
     dyn = add("rigid_model", RigidModelBlock(rigid))
     dm = add("DM", DynamicModel())
     blocks: dict[str, LeafSystem] = {"projection": proj, "dynamics": dyn, "dm": dm}
     builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))
+    builder.Connect(proj.GetOutputPort("state"), state_hold.get_input_port())
+    builder.Connect(state_hold.get_output_port(), proj.GetInputPort("held"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
-    parts = Parts(builder, add, blocks, scenario, rigid)
+    parts = Parts(builder, add, blocks, scenario, rigid, state_hold.get_output_port())
     u_port = add_reference(scenario.reference_source, parts)
 
     tau_hold = add("tau_hold", ZeroOrderHold(period, N_CONTROLS))
@@ -131,11 +135,11 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     builder.Connect(to_actuation.get_output_port(), plant_box.GetInputPort("actuation"))
 
     loggers = {
-        "state": LogVectorOutput(proj.GetOutputPort("state_held"), builder, period),
+        "state": LogVectorOutput(state_hold.get_output_port(), builder, period),
         "tau": LogVectorOutput(tau_hold.get_output_port(), builder, period),
         "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
     }
-    for name in ("error", "warp", "reference", "nu_ddot"):  # the order of the logs before the seam
+    for name in ("error", "warp", "reference", "feedback"):  # the order of the logs before the seam
         if name in parts.logged:
             loggers[name] = LogVectorOutput(parts.logged[name], builder, period)
     loggers["plant_state"] = LogVectorOutput(plant_box.GetOutputPort("state"), builder, period)
@@ -146,6 +150,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         "deflection": DerivedLog("plant_state", elastic.deflection),
         "tip_true": DerivedLog("plant_state", elastic.tip),
     }
+    if "feedback" in parts.logged:  # JointTracking's held [ν̈_fb; w; ν_r − ν]: ν̈_fb is logged
+        derived["nu_ddot"] = DerivedLog("feedback", lambda x: x[:, :N_CONTROLS].copy())
     for name, log in loggers.items():
         log.set_name(f"log_{name}")
     assert yb.accelerometer is not None

@@ -13,9 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
-from pydrake.systems.primitives import (
-    ConstantVectorSource,
-)
+from pydrake.systems.primitives import ConstantVectorSource, ZeroOrderHold
 
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.reference import OnlineReference, ReferenceSource, StateFeedback, TrajectoryReference
@@ -50,8 +48,10 @@ class Parts:
     blocks: dict[str, LeafSystem]
     scenario: Scenario
     rigid: RigidModel
+    state_held: OutputPort
+    """The robot's [q; q̇] of the last controller step (the ``state_hold`` of the projection)."""
     logged: dict[str, OutputPort] = dataclasses.field(default_factory=dict)
-    """The signals a variant adds to the loggers (error, reference, nu_ddot, warp), by log name."""
+    """The signals a variant adds to the loggers (error, reference, feedback, warp), by log name."""
     generator_state: OutputPort | None = None
     """See ``BuiltDiagram.generator_state``."""
 
@@ -60,6 +60,13 @@ class Parts:
 
     def connect(self, src: OutputPort, block: str, name: str) -> None:
         self.builder.Connect(src, self.blocks[block].GetInputPort(name))
+
+    def hold(self, name: str, src: OutputPort) -> OutputPort:
+        """``src`` sampled every controller period by a C++ ``ZeroOrderHold`` (for a logger: it reads
+        the step's value, held, instead of re-evaluating ``src`` after the step's update)."""
+        zoh = self.add(name, ZeroOrderHold(self.scenario.controller.period, src.size()))
+        self.builder.Connect(src, zoh.get_input_port())
+        return zoh.get_output_port()
 
 
 def _add_time_warp(parts: Parts, state: OutputPort, nu_ddot: OutputPort | None = None) -> OutputPort:
@@ -97,7 +104,7 @@ def _add_time_warp(parts: Parts, state: OutputPort, nu_ddot: OutputPort | None =
         parts.builder.Connect(src.GetOutputPort(out), dst.GetInputPort(inp))
     for dst in (dp, look, ts):
         parts.builder.Connect(state, dst.GetInputPort("state"))
-    parts.logged["warp"] = vcc.GetOutputPort("warp_held")
+    parts.logged["warp"] = parts.hold("warp_hold", vcc.GetOutputPort("warp"))
     return vcc.GetOutputPort("u")
 
 
@@ -105,15 +112,16 @@ def _add_generator(parts: Parts, state: OutputPort) -> OutputPort:
     """The error block and TG on ``state`` (the robot's or the reference's [q; q̇]); returns directions."""
     sc = parts.scenario
     robot = state is parts.port("projection", "state")
-    err = parts.add("error_e", ErrorBlock(sc.target_array, sc.robot, sc.controller, hold=robot))
+    err = parts.add("error_e", ErrorBlock(sc.target_array, sc.robot, sc.controller))
     tg = parts.add("TG", TrajectoryGenerator())
     parts.blocks.update(error=err, tg=tg)
-    parts.generator_state = parts.port("projection", "state_held") if robot else state
+    parts.generator_state = parts.state_held if robot else state
     parts.builder.Connect(state, err.GetInputPort("state"))
     parts.builder.Connect(err.GetOutputPort("terms"), tg.GetInputPort("terms"))
-    # e beside the logged q: the robot's is held like q (StateProjection); on a reference model's
-    # discrete state the logger's e is the next step's, which that step reuses from the cache
-    parts.logged["error"] = err.GetOutputPort("e_held" if robot else "e")
+    # e beside the logged q: the robot's is held like q; on a reference model's discrete state
+    # the logger's e is the next step's, which that step reuses from the cache
+    e = err.GetOutputPort("e")
+    parts.logged["error"] = parts.hold("e_hold", e) if robot else e
     return tg.GetOutputPort("directions")
 
 
@@ -156,7 +164,7 @@ def _add_tracking(parts: Parts, reference: OutputPort, directions: OutputPort) -
     track = _add_joint_tracking(parts, reference)
     parts.builder.Connect(directions, track.GetInputPort("directions"))
     parts.logged["reference"] = reference
-    parts.logged["nu_ddot"] = track.GetOutputPort("nu_ddot_held")
+    parts.logged["feedback"] = parts.hold("feedback_hold", track.GetOutputPort("feedback"))
     return track.GetOutputPort("directions")
 
 

@@ -119,16 +119,15 @@ def feedback_into(
 
 @kernel
 def integrate_feedback_into(
-    state: FloatArray, feedback: FloatArray, h: float, state_next: FloatArray, held: FloatArray
+    state: FloatArray, feedback: FloatArray, h: float, state_next: FloatArray
 ) -> None:
     """The tracking loop's state one period on, into ``state_next`` = [∫(ν_r − ν) dt; w] (6 + 6)
     from ``state`` and this step's ``feedback`` = [ν̈_fb; w; ν_r − ν] (:func:`feedback_into`):
-    ∫ ← ∫ + h (ν_r − ν), w ← this step's w; and this step's ν̈_fb into ``held``.  Compiled by numba."""
-    n = held.shape[0]
+    ∫ ← ∫ + h (ν_r − ν), w ← this step's w.  Compiled by numba."""
+    n = state.shape[0] // 2
     for j in range(n):
         state_next[j] = state[j] + h * feedback[2 * n + j]
         state_next[n + j] = feedback[n + j]
-        held[j] = feedback[j]
 
 
 @kernel

@@ -17,7 +17,6 @@ from etg_drake.systems._ports import (
     SUCCEEDED,
     discrete_view,
     next_discrete,
-    set_discrete,
     set_vector,
     storage,
     value,
@@ -35,11 +34,10 @@ class JointTracking(LeafSystem):
       the feedback is part of b (Eq. 18) and VCC limits the torque with it;
     * ``nu_ddot`` (6): the feedback acceleration ν̈_fb on (φ₁, φ₂, q₁…q₄);
     * ``feedback`` (18): [ν̈_fb, w, ν_r − ν] (6 each), computed once per step, what the other two
-      outputs and the update read;
-    * ``nu_ddot_held`` (6): the ν̈_fb of the last controller step (discrete state, for the logger).
+      outputs and the update read (and what the diagram logs, held by a C++ ``ZeroOrderHold``).
 
-    State: [∫(ν_r − ν) dt (6), the low-passed velocity error w (6)] and the held ν̈_fb, updated
-    every ``period`` from ``feedback`` (the held ν̈_fb also at initialization).
+    State: [∫(ν_r − ν) dt (6), the low-passed velocity error w (6)], updated every ``period`` from
+    ``feedback``.
     """
 
     def __init__(self, params: TrackingParams, period: float) -> None:
@@ -52,11 +50,8 @@ class JointTracking(LeafSystem):
         self._dirs = self.DeclareVectorInputPort("directions", size(Directions))
         self._state = self.DeclareDiscreteState(2 * N_CONTROLS)
         self._state_i = int(self._state)
-        self._held = self.DeclareDiscreteState(N_CONTROLS)
-        self._held_i = int(self._held)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._hold)
         deps = {self.all_input_ports_ticket(), self.discrete_state_ticket(self._state)}
         self._fb = self.DeclareVectorOutputPort(
             "feedback", size(TrackingFeedback), self._calc_feedback, prerequisites_of_calc=deps
@@ -67,7 +62,6 @@ class JointTracking(LeafSystem):
         self.DeclareVectorOutputPort(
             "directions", size(Directions), self._calc_directions, prerequisites_of_calc=deps
         )
-        self.DeclareStateOutputPort("nu_ddot_held", self._held)
 
     def _calc_feedback(self, context: Context, output: BasicVector) -> None:
         """:data:`TrackingFeedback` of this step (``feedback_into``)."""
@@ -94,16 +88,11 @@ class JointTracking(LeafSystem):
         fb = TrackingFeedback(vector(self._fb, context))
         shifted_directions_into(vector(self._dirs, context), dyn.n, fb.nu_ddot, storage(output))
 
-    def _hold(self, context: Context, state: DiscreteValues) -> EventStatus:
-        set_discrete(state, self._held, TrackingFeedback(vector(self._fb, context)).nu_ddot)
-        return SUCCEEDED
-
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         integrate_feedback_into(
             discrete_view(context, self._state_i),
             vector(self._fb, context),
             self._h,
             next_discrete(state, self._state_i),
-            next_discrete(state, self._held_i),
         )
         return SUCCEEDED

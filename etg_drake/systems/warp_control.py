@@ -33,8 +33,8 @@ class _Limits:
 class WarpControl(LeafSystem):
     """VCC of (TW).  Inputs ``coef`` (24, from DP), ``e`` (9) and ``bound`` (2, [σ cap, β_des] from
     the look-ahead); outputs ``u`` (1; u = σ² for constant ζ, σ for the paper's damping), ``warp``
-    (3) = [σ, β, σ cap], ``warp_held`` (3, the warp of the last step, held for the logger) and
-    ``state`` = [σ of the last step, infeasible-step count, braking-step count].  The step's selection,
+    (3) = [σ, β, σ cap] (what the diagram logs, held by a C++ ``ZeroOrderHold``) and ``state`` =
+    [σ of the last step, infeasible-step count, braking-step count].  The step's selection,
     [σ, β, σ cap, feasible, braked], is computed once (output ``selection``) and read by the others.
 
     Each step: σ_rec by Eqs. (21)–(22) from the last σ (σ plays u's part), capped by the look-ahead, then
@@ -58,8 +58,6 @@ class WarpControl(LeafSystem):
         self._state_i = int(self._state)
         self.DeclarePeriodicDiscreteUpdateEvent(controller.period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
-        self._held = self.DeclareDiscreteState(N_WARP)
-        self.DeclareInitializationDiscreteUpdateEvent(self._hold)
         deps = {self.all_input_ports_ticket(), self.discrete_state_ticket(self._state)}
         self._sel = self.DeclareVectorOutputPort(
             "selection", N_WARP + 2, self._calc_selection, prerequisites_of_calc=deps
@@ -67,7 +65,6 @@ class WarpControl(LeafSystem):
         self._warp = self.DeclareVectorOutputPort("warp", N_WARP, self._calc_warp, prerequisites_of_calc=deps)
         self.DeclareVectorOutputPort("u", 1, self._calc_u, prerequisites_of_calc=deps)
         self.DeclareStateOutputPort("state", self._state)
-        self.DeclareStateOutputPort("warp_held", self._held)
 
     def _select(self, context: Context) -> tuple[Any, float]:
         c = self._c
@@ -104,12 +101,8 @@ class WarpControl(LeafSystem):
         x = float(vector(self._warp, context)[0])
         output.SetAtIndex(0, x if self._paper else x * x)
 
-    def _hold(self, context: Context, state: DiscreteValues) -> EventStatus:
-        set_discrete(state, self._held, vector(self._sel, context)[:N_WARP])
-        return SUCCEEDED
-
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         sigma, _, _, feasible, braked = vector(self._sel, context).tolist()
         old = discrete(context, self._state)
         set_discrete(state, self._state, [sigma, old[1] + (1.0 - feasible), old[2] + braked])
-        return self._hold(context, state)
+        return SUCCEEDED
