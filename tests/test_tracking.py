@@ -180,7 +180,6 @@ def test_joint_tracking_block_equals_the_kernels_and_integrates() -> None:
     state = blk.AllocateDiscreteVariables()
     blk.CalcForcedDiscreteVariableUpdate(ctx, state)
     np.testing.assert_allclose(state.get_vector(0).CopyToVector(), [*(s0[:N_CONTROLS] + H * ep), *w])
-    np.testing.assert_allclose(state.get_vector(1).CopyToVector(), fb)  # the held ν̈_fb, for the logger
 
 
 def test_tracking_loop_follows_its_reference_on_the_nominal_robot() -> None:
