@@ -25,9 +25,16 @@ from pydrake.systems.analysis import Simulator
 
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.rigid_model import RigidModel
-from etg_drake.plant.youbot import build_plant_diagram
+from etg_drake.plant.youbot import YoubotPlant, build_plant_diagram
 
 Q0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -math.pi / 8, math.pi / 8, 0.0])
+
+
+def constant_torques(yb: YoubotPlant) -> np.ndarray:
+    """The torques the plant is driven with: constant wheel torques, the arm's gravity compensation at Q0."""
+    tau = RigidModel(yb.robot).controls(Q0, np.zeros(9), np.zeros(9))
+    tau[:2] = [0.15, 0.05]
+    return tau
 
 
 def plant_wall_per_sim_second(sim_seconds: float) -> float:
@@ -35,9 +42,7 @@ def plant_wall_per_sim_second(sim_seconds: float) -> float:
     ctx = diagram.CreateDefaultContext()
     pc = yb.plant.GetMyMutableContextFromRoot(ctx)
     yb.plant.SetPositionsAndVelocities(pc, yb.from_paper(Q0, np.zeros(9)))
-    tau = RigidModel(yb.robot).controls(Q0, np.zeros(9), np.zeros(9))
-    tau[:2] = [0.15, 0.05]
-    diagram.get_input_port(0).FixValue(ctx, tau)
+    diagram.get_input_port(0).FixValue(ctx, constant_torques(yb))
     sim = Simulator(diagram, ctx)
     sim.Initialize()
     start = time.perf_counter()

@@ -4,57 +4,26 @@ from __future__ import annotations
 
 import collections
 import dataclasses
-import functools
-import inspect
-from collections.abc import Callable
-from typing import Any
+from collections.abc import Callable, Iterator
 
 import numpy as np
 import pytest
-from pydrake.systems.framework import LeafSystem
+from calc_counts import counted_calls
 from pydrake.trajectories import PiecewisePolynomial
 
-import etg_drake.plant.elastic_log
-import etg_drake.systems
-import etg_drake.systems.time_warp
 from etg_drake.params import ControllerParams
 from etg_drake.reference import TrajectoryReference
 from etg_drake.scenario import Scenario, paper_scenario
 from etg_drake.simulate import run
 
 DURATION = 0.1
-WORK = ("_calc", "_update", "_hold", "_select")
-"""Prefixes of the block methods that do a step's work (the calcs, the updates and what they call)."""
-
-
-def block_classes() -> set[type]:
-    modules = (etg_drake.systems, etg_drake.systems.time_warp, etg_drake.plant.elastic_log)
-    return {
-        obj
-        for mod in modules
-        for obj in vars(mod).values()
-        if inspect.isclass(obj) and issubclass(obj, LeafSystem) and obj.__module__.startswith("etg_drake")
-    }
 
 
 @pytest.fixture
-def counts(monkeypatch: pytest.MonkeyPatch) -> collections.Counter[str]:
+def counts() -> Iterator[collections.Counter[str]]:
     """Calls of every work method of every block by ``Class.method`` (patched before the build)."""
-    counter: collections.Counter[str] = collections.Counter()
-
-    def counted(fn: Callable[..., Any], key: str) -> Callable[..., Any]:
-        @functools.wraps(fn)
-        def wrapper(*args: Any, **kwargs: Any) -> Any:
-            counter[key] += 1
-            return fn(*args, **kwargs)
-
-        return wrapper
-
-    for cls in block_classes():
-        for name, fn in list(vars(cls).items()):
-            if callable(fn) and name.startswith(WORK):
-                monkeypatch.setattr(cls, name, counted(fn, f"{cls.__name__}.{name}"))
-    return counter
+    with counted_calls() as counter:
+        yield counter
 
 
 def offline() -> Scenario:
