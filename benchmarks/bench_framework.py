@@ -1,9 +1,10 @@
 """What one Python block costs in the closed loop: pydrake's price per callback, with no work in it.
 
-For each round, interleaved in one process so that the machine's drift hits all alike:
-* the plant alone (``bench_plant.plant_wall_per_sim_second``, the denominator of
-  ``bench_closed_loop.py``'s ratio: constant wheel torques, gravity-compensating arm torques,
-  accelerometer logged);
+Each round simulates three loops side by side, advanced in turn by 50 ms chunks (a run's chunk,
+the order rotated at each chunk) so that the machine's drift hits all three alike:
+* the plant alone (``bench_plant.plant_alone``, the plant of ``plant_wall_per_sim_second``, the
+  denominator of ``bench_closed_loop.py``'s ratio: constant wheel torques, gravity-compensating
+  arm torques fixed on its input, accelerometer logged);
 * the same plant and torques through a path that depends on the plant's state, C++ only: the
   state through a ``MatrixGain`` of zeros, added (``Adder``) to a ``ConstantVectorSource`` of
   the torques, into the plant's input;
@@ -11,8 +12,8 @@ For each round, interleaved in one process so that the machine's drift hits all 
   plant (each calc copies its 6-vector input to its output), so the chain is recomputed at every
   plant step (its first input depends on the state) and the plant does the same physics (the
   zeros add nothing: the final state is checked equal to the C++ path's);
-* the same chain alone, evaluated warm in a tight loop (``FixValue`` on its input, ``Eval`` of its
-  output, less the loop with ``FixValue`` only).
+and then, in the same round, the same chain alone, evaluated warm in a tight loop (``FixValue`` on
+its input, ``Eval`` of its output, less the loop with ``FixValue`` only).
 
 Then it counts the Python callbacks per step of the paper ETG run (``paper_scenario("etg")``,
 tracking, through :func:`etg_drake.simulate.run`): the calls of the blocks' ``_calc*``,
@@ -32,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import statistics
 import sys
 import time
@@ -42,7 +44,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # tests/
 
 import numpy as np
 from _reference import reference_ns
-from bench_plant import Q0, constant_torques, plant_wall_per_sim_second
+from bench_plant import check_accelerometer_log, constant_torques, plant_alone, simulator_at_q0
 from calc_counts import CALLBACKS, counted_calls
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, Context, DiagramBuilder, LeafSystem, OutputPort
@@ -50,9 +52,9 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, MatrixGain
 
 from etg_drake.coordinates import N_CONTROLS
 from etg_drake.plant.params import PlantParams
-from etg_drake.plant.youbot import build_plant_diagram
+from etg_drake.plant.youbot import YoubotPlant, build_plant_diagram
 from etg_drake.scenario import paper_scenario
-from etg_drake.simulate import run
+from etg_drake.simulate import CHUNK_S, run
 
 COUNT_SECONDS = (0.1, 0.3)
 """The two ETG runs whose difference in callbacks gives the callbacks per step."""
@@ -86,9 +88,29 @@ def add_chain(builder: DiagramBuilder, upstream: OutputPort | None, blocks: int)
     return chain
 
 
-def plant_with_chain(blocks: int, sim_seconds: float) -> tuple[float, np.ndarray, int, float]:
-    """(wall s per simulated s, final plant state, calls of the chain, plant step) of the plant
-    driven through the C++ state path and ``blocks`` Python blocks."""
+@dataclasses.dataclass
+class Loop:
+    """A simulated loop being timed: its simulator, its robot, its Python blocks (none for the C++ ones)."""
+
+    sim: Simulator
+    yb: YoubotPlant
+    chain: list[Copy]
+    wall: float = 0.0
+
+    def final_state(self) -> np.ndarray:
+        pc = self.yb.plant.GetMyContextFromRoot(self.sim.get_context())
+        return np.asarray(self.yb.plant.GetPositionsAndVelocities(pc))
+
+
+def plant_alone_loop() -> Loop:
+    """``bench_plant``'s plant alone (the denominator of ``bench_closed_loop.py``'s ratio)."""
+    sim, yb = plant_alone()
+    return Loop(sim, yb, [])
+
+
+def plant_with_chain(blocks: int) -> Loop:
+    """The plant at Q0 driven with ``constant_torques`` through the C++ state path (the plant state
+    through a MatrixGain of zeros, added to the torques) and then ``blocks`` Python blocks."""
     builder = DiagramBuilder()
     plant_diagram, yb = build_plant_diagram(params=PlantParams(), accelerometer=True)
     builder.AddSystem(plant_diagram)
@@ -103,19 +125,22 @@ def plant_with_chain(blocks: int, sim_seconds: float) -> tuple[float, np.ndarray
     tail = chain[-1].get_output_port() if chain else adder.get_output_port()
     builder.Connect(tail, plant_diagram.GetInputPort("tau"))
     diagram = builder.Build()
-    ctx = diagram.CreateDefaultContext()
-    pc = yb.plant.GetMyMutableContextFromRoot(ctx)
-    yb.plant.SetPositionsAndVelocities(pc, yb.from_paper(Q0, np.zeros(9)))
-    sim = Simulator(diagram, ctx)
-    sim.Initialize()
-    start = time.perf_counter()
-    sim.AdvanceTo(sim_seconds)
-    wall = time.perf_counter() - start
-    assert yb.accelerometer is not None
-    n_log = yb.accelerometer.logger.FindLog(ctx).num_samples()
-    assert n_log >= sim_seconds * 1000, n_log
-    x = np.asarray(yb.plant.GetPositionsAndVelocities(pc))
-    return wall / sim_seconds, x, sum(c.calls for c in chain), yb.plant.time_step()
+    return Loop(simulator_at_q0(diagram, yb), yb, chain)
+
+
+def advance_interleaved(loops: list[Loop], sim_seconds: float) -> None:
+    """Advance every loop to ``sim_seconds`` in chunks of ``CHUNK_S`` (a run's chunk), one loop after
+    the other, the order rotated at each chunk; each loop's ``wall`` sums its own chunks."""
+    for loop in loops:
+        loop.sim.Initialize()
+    chunks = max(1, round(sim_seconds / CHUNK_S))
+    for k in range(1, chunks + 1):
+        for loop in loops[k % len(loops) :] + loops[: k % len(loops)]:
+            start = time.perf_counter()
+            loop.sim.AdvanceTo(k * sim_seconds / chunks)
+            loop.wall += time.perf_counter() - start
+    for loop in loops:
+        check_accelerometer_log(loop.sim, loop.yb)
 
 
 def warm_chain_us(blocks: int, evals: int) -> float:
@@ -173,24 +198,28 @@ def main() -> None:
         parser.error("--rounds, --blocks and --evals must be >= 1 and --sim-seconds > 0")
 
     callbacks, by_method = etg_callbacks_per_step()  # also loads the compiled kernels
-    for blocks in (0, args.blocks):
-        plant_with_chain(blocks, 0.1)  # load the model files before timing
+    advance_interleaved([plant_alone_loop(), plant_with_chain(0), plant_with_chain(args.blocks)], 0.1)
     walls: dict[str, list[float]] = {"plant": [], "path": [], "chain": []}
     in_loop: list[float] = []
     warm: list[float] = []
     step = 0.0
     print(f"reference loop before: {reference_ns():.0f} ns/iteration")
     for _ in range(args.rounds):
-        walls["plant"].append(plant_wall_per_sim_second(args.sim_seconds))
-        wall_path, x_path, _, step = plant_with_chain(0, args.sim_seconds)
-        wall_chain, x_chain, calls, step = plant_with_chain(args.blocks, args.sim_seconds)
-        if not np.array_equal(x_path, x_chain):
+        loops = {
+            "plant": plant_alone_loop(),
+            "path": plant_with_chain(0),
+            "chain": plant_with_chain(args.blocks),
+        }
+        advance_interleaved(list(loops.values()), args.sim_seconds)
+        step = loops["plant"].yb.plant.time_step()
+        if not np.array_equal(loops["path"].final_state(), loops["chain"].final_state()):
             raise RuntimeError("the chain changed the plant's motion")
+        calls = sum(block.calls for block in loops["chain"].chain)
         if calls != args.blocks * round(args.sim_seconds / step):
             raise RuntimeError(f"the chain's blocks computed {calls} times, not once per step")
-        walls["path"].append(wall_path)
-        walls["chain"].append(wall_chain)
-        in_loop.append((wall_chain - wall_path) * step * 1e6 / args.blocks)
+        for name, loop in loops.items():
+            walls[name].append(loop.wall / args.sim_seconds)
+        in_loop.append((walls["chain"][-1] - walls["path"][-1]) * step * 1e6 / args.blocks)
         warm.append(warm_chain_us(args.blocks, args.evals))
     print(f"reference loop after: {reference_ns():.0f} ns/iteration")
 

@@ -22,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram
 
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.rigid_model import RigidModel
@@ -37,20 +38,37 @@ def constant_torques(yb: YoubotPlant) -> np.ndarray:
     return tau
 
 
-def plant_wall_per_sim_second(sim_seconds: float) -> float:
-    diagram, yb = build_plant_diagram(params=PlantParams(), accelerometer=True)
-    ctx = diagram.CreateDefaultContext()
-    pc = yb.plant.GetMyMutableContextFromRoot(ctx)
+def simulator_at_q0(diagram: Diagram, yb: YoubotPlant) -> Simulator:
+    """A simulator of ``diagram`` (which holds ``yb``) with the robot at rest at Q0, not yet initialized."""
+    sim = Simulator(diagram)
+    pc = yb.plant.GetMyMutableContextFromRoot(sim.get_mutable_context())
     yb.plant.SetPositionsAndVelocities(pc, yb.from_paper(Q0, np.zeros(9)))
-    diagram.get_input_port(0).FixValue(ctx, constant_torques(yb))
-    sim = Simulator(diagram, ctx)
+    return sim
+
+
+def check_accelerometer_log(sim: Simulator, yb: YoubotPlant) -> None:
+    """The accelerometer logged every 1 ms step of the simulation so far."""
+    assert yb.accelerometer is not None
+    ctx = sim.get_context()
+    n_log = yb.accelerometer.logger.FindLog(ctx).num_samples()
+    assert n_log >= round(ctx.get_time() * 1000), n_log
+
+
+def plant_alone() -> tuple[Simulator, YoubotPlant]:
+    """The plant alone at Q0, ``constant_torques`` fixed on its input."""
+    diagram, yb = build_plant_diagram(params=PlantParams(), accelerometer=True)
+    sim = simulator_at_q0(diagram, yb)
+    diagram.get_input_port(0).FixValue(sim.get_mutable_context(), constant_torques(yb))
+    return sim, yb
+
+
+def plant_wall_per_sim_second(sim_seconds: float) -> float:
+    sim, yb = plant_alone()
     sim.Initialize()
     start = time.perf_counter()
     sim.AdvanceTo(sim_seconds)
     wall = time.perf_counter() - start
-    assert yb.accelerometer is not None
-    n_log = yb.accelerometer.logger.FindLog(ctx).num_samples()
-    assert n_log >= sim_seconds * 1000, n_log
+    check_accelerometer_log(sim, yb)
     return wall / sim_seconds
 
 
