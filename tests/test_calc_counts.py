@@ -8,13 +8,14 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 import pytest
-from calc_counts import counted_calls
+from calc_counts import CALLBACKS, counted_calls
 from pydrake.trajectories import PiecewisePolynomial
 
 from etg_drake.params import ControllerParams
 from etg_drake.reference import TrajectoryReference
 from etg_drake.scenario import Scenario, paper_scenario
 from etg_drake.simulate import run
+from etg_drake.systems import DynamicModel, VirtualControlCalculator
 
 DURATION = 0.1
 
@@ -57,3 +58,13 @@ def test_no_block_computes_more_than_once_per_step(name: str, counts: collection
     # t = 0 and the logger's sample at the end time (a time-dependent source there)
     over = {key: n for key, n in counts.items() if n > steps + 2}
     assert not over, f"more than once per step over {steps} steps: {over}"
+
+
+def test_the_counting_patches_inside_its_block_only() -> None:
+    calc, select = DynamicModel._calc, VirtualControlCalculator._select
+    with counted_calls(CALLBACKS):  # what benchmarks/bench_framework.py counts: Drake's callbacks
+        assert DynamicModel._calc is not calc
+        assert VirtualControlCalculator._select is select  # called from a calc, not by Drake
+    with counted_calls():
+        assert VirtualControlCalculator._select is not select
+    assert (DynamicModel._calc, VirtualControlCalculator._select) == (calc, select)
