@@ -237,6 +237,29 @@ def test_error_of_eq10_is_the_same_on_both_paths(ctrl: ControllerParams) -> None
 
 
 @pytest.mark.parametrize("ctrl", [CTRL, OTHER_SPLIT], ids=["default-split", "other-split"])
+def test_v2_parts_are_eq12s_stabilizing_terms_and_sum_to_v2(ctrl: ControllerParams) -> None:
+    """v₂ = v_V + v_P + v_II with v_V = [Λ_V ė_I; 0], v_P = [Λ_P e_I; 0], v_II = [0; Λ_II A q̇] (ė_I from
+    the dense E), on both the per-step path and the dense one: what the time-warped generator reads."""
+    from etg_drake.model.trajectory_generator import ErrorModel
+
+    model = ErrorModel(TARGET, ROBOT, ctrl)
+    lp, lv, lii = ctrl.lambda_p, ctrl.lambda_v, ctrl.lambda_ii
+    for q, qd in random_states(4, seed=5):
+        dense = generator_terms(q, qd, TARGET, ROBOT, ctrl)
+        e, zero3, zero6 = dense.error, np.zeros(3), np.zeros(6)
+        expected = np.array(
+            [
+                [*(lv * (dense.E[:6] @ qd)), *zero3],
+                [*(lp * e[:6]), *zero3],
+                [*zero6, *(lii * e[6:])],
+            ]
+        )
+        for parts, v2 in ((dense.v2_parts, dense.v2), (model(np.concatenate([q, qd])).v2_parts, dense.v2)):
+            np.testing.assert_allclose(parts, expected, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(parts.sum(axis=0), v2, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("ctrl", [CTRL, OTHER_SPLIT], ids=["default-split", "other-split"])
 def test_error_model_terms_equal_the_dense_assembly_of_eqs10_to_12(ctrl: ControllerParams) -> None:
     """The error block's per-step path (constants prepared once, tg_terms_into, the compiled
     assembly) gives the e, v₁ and v₂ that generator_terms assembles densely."""

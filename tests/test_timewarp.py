@@ -148,7 +148,7 @@ def test_directions_at_unit_scale_are_the_tg_and_the_error_dynamics_keep_zeta() 
     for _ in range(5):
         q, qdot = random_state(rng)
         target = np.array(PAPER_TARGET)
-        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL), CTRL)
+        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL))
         np.testing.assert_allclose(
             warped_acceleration(d, qdot, 1.0, 0.0),
             tg_acceleration(q, qdot, target, ROBOT, CTRL),
@@ -166,7 +166,7 @@ def test_directions_at_unit_scale_are_the_tg_and_the_error_dynamics_keep_zeta() 
         )
         np.testing.assert_allclose(eddot[6:], (beta - lii) * edot[6:], rtol=1e-8, atol=1e-8)
         # the dense path (another split's solve, LU of E) gives the same directions
-        dense = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL)._replace(raw=None, dense=gt), CTRL)
+        dense = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL)._replace(raw=None, dense=gt))
         np.testing.assert_allclose(dense, d, rtol=1e-8, atol=1e-8)
 
 
@@ -193,7 +193,7 @@ def test_no_overshoot_of_the_task_error_in_the_ideal_model_under_constant_scalin
     sigma, dt, duration = 0.5, 0.01, 16.0
 
     def acc(q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL), CTRL)
+        d = warp_directions(error_terms(q, qdot, target, ROBOT, CTRL))
         return warped_acceleration(d, qdot, sigma, 0.0)
 
     run = simulate_ideal(
@@ -247,11 +247,11 @@ def test_the_other_kernels_compiled_and_interpreted_agree() -> None:
     from etg_drake.model.time_warp import warp_rhs_into, warped_acceleration_into
 
     rng = np.random.default_rng(11)
-    rhs, e = rng.normal(size=(2, N_Q)), rng.normal(size=N_Q)
+    rhs, parts = rng.normal(size=(2, N_Q)), rng.normal(size=(3, N_Q))
     pm, pc = rng.normal(size=(N_CONTROLS, N_Q)), rng.normal(size=N_CONTROLS)
     d, qdot = rng.normal(size=3 * N_Q), rng.normal(size=N_Q)
     for k, args in (
-        (warp_rhs_into, (rhs, e, 1.75, 1.0)),
+        (warp_rhs_into, (rhs, parts)),
         (warp_coefficients_into, (pm, pc, d, qdot, False)),
         (warped_acceleration_into, (d, qdot, 0.7, -0.3, False)),
     ):

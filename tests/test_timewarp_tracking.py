@@ -101,7 +101,7 @@ def test_the_warp_closes_on_the_reference_model_and_the_feedback_is_in_the_torqu
     x_meas = out("projection", "state")
     assert not np.allclose(x_meas, x_r)
     tgt, robot, ctrl = sc.target_array, sc.robot, sc.controller
-    raw = warp_directions(ErrorModel(tgt, robot, ctrl)(x_r), ctrl)
+    raw = warp_directions(ErrorModel(tgt, robot, ctrl)(x_r))
     np.testing.assert_allclose(out("warp_directions", "directions"), raw, rtol=1e-9, atol=1e-12)
     dyn: RigidModelTerms = (
         b["dynamics"].GetOutputPort("dynamics").Eval(b["dynamics"].GetMyContextFromRoot(ctx))

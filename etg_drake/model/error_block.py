@@ -44,6 +44,29 @@ class GeneratorTerms(NamedTuple):
     """v₁(q, q̇), shape (9,)."""
     v2: FloatArray
     """v₂(q, q̇), shape (9,)."""
+    v2_parts: FloatArray
+    """v₂'s parts [v_V; v_P; v_II] (3, 9), what :func:`stabilizing_parts_into` writes."""
+
+
+@kernel
+def stabilizing_parts_into(
+    e_rate: FloatArray, e: FloatArray, lp: float, lv: float, lii: float, parts: FloatArray, v2: FloatArray
+) -> None:
+    """v₂ of Eq. (12) into ``v2`` and its three parts into ``parts`` (3 × 9): v_V = [Λ_V ė_I; 0],
+    v_P = [Λ_P e_I; 0] and v_II = [0; Λ_II e_II], v₂ = v_V + v_P + v_II, from ė_I = (∂e_I/∂q) q̇
+    (``e_rate``, 6) and e (Eq. 10).  The time-warped generator reads the parts.  Compiled by numba."""
+    n_i = e_rate.shape[0]
+    for i in range(e.shape[0]):
+        if i < n_i:
+            parts[0, i] = lv * e_rate[i]
+            parts[1, i] = lp * e[i]
+            parts[2, i] = 0.0
+            v2[i] = parts[0, i] + parts[1, i]
+        else:
+            parts[0, i] = 0.0
+            parts[1, i] = 0.0
+            parts[2, i] = lii * e[i]
+            v2[i] = parts[2, i]
 
 
 def generator_terms(
@@ -66,14 +89,11 @@ def generator_terms(
     e_mat[6:9] = a_mat
     err_i = np.concatenate([np.asarray(out[0:3]) - np.asarray(target, dtype=float), tt.value])
     v1 = np.concatenate([out[18:21], tt.second, a_rate])
-    v2 = np.concatenate(
-        [
-            controller.lambda_v * (e_mat[0:6] @ qdot) + controller.lambda_p * err_i,
-            controller.lambda_ii * a_qdot,
-        ]
-    )
     error = np.concatenate([err_i, a_qdot])
-    return GeneratorTerms(error, e_mat, v1, v2)
+    v2, parts = np.empty(N_Q), np.empty((3, N_Q))
+    c = controller
+    stabilizing_parts_into(e_mat[0:6] @ qdot, error, c.lambda_p, c.lambda_v, c.lambda_ii, parts, v2)
+    return GeneratorTerms(error, e_mat, v1, v2, parts)
 
 
 class ErrorTerms(NamedTuple):
@@ -92,6 +112,8 @@ class ErrorTerms(NamedTuple):
     raw: FloatArray | None
     rhs: FloatArray
     """[v₁; v₂] of Eq. (12), (2, 9)."""
+    v2_parts: FloatArray
+    """v₂'s parts [v_V; v_P; v_II] (3, 9) (:func:`stabilizing_parts_into`)."""
     platform: tuple[float, float, float]
     dense: GeneratorTerms | None
 
@@ -128,7 +150,7 @@ class ErrorModel:
         if not self.default_split:
             dense = generator_terms(q, qdot, self.target, self.robot, self.controller)
             rhs = np.vstack([dense.v1, dense.v2])
-            return ErrorTerms(dense.error, q, qdot, None, rhs, (0.0, 0.0, 0.0), dense)
+            return ErrorTerms(dense.error, q, qdot, None, rhs, dense.v2_parts, (0.0, 0.0, 0.0), dense)
         raw = np.empty(N_GENERATED)
         try:
             _kernels.tg_terms_into(x, self.constants, raw)
@@ -137,10 +159,11 @@ class ErrorModel:
         c, s, w = platform_factors(float(x[THETA]), self.robot)
         e = np.empty(N_Q)
         rhs = np.empty((2, N_Q))
+        parts = np.empty((3, N_Q))
         pfaffian_products_into(c, s, w, qdot, e[6:], rhs[0, 6:])  # e_II = A q̇, (d/dt A) q̇ of v₁
         lp, lv, lii = self.gains
-        assemble_error(raw, qdot, self.target, lp, lv, lii, e, rhs)
-        return ErrorTerms(e, q, qdot, raw, rhs, (c, s, w), None)
+        assemble_error(raw, qdot, self.target, lp, lv, lii, e, rhs, parts)
+        return ErrorTerms(e, q, qdot, raw, rhs, parts, (c, s, w), None)
 
 
 @kernel
@@ -153,8 +176,10 @@ def assemble_error(
     lii: float,
     e: FloatArray,
     rhs: FloatArray,
+    parts: FloatArray,
 ) -> None:
-    """e of Eq. (10) into ``e`` and [v₁; v₂] of Eq. (12) into ``rhs`` (2 × 9), from the generated terms.
+    """e of Eq. (10) into ``e``, [v₁; v₂] of Eq. (12) into ``rhs`` (2 × 9) and v₂'s parts into ``parts``
+    (3 × 9, :func:`stabilizing_parts_into`), from the generated terms.
 
     ``raw`` is ``tg_terms_into``' output: k, the J columns θ, q₁…q₄, D²k[q̇,q̇], T,
     ∂T/∂q₁…q₄ and D²T[q̇,q̇].  The constraint rows come from
@@ -176,21 +201,15 @@ def assemble_error(
     rhs[0, 3] = raw[36]
     rhs[0, 4] = raw[37]
     rhs[0, 5] = raw[38]
-    # v₂ = [Λ_V ė_I + Λ_P e_I; Λ_II A q̇]
-    rhs[1, 0] = (
-        lv * (xd + raw[3] * thd + raw[4] * a1d + raw[5] * a2d + raw[6] * a3d + raw[7] * a4d) + lp * e[0]
-    )
-    rhs[1, 1] = (
-        lv * (yd + raw[8] * thd + raw[9] * a1d + raw[10] * a2d + raw[11] * a3d + raw[12] * a4d) + lp * e[1]
-    )
-    rhs[1, 2] = lv * (raw[15] * a2d + raw[16] * a3d + raw[17] * a4d) + lp * e[2]
+    # ė_I = (∂e_I/∂q) q̇, then v₂ = [Λ_V ė_I + Λ_P e_I; Λ_II A q̇]
+    e_rate = np.empty(6)
+    e_rate[0] = xd + raw[3] * thd + raw[4] * a1d + raw[5] * a2d + raw[6] * a3d + raw[7] * a4d
+    e_rate[1] = yd + raw[8] * thd + raw[9] * a1d + raw[10] * a2d + raw[11] * a3d + raw[12] * a4d
+    e_rate[2] = raw[15] * a2d + raw[16] * a3d + raw[17] * a4d
     for i in range(3):
         row = 24 + 4 * i
-        rate = raw[row] * a1d + raw[row + 1] * a2d + raw[row + 2] * a3d + raw[row + 3] * a4d
-        rhs[1, 3 + i] = lv * rate + lp * e[3 + i]
-    rhs[1, 6] = lii * e[6]
-    rhs[1, 7] = lii * e[7]
-    rhs[1, 8] = lii * e[8]
+        e_rate[3 + i] = raw[row] * a1d + raw[row + 1] * a2d + raw[row + 2] * a3d + raw[row + 3] * a4d
+    stabilizing_parts_into(e_rate, e, lp, lv, lii, parts, rhs[1])
 
 
 def error(

@@ -50,7 +50,6 @@ from etg_drake.coordinates import N_CONSTRAINTS, N_Q
 from etg_drake.model import dynamic_parameters, trajectory_scaling
 from etg_drake.model.error_block import ErrorTerms
 from etg_drake.model.trajectory_generator import solve_into
-from etg_drake.params import ControllerParams
 
 FloatArray = NDArray[np.float64]
 
@@ -63,37 +62,28 @@ N_COEF_ROWS = 4
 
 
 @kernel
-def warp_rhs_into(rhs: FloatArray, e: FloatArray, lambda_p: float, lambda_ii: float, out: FloatArray) -> None:
-    """[v₁ + v_II; v_V; v_P] (3 × 9) of (TW) into ``out`` from the TG's [v₁; v₂] (Eq. 12) and e (Eq. 10).
-
-    v_P = [Λ_P e_I; 0] and v_II = [0; Λ_II e_II] are read off e; v_V = v₂ − v_P − v_II.  Compiled by numba.
-    """
-    n = e.shape[0]
-    n_i = n - 3  # the rows of e_I; the last three are A q̇
-    for i in range(n):
-        if i < n_i:
-            vp = lambda_p * e[i]
-            out[0, i] = rhs[0, i]
-            out[1, i] = rhs[1, i] - vp
-            out[2, i] = vp
-        else:
-            out[0, i] = rhs[0, i] + lambda_ii * e[i]
-            out[1, i] = 0.0
-            out[2, i] = 0.0
+def warp_rhs_into(rhs: FloatArray, v2_parts: FloatArray, out: FloatArray) -> None:
+    """[v₁ + v_II; v_V; v_P] (3 × 9) of (TW) into ``out`` from the TG's [v₁; v₂] (Eq. 12) and v₂'s
+    parts [v_V; v_P; v_II] (the error block's, :func:`~etg_drake.model.error_block.stabilizing_parts_into`).
+    Compiled by numba."""
+    for i in range(rhs.shape[1]):
+        out[0, i] = rhs[0, i] + v2_parts[2, i]
+        out[1, i] = v2_parts[0, i]
+        out[2, i] = v2_parts[1, i]
 
 
-def warp_directions_into(terms: ErrorTerms, controller: ControllerParams, out: FloatArray) -> None:
+def warp_directions_into(terms: ErrorTerms, out: FloatArray) -> None:
     """[E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P] (27) of (TW) into ``out`` from the error block's terms, by
     TG's one solve of Eq. (12) (:func:`~etg_drake.model.trajectory_generator.solve_into`)."""
     rhs3 = np.empty((3, N_Q))
-    warp_rhs_into(terms.rhs, terms.error, controller.lambda_p, controller.lambda_ii, rhs3)
+    warp_rhs_into(terms.rhs, terms.v2_parts, rhs3)
     solve_into(terms, rhs3, out)
 
 
-def warp_directions(terms: ErrorTerms, controller: ControllerParams) -> FloatArray:
+def warp_directions(terms: ErrorTerms) -> FloatArray:
     """:func:`warp_directions_into` as a new array (27)."""
     out = np.empty(N_DIRECTIONS)
-    warp_directions_into(terms, controller, out)
+    warp_directions_into(terms, out)
     return out
 
 

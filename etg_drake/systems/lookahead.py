@@ -43,7 +43,6 @@ class LookAhead(LeafSystem):
         super().__init__()
         tw = controller.time_warp
         self._model = ErrorModel(target, robot, controller)
-        self._c = controller
         self._rigid, self._lim = rigid, _Limits(controller)
         self._k_max, self._h, self._paper = tw.lookahead_steps(), tw.lookahead_step_s, tw.paper_damping
         self._fraction, self._brake_time, self._x_max = (
@@ -67,7 +66,7 @@ class LookAhead(LeafSystem):
     def predict(self, x_p: np.ndarray, sigma: float) -> tuple[np.ndarray, float]:
         """One predicted step from x_p at the scale σ: (the next x_p, the speed bound λ at x_p)."""
         q, qdot = x_p[:N_Q], x_p[N_Q:]
-        d = warp_directions(self._model(x_p), self._c)
+        d = warp_directions(self._model(x_p))
         _, _, _, pm, pc = self._rigid.controller_terms(q, qdot)
         coef = np.empty(N_COEF_ROWS * N_CONTROLS)
         warp_coefficients_into(pm, pc, d, qdot, self._paper, coef)

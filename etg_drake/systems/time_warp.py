@@ -18,7 +18,6 @@ block is :mod:`etg_drake.systems.warp_control`, the look-ahead's :mod:`etg_drake
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
@@ -32,7 +31,6 @@ from etg_drake.model.time_warp import (
     warped_acceleration_into,
 )
 from etg_drake.model.tracking import shifted_directions_into
-from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.systems._ports import storage, value, vector
 from etg_drake.systems.lookahead import LookAhead
 from etg_drake.systems.rigid_model import RigidModelTerms
@@ -53,9 +51,8 @@ class WarpDirections(LeafSystem):
     """Input ``terms`` (from the error block); output ``directions`` (27) = [E⁻¹(v₁ + v_II); E⁻¹v_V;
     E⁻¹v_P] of (TW) (:func:`~etg_drake.model.time_warp.warp_directions`)."""
 
-    def __init__(self, target: np.ndarray, robot: RobotParams, controller: ControllerParams) -> None:
+    def __init__(self) -> None:
         super().__init__()
-        self._controller = controller  # (target and robot are in the error block's terms)
         self._terms = self.DeclareAbstractInputPort("terms", AbstractValue.Make(None))
         self.DeclareVectorOutputPort(
             "directions", N_DIRECTIONS, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()}
@@ -63,7 +60,7 @@ class WarpDirections(LeafSystem):
 
     def _calc(self, context: Context, output: BasicVector) -> None:
         terms: ErrorTerms = value(self._terms, context)
-        warp_directions_into(terms, self._controller, storage(output))
+        warp_directions_into(terms, storage(output))
 
 
 class WarpFeedback(LeafSystem):
