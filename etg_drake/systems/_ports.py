@@ -25,8 +25,9 @@ def state(port: Any, context: Any, n: int) -> tuple[NDArray[np.float64], NDArray
 
 
 def value(port: Any, context: Any) -> Any:
-    """The value of an abstract port."""
-    return port.Eval(context)
+    """The value of an abstract port (``EvalAbstract`` then ``get_value``: what ``Eval`` does for an
+    abstract port, without its dispatch on the port's type, which costs more; docs/controller.md)."""
+    return port.EvalAbstract(context).get_value()
 
 
 def storage(output: Any) -> NDArray[np.float64]:
@@ -60,7 +61,7 @@ def set_discrete(state: Any, index: Any, x: ArrayLike) -> None:
 def next_discrete(state: Any, index: int) -> NDArray[np.float64]:
     """The writable view of discrete-state group ``index`` in an update's output ``state`` (it
     starts as the current value; a kernel writes the next one into it)."""
-    x: NDArray[np.float64] = state.get_mutable_vector(index).get_mutable_value()
+    x: NDArray[np.float64] = state.get_mutable_value(index)  # one binding call, not two
     return x
 
 
