@@ -226,7 +226,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         require("ruckig")
     except MissingExtraError as err:
         raise _BadInput(str(err)) from None
-    from etg_drake.compare.experiment import GENERATORS, parse_modes, run_compare, table
+    from etg_drake.compare.experiment import GENERATORS, run_compare
+    from etg_drake.compare.planning import parse_modes
+    from etg_drake.compare.rows import table
 
     only = [n.strip() for n in args.only.split(",")] if args.only else list(GENERATORS)
     bad = [n for n in only if n not in GENERATORS]

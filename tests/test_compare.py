@@ -13,7 +13,8 @@ import pytest
 from readme_tables import masked, number_problems
 
 from etg_drake.cli import main
-from etg_drake.compare.experiment import OFFLINE, ONLINE, shaping_modes
+from etg_drake.compare.experiment import OFFLINE, ONLINE
+from etg_drake.compare.planning import shaping_modes
 
 ROOT = Path(__file__).resolve().parents[1]
 

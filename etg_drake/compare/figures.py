@@ -99,7 +99,7 @@ def time_series_figure(
     """Per generator, the wheel torques with the limits and margins, and the tip acceleration's
     10–20 Hz band (X, Y, Z, gravity removed), the residual window [task time, + 1 s] shaded;
     ``rows_task`` maps each name to its task time."""
-    from etg_drake.compare.experiment import tip_band
+    from etg_drake.compare.runs import tip_band
 
     names = [n for n in logs if not n.startswith("jerk_sweep_")]
     fig = Figure(figsize=(11.0, 1.9 * max(1, len(names)) + 0.6), layout="constrained")

@@ -1,0 +1,177 @@
+"""``etg-drake compare``'s closed-loop runs, in worker processes, and the figures it adds to metrics.
+
+:func:`run_task` runs one generator (an offline one as the scenario's ``TrajectoryReference``) and adds
+the τ rate, the residual 10–20 Hz band after the task time (:func:`tip_band`, a zero-phase
+Butterworth) and the controller's compute per step to its ``metrics.json``; :func:`run_all` runs the
+tasks on a pool of processes, and says how every one ended on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from etg_drake.compare.planning import SampledTrajectory
+from etg_drake.scenario import Scenario
+
+FloatArray = NDArray[np.float64]
+
+BAND_ORDER = 4
+"""Order of the Butterworth band-pass of :func:`tip_band` (zero phase: applied twice)."""
+
+
+@dataclasses.dataclass
+class RunTask:
+    name: str
+    scenario: Scenario
+    trajectory: SampledTrajectory | None
+    duration: float
+    out_dir: Path
+
+
+def controller_step_time(built: Any, context: Any, n: int = 200) -> float:
+    """Mean wall time of one evaluation of the controller's output τ (DM's port) at the run's last
+    state, s.  Each time the whole diagram's discrete state is re-set to its value (the held robot
+    state, the reference model's, the integrators'), so that every block of the τ chain — the
+    generator on the reference model included — is recomputed; the update events are not counted."""
+    xd = context.get_discrete_state().Clone()
+    dm = built.blocks["dm"]
+    dctx = dm.GetMyContextFromRoot(context)
+    port = dm.GetOutputPort("tau")
+    port.Eval(dctx)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        context.SetDiscreteState(xd)
+        port.Eval(dctx)
+    return (time.perf_counter() - t0) / n
+
+
+def run_task(task: RunTask) -> dict[str, Any]:
+    """One closed-loop run: its metrics (with the log's τ rate and the controller's compute per step)."""
+    from etg_drake.io import write_json_atomic
+    from etg_drake.simulate import run, write_outputs
+
+    sc = dataclasses.replace(task.scenario, duration=task.duration)
+    if task.trajectory is not None:
+        from etg_drake.reference import TrajectoryReference
+
+        sc = dataclasses.replace(sc, reference=TrajectoryReference(trajectory=task.trajectory.piecewise()))
+    outcome = run(sc)
+    outcome.log["generator"] = np.asarray(task.name)
+    metrics = write_outputs(outcome, task.out_dir)
+    metrics["generator"] = task.name
+    metrics.update(tau_rate_figures(outcome.log))
+    from etg_drake.metrics import RESIDUAL_WINDOW_S
+
+    metrics["residual_band_rms"] = residual_band_rms(
+        outcome.log, metrics.get("task_time_s"), RESIDUAL_WINDOW_S
+    )
+    metrics["controller_step_s"] = controller_step_time(
+        outcome.built, outcome.simulator.get_mutable_context()
+    )
+    write_json_atomic(task.out_dir / "metrics.json", metrics)
+    return {"metrics": metrics, "log": outcome.log}
+
+
+def tip_band(log: dict[str, Any]) -> tuple[FloatArray, FloatArray]:
+    """(t, a_band): the 10–20 Hz band (X, Y, Z) of the gravity-removed tip acceleration by a
+    4th-order Butterworth band-pass run forwards and backwards (zero phase) over the whole record.
+
+    Not the FFT mask of :func:`etg_drake.analysis.band_pass` (the metrics' band RMS): that one is
+    exact for an RMS over a whole record, but its brick-wall response rings like 1/t, so a large
+    transient (the TG's start, 1.2 m/s² in the band) leaks seconds away into a 1 s window after the
+    task time; the Butterworth's impulse response dies out within ≈ 0.3 s (docs/compare.md)."""
+    from scipy.signal import butter, sosfiltfilt
+
+    from etg_drake.analysis import VIBRATION_BAND_HZ, gravity_removed, uniform_samples
+    from etg_drake.metrics import link4_pitch, signal
+
+    ta, acc = signal(log, "accel", 3)
+    if ta.size < 64:
+        return np.zeros(0), np.zeros((0, 3))
+    pitch = link4_pitch(log, ta)
+    tu, xu, dt = uniform_samples(ta, gravity_removed(acc, ta, pitch=pitch))
+    sos = butter(BAND_ORDER, VIBRATION_BAND_HZ, btype="bandpass", fs=1.0 / dt, output="sos")
+    return tu, np.asarray(sosfiltfilt(sos, xu, axis=0), dtype=float)
+
+
+def residual_band_rms(log: dict[str, Any], t_task: Any, window: float) -> list[float] | None:
+    """RMS per axis of :func:`tip_band` over [t_task, t_task + window], m/s² (None if not reached or the
+    record is too short).  Filtered over the whole record and then windowed, unlike the metrics'
+    ``residual_band_accel_rms`` (FFT band inside the window, whose two ends the FFT wraps onto each
+    other: harmless when the robot rests at the task time, dominant when it still brakes then, as
+    every offline motion does; docs/compare.md)."""
+    if not isinstance(t_task, float) or not math.isfinite(t_task):
+        return None
+    t, band = tip_band(log)
+    if t.size == 0 or t[-1] < t_task + window:
+        return None
+    w = (t >= t_task) & (t <= t_task + window)
+    return [float(v) for v in np.sqrt(np.mean(band[w] ** 2, axis=0))]
+
+
+def tau_rate_figures(log: dict[str, Any]) -> dict[str, Any]:
+    """Peak and RMS of the limited wheel torques' rate dτ/dt from the logged τ (per step), N·m/s."""
+    from etg_drake.metrics import limited_controls, signal
+
+    t, tau = signal(log, "tau")
+    if t.size < 2:
+        return {"tau_rate_peak": None, "tau_rate_rms": None}
+    index, *_ = limited_controls(log)
+    rate = np.diff(tau[:, index], axis=0) / np.diff(t)[:, None]
+    return {"tau_rate_peak": float(np.max(np.abs(rate))), "tau_rate_rms": float(np.sqrt(np.mean(rate**2)))}
+
+
+def _failed(name: str, status: str, detail: str) -> dict[str, Any]:
+    return {"metrics": {"status": status, "status_detail": detail, "generator": name}, "log": {}}
+
+
+def run_all(tasks: Sequence[RunTask], jobs: int, log: Callable[[str], None]) -> dict[str, dict[str, Any]]:
+    """Run the tasks on ``jobs`` worker processes (1: in this process); results by name.
+
+    On Ctrl-C the runs under way end as ``interrupted`` when the signal reaches them inside the
+    simulation (``simulate.run`` catches it and still writes their logs and metrics); a worker still
+    starting up is lost, and every run without a result gets an ``interrupted`` row, so that
+    compare.json still says how every generator ended."""
+    results: dict[str, dict[str, Any]] = {}
+    if jobs <= 1:
+        for task in tasks:
+            t0 = time.perf_counter()
+            results[task.name] = run_task(task)
+            log(f"{task.name}: {results[task.name]['metrics']['status']}, {time.perf_counter() - t0:.1f} s")
+            if results[task.name]["metrics"]["status"] == "interrupted":
+                break
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        t0 = time.perf_counter()
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+        futures = {pool.submit(run_task, task): task.name for task in tasks}
+        try:
+            for fut in as_completed(futures):
+                name = futures[fut]
+                try:
+                    results[name] = fut.result()
+                except Exception as err:  # a crashed worker: the row says so
+                    results[name] = _failed(name, "error", f"{type(err).__name__}: {err}")
+                log(f"{name}: {results[name]['metrics']['status']} (at {time.perf_counter() - t0:.1f} s)")
+        except KeyboardInterrupt:
+            log("interrupted: the runs under way stop, the others are not started")
+            pool.shutdown(wait=True, cancel_futures=True)
+            for fut, name in futures.items():
+                if name not in results and fut.done() and not fut.cancelled() and fut.exception() is None:
+                    results[name] = fut.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    for task in tasks:
+        if task.name not in results:
+            results[task.name] = _failed(task.name, "interrupted", "not run: interrupted before it started")
+    return results
