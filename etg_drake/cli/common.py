@@ -1,0 +1,17 @@
+"""What the ``etg-drake`` subcommands share: the bad-input error (exit 2) and the ``--out`` check."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class _BadInput(Exception):
+    pass
+
+
+def _prepare_out_dir(path: Path, overwrite: bool) -> Path:
+    """An output directory that does not hold an earlier run (unless ``overwrite``)."""
+    if path.exists() and any(path.iterdir()) and not overwrite:
+        raise _BadInput(f"--out: {path} already holds files; choose another directory or pass --overwrite")
+    path.mkdir(parents=True, exist_ok=True)
+    return path

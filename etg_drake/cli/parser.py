@@ -1,0 +1,203 @@
+"""The ``etg-drake`` argument parser: every subcommand, its options and help, and its handler."""
+
+from __future__ import annotations
+
+import argparse
+
+from etg_drake.cli.inspection import _cmd_diagram, _cmd_ideal, _cmd_modes
+from etg_drake.cli.runs import _cmd_compare, _cmd_paper, _cmd_simulate, _cmd_sweep
+from etg_drake.params import GENERATORS
+
+
+def _add_realtime_rate(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--realtime-rate",
+        type=float,
+        metavar="R",
+        help="with --meshcat: simulated seconds per wall-clock second (default 1; 0 = as fast as possible)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="etg-drake",
+        description=(
+            "Extended trajectory generator (Pajak 2021) for a nonholonomic mobile manipulator "
+            "as a Drake systems diagram."
+        ),
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    ideal = sub.add_parser(
+        "ideal",
+        help="integrate the TG (Eq. 12) on the ideal model, no dynamics, and print the task figures",
+        description="Integrate Eq. (12) from q0 of Section 5.2 to p_f; print the task figures.",
+    )
+    ideal.add_argument("--robot", metavar="YAML", help="RobotParams overrides (Table 1 by default)")
+    ideal.add_argument("--controller", metavar="YAML", help="ControllerParams overrides (Table 1 by default)")
+    ideal.add_argument("--duration", type=float, default=12.0, help="simulated time in s (default 12)")
+    ideal.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    ideal.set_defaults(func=_cmd_ideal)
+
+    simulate = sub.add_parser(
+        "simulate",
+        help="run a scenario's diagram (controller + simulated youBot) and write metrics.json and log.npz",
+        description=(
+            "Run the closed loop of Figs. 1-2 on the compliant youBot for a YAML scenario "
+            "(keys q0, target, generator, duration, tolerance_m, robot, controller, plant; all optional). "
+            "Exit status 0 when the task is done, 1 when the run ended otherwise, 2 for bad input."
+        ),
+    )
+    simulate.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
+    simulate.add_argument(
+        "--generator",
+        choices=GENERATORS,
+        help="override the scenario's generator (etg_timewarp: the time-warped ETG, not in the paper)",
+    )
+    simulate.add_argument(
+        "--out", metavar="DIR", help="output directory (default out/<scenario>-<generator>)"
+    )
+    simulate.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="serve the live Meshcat view: paced while it runs, then its recording until Ctrl-C",
+    )
+    _add_realtime_rate(simulate)
+    simulate.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    simulate.set_defaults(func=_cmd_simulate)
+
+    paper = sub.add_parser(
+        "paper",
+        help="reproduce Section 5.3: TG vs ETG, elastic and welded; figures, metrics, replay.html",
+        description=(
+            "Run the paper's experiment (Section 5.2) with TG and ETG on the elastic youBot and on it with "
+            "the gears welded, and write per-run metrics.json and log.npz, summary.json/summary.md (the "
+            "results, elastic against welded, and the paper against these runs), the PNG figures of "
+            "Figs. 5-9 and replay.html (offline Meshcat recording of the two elastic runs) into --out. "
+            "Headless by default."
+        ),
+    )
+    paper.add_argument(
+        "--out", metavar="DIR", default="out/paper", help="output directory (default out/paper)"
+    )
+    paper.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="also serve the live Meshcat view: paced while it runs, then both runs' recording until Ctrl-C",
+    )
+    _add_realtime_rate(paper)
+    paper.add_argument(
+        "--variants",
+        action="store_true",
+        help="also run the paper's open readings (r, u(0)) and print their table",
+    )
+    paper.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    paper.set_defaults(func=_cmd_paper)
+
+    sweep = sub.add_parser(
+        "sweep",
+        help="run many scenarios (a grid, a zip, random draws) in parallel on Dask; results.csv, summary",
+        description=(
+            "Run every scenario of SWEEP.yaml (a base scenario and axes: lists, grids and random draws of "
+            "any scenario field; see docs/sweep.md) as Dask tasks, on a LocalCluster of worker processes on "
+            "127.0.0.1 or on a cluster by --scheduler. Writes runs/<id>/metrics.json (and log.npz with "
+            "--save-logs) as runs finish, then results.csv, summary.md/summary.json and figures into --out. "
+            "Ctrl-C stops cleanly; --resume runs only what is missing. Needs the 'sweep' extra."
+        ),
+    )
+    sweep.add_argument(
+        "sweep", metavar="SWEEP.yaml", nargs="?", help="the sweep file (examples/sweeps/*.yaml)"
+    )
+    sweep.add_argument("--out", metavar="DIR", help="output directory (default out/sweep-<name>)")
+    sweep.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    sweep.add_argument(
+        "--scheduler", metavar="ADDRESS", help="connect to a running Dask scheduler (tcp://host:8786)"
+    )
+    sweep.add_argument("--resume", action="store_true", help="finish an earlier sweep in --out")
+    sweep.add_argument(
+        "--random",
+        type=int,
+        metavar="N",
+        help="built-in random suite: N point-to-point tasks, each with tg and etg (or N draws of the file)",
+    )
+    sweep.add_argument("--seed", type=int, default=0, help="seed of the random draws (default 0)")
+    sweep.add_argument("--save-logs", action="store_true", help="also keep every run's log.npz")
+    sweep.set_defaults(func=_cmd_sweep)
+
+    diagram = sub.add_parser(
+        "diagram",
+        help="draw the controller-and-plant diagram (Figs. 1-2) as Drake does, with Graphviz: SVG or PNG",
+        description=(
+            "Build a scenario's diagram (default: the paper's, ETG) and write Drake's GetGraphvizString "
+            "rendered by Graphviz's dot (apt-get install -y graphviz); .dot writes the DOT text itself."
+        ),
+    )
+    diagram.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario (default: paper's)"
+    )
+    diagram.add_argument("--generator", choices=GENERATORS, help="override the scenario's generator")
+    diagram.add_argument(
+        "--out", metavar="FILE", help="FILE.svg, FILE.png or FILE.dot (default out/diagram_<generator>.svg)"
+    )
+    diagram.add_argument(
+        "--depth",
+        type=int,
+        default=1,
+        help="nesting depth drawn (default 1: the plant as one box; 2 opens it; 0: one box for all)",
+    )
+    diagram.set_defaults(func=_cmd_diagram)
+
+    modes = sub.add_parser(
+        "modes",
+        help="identify the closed loop's vibration modes (tip pulse, decay fit) against the linearisation",
+        description=(
+            "Rest under the scenario's generator with the target at the own tip, apply a tip force pulse, "
+            "fit the free decay of the tip acceleration per axis (matrix pencil) and compare with the "
+            "eigenvalues of the linearised closed loop. Prints a table; writes modes.json and modes.png."
+        ),
+    )
+    modes.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: defaults)"
+    )
+    modes.add_argument("--generator", choices=GENERATORS, help="override the scenario's generator")
+    modes.add_argument(
+        "--out", metavar="DIR", default="out/modes", help="output directory (default out/modes)"
+    )
+    modes.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    modes.set_defaults(func=_cmd_modes)
+
+    compare = sub.add_parser(
+        "compare",
+        help="the TG and ETG against time-optimal, jerk-limited and shaped motion on the same elastic plant",
+        description=(
+            "Retime the TG's own path (from the ideal model) time-optimally (TOPP-RA), jerk-limited "
+            "(Ruckig) and input-shaped (ZVD, EI from the identified modes) under the wheel-torque "
+            "margins, track each with the joint-level loop on the elastic plant, run TG, ETG and "
+            "etg_timewarp as simulate does, and write compare.json, compare.md, pareto.png, "
+            "time_series.png and replay.html. Needs the compare extra: pip install 'etg-drake[compare]'."
+        ),
+    )
+    compare.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: the paper's)"
+    )
+    compare.add_argument(
+        "--out", metavar="DIR", default="out/compare", help="output directory (default out/compare)"
+    )
+    compare.add_argument(
+        "--only",
+        metavar="NAME,...",
+        help=(
+            "run only these: tg, etg, etg_timewarp, time_optimal, jerk_limited, jerk_sweep, shaped, shaped_ei"
+        ),
+    )
+    compare.add_argument(
+        "--modes",
+        metavar="F:ZETA,...",
+        help="shape with these modes (Hz:damping ratio) instead of identifying them as etg-drake modes does",
+    )
+    compare.add_argument(
+        "--jobs", type=int, default=2, help="closed-loop runs in parallel worker processes (default 2)"
+    )
+    compare.add_argument("--no-replay", action="store_true", help="do not write replay.html")
+    compare.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
+    compare.set_defaults(func=_cmd_compare)
+    return parser

@@ -1,0 +1,187 @@
+"""``etg-drake simulate``, ``paper``, ``sweep`` and ``compare``: runs on the plant, written into ``--out``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from etg_drake.cli.common import _BadInput, _prepare_out_dir
+
+
+def _start_meshcat():  # type: ignore[no-untyped-def]
+    from pydrake.geometry import StartMeshcat
+
+    meshcat = StartMeshcat()
+    print(f"Meshcat is serving the live view at {meshcat.web_url()}", flush=True)
+    return meshcat
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from etg_drake.live import LiveRecording, realtime_rate, serve_until_stopped
+    from etg_drake.scenario import load_scenario
+    from etg_drake.simulate import StopRequest, run, stop_on_signals, terminal_progress, write_outputs
+
+    rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
+    scenario = load_scenario(filename=args.scenario)
+    if args.generator:
+        scenario.generator = args.generator
+        scenario.validate()
+    out = _prepare_out_dir(
+        Path(args.out or f"out/{Path(args.scenario).stem}-{scenario.generator}"), args.overwrite
+    )
+    meshcat = _start_meshcat() if args.meshcat else None
+    live = LiveRecording(meshcat) if meshcat is not None else None
+    with stop_on_signals(StopRequest()) as stop:
+        outcome = run(
+            scenario,
+            meshcat=meshcat,
+            stop=stop,
+            progress=terminal_progress(scenario.generator),
+            before_start=live.before_start if live else None,
+            realtime_rate=rate,
+        )
+        metrics = write_outputs(outcome, out)
+    print(_summary_line(metrics))
+    print(f"wrote {out / 'metrics.json'} and {out / 'log.npz'}")
+    if live is not None and meshcat is not None and outcome.status != "interrupted":
+        with stop_on_signals(StopRequest()) as early:  # Ctrl-C while publishing: no serving, no traceback
+            live.publish(outcome)
+        if not early.requested:
+            serve_until_stopped(meshcat)  # Ctrl-C here ends the viewing, not the run: the status stands
+    return 0 if metrics["status"] == "ok" else 1
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from etg_drake.simulate import StopRequest, stop_on_signals
+    from etg_drake.sweep import MissingExtraError, SweepDirError, require_distributed, run_sweep
+    from etg_drake.sweep_spec import expand_runs, load_sweep, random_suite
+
+    try:
+        require_distributed()
+    except MissingExtraError as err:
+        raise _BadInput(str(err)) from None
+    if args.workers < 1:
+        raise _BadInput(f"--workers: must be >= 1, got {args.workers}")
+    if args.sweep is None and args.random is None:
+        raise _BadInput("give SWEEP.yaml, or --random N for the built-in random suite")
+    if args.random is not None and args.random < 1:
+        raise _BadInput(f"--random: must be >= 1, got {args.random}")
+    if args.sweep is not None:
+        spec = load_sweep(filename=args.sweep)
+        if args.random is not None:
+            if spec.random is None:
+                raise _BadInput(f"--random: {args.sweep} has no random: section to draw")
+            spec.random.n, spec.random.seed = args.random, args.seed
+        name = Path(args.sweep).stem
+    else:
+        spec = random_suite(args.random, args.seed)
+        name = f"random-{args.random}-seed{args.seed}"
+    spec.save_logs = spec.save_logs or args.save_logs
+    runs = expand_runs(spec)
+    out = Path(args.out or f"out/sweep-{name}")
+    with stop_on_signals(StopRequest()) as stop:
+        try:
+            report = run_sweep(
+                runs,
+                out,
+                save_logs=spec.save_logs,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                stop=stop,
+            )
+        except SweepDirError as err:
+            raise _BadInput(str(err)) from None
+    print((out / "summary.md").read_text(), end="")
+    print(
+        f"{report.n_done} runs done here, {report.n_skipped} already complete, {report.n_failed} failed, "
+        f"{report.wall_s:.1f} s; wrote {out / 'results.csv'}, {out / 'summary.md'}, {out / 'summary.json'}"
+    )
+    if report.interrupted:
+        print(f"interrupted: finish with  etg-drake sweep ... --out {out} --resume", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from etg_drake.live import realtime_rate, serve_until_stopped
+    from etg_drake.paper import run_paper, run_variants, summary_markdown, variants_table
+    from etg_drake.simulate import StopRequest, stop_on_signals
+
+    rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
+    out = _prepare_out_dir(Path(args.out), args.overwrite)
+    meshcat = _start_meshcat() if args.meshcat else None
+    with stop_on_signals(StopRequest()) as stop:
+        result = run_paper(out, meshcat=meshcat, stop=stop, realtime_rate=rate)
+        for name in result.metrics:
+            print(_summary_line(result.metrics[name], label=name))
+        if result.status != "interrupted":
+            print()
+            print(summary_markdown(result.summary), end="")
+        if args.variants and result.status != "interrupted":
+            print("\nReadings of the paper (etg-drake paper --variants):")
+            rows = run_variants(
+                out / "variants", stop=stop, progress=lambda n: print(f"  running {n} ...", flush=True)
+            )
+            print(variants_table(rows))
+    print(f"\nwrote {len(result.files)} files into {out} in {result.summary['wall_time_s']:.1f} s")
+    if meshcat is not None and (out / "replay.html") in result.files:
+        serve_until_stopped(meshcat, what="both runs' recording (TG in front, ETG beside it)")
+    return 0 if result.status == "ok" else 1
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from etg_drake.compare import MissingExtraError, require
+    from etg_drake.scenario import load_scenario
+
+    try:
+        require("toppra")
+        require("ruckig")
+    except MissingExtraError as err:
+        raise _BadInput(str(err)) from None
+    from etg_drake.compare.experiment import GENERATORS, run_compare
+    from etg_drake.compare.planning import parse_modes
+    from etg_drake.compare.rows import table
+
+    only = [n.strip() for n in args.only.split(",")] if args.only else list(GENERATORS)
+    bad = [n for n in only if n not in GENERATORS]
+    if bad or not only:
+        raise _BadInput(
+            f"--only: unknown generator {', '.join(bad) or '(none)'}; allowed: {', '.join(GENERATORS)}"
+        )
+    modes = None
+    if args.modes:
+        try:
+            modes = parse_modes(args.modes)
+        except ValueError as err:
+            raise _BadInput(
+                f"--modes: {err} (expected F:ZETA,F:ZETA,..., e.g. 13.44:0.114,16.75:0.101)"
+            ) from None
+    if args.jobs < 1:
+        raise _BadInput(f"--jobs: must be >= 1, got {args.jobs}")
+    scenario = load_scenario(filename=args.scenario) if args.scenario else load_scenario(data="{}")
+    out = _prepare_out_dir(Path(args.out), args.overwrite)
+    result = run_compare(
+        scenario, out, only=only, modes=modes, jobs=args.jobs, replay=not args.no_replay,
+        log=lambda m: print(m, flush=True),
+    )  # fmt: skip
+    print()
+    print(table(result.rows))
+    parts = ", ".join(f"{k} {v:.1f} s" for k, v in result.timings_s.items())
+    print(f"\nwrote {len(result.files)} files into {out}; {parts}")
+    return 0 if result.status == "ok" else 1
+
+
+def _summary_line(m: dict[str, Any], label: str | None = None) -> str:
+    tt = m.get("task_time_s")
+    task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
+    peak = m.get("tau_peak") or [float("nan")] * 2
+    detail = f" ({m['status_detail']})" if m.get("status_detail") else ""
+    return (
+        f"{label or m['generator']}: status {m['status']}{detail}; task time {task}; "
+        f"final error {m['final_position_error_m']:.2e} m; "
+        f"wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
+        f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
+    )
