@@ -4,14 +4,16 @@ On this 2-core machine the speed drifts by ±20 % from minute to minute (the ref
 ``_reference.py`` moves between ≈ 60 and 200 ns), so two ``bench_closed_loop.py`` runs one after
 the other cannot resolve a 10 % change.  This benchmark loads both versions into one process —
 the revision ``--before`` extracted by ``git archive`` into a cache folder, its package renamed
-``etg_before`` — and advances three simulators in turn by 50 ms chunks, the order rotated each
-chunk (as ``bench_framework.py`` does): the scenario's closed loop before, the same after, and the
-plant alone of ``bench_plant.py``.  Each loop pays what ``simulate.run`` pays: the chunked
+``etg_before`` in its import statements — and advances three simulators in turn by 50 ms
+chunks, the order rotated each chunk (``bench_plant.advance_in_turn``, as in
+``bench_framework.py``): the scenario's closed loop before, the same after, and the plant alone
+of ``bench_plant.py``.  Each loop pays what ``simulate.run`` pays: the chunked
 ``AdvanceTo``, the cond(E) check after each chunk and collecting the log at the end.
 
 Prints per round the µs of wall time per 1 ms step of each and, last, the medians, the change and
-each version's ratio to the plant alone.  The first use of a revision compiles its numba kernels
-(a minute or two; kept in the cache folder for the next use).
+each version's ratio to the plant alone.  It stops if either version's rigid model misses its
+generated kernel (the comparison would be void).  The first use of a revision compiles its numba
+kernels (a minute or two; kept in ``~/.cache/etg-drake/before/`` for the next use).
 
 Run: python benchmarks/bench_before_after.py --before REV [--generator etg] [--rounds 5] [--sim-seconds 1.5]
 """
@@ -38,18 +40,26 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 from _reference import reference_ns
-from bench_plant import plant_alone
+from bench_plant import advance_in_turn, plant_alone
 from pydrake.systems.analysis import Simulator
 
 from etg_drake.params import GENERATORS
+from etg_drake.simulate import CHUNK_S
 
 ROOT = Path(__file__).resolve().parents[1]
 BEFORE = "etg_before"
-CHUNK_S = 0.05
+
+
+REWRITE = re.compile(r"^(\s*)(from|import)(\s+)etg_drake\b", re.MULTILINE)
+"""What is renamed in the old sources: the import statements only.  String literals stay as they
+were: the SDF text the rigid model's fingerprint hashes names ``etg_drake`` (renaming it there made
+the old revision miss its generated kernel and run the slow MultibodyPlant path)."""
+REWRITE_VERSION = 2  # part of the cache folder's name: a changed rule never reuses an old folder
 
 
 def extract(rev: str) -> Path:
-    """The revision's ``etg_drake`` (renamed :data:`BEFORE`) and ``models`` in a cache folder; its path."""
+    """The revision's ``etg_drake`` (renamed :data:`BEFORE`, :data:`REWRITE`) and ``models`` in a
+    per-user cache folder (written in a temporary folder, then renamed into place); its path."""
     sha = subprocess.run(
         ["git", "-C", str(ROOT), "rev-parse", "--verify", f"{rev}^{{commit}}"],
         capture_output=True,
@@ -58,20 +68,25 @@ def extract(rev: str) -> Path:
     )
     if sha.returncode != 0:
         raise SystemExit(f"--before: {rev!r} is not a revision of {ROOT}: {sha.stderr.strip()}")
-    folder = Path(tempfile.gettempdir()) / f"etg_before_{sha.stdout.strip()[:12]}"
-    if (folder / BEFORE / "__init__.py").exists():
+    commit = sha.stdout.strip()
+    cache = Path.home() / ".cache" / "etg-drake" / "before"
+    folder = cache / f"{commit[:12]}-rewrite{REWRITE_VERSION}"
+    if folder.is_dir():
         return folder
+    cache.mkdir(parents=True, exist_ok=True)
     archive = subprocess.run(
-        ["git", "-C", str(ROOT), "archive", "--format=tar", sha.stdout.strip(), "etg_drake", "models"],
+        ["git", "-C", str(ROOT), "archive", "--format=tar", commit, "etg_drake", "models"],
         capture_output=True,
         check=True,
     ).stdout
+    work = Path(tempfile.mkdtemp(dir=cache))
     safe: dict[str, Any] = {"filter": "data"} if hasattr(tarfile, "data_filter") else {}  # 3.11.4+
     with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
-        tar.extractall(folder, **safe)
-    (folder / "etg_drake").rename(folder / BEFORE)
-    for path in (folder / BEFORE).rglob("*.py"):
-        path.write_text(re.sub(r"\betg_drake\b", BEFORE, path.read_text()))
+        tar.extractall(work, **safe)
+    (work / "etg_drake").rename(work / BEFORE)
+    for path in (work / BEFORE).rglob("*.py"):
+        path.write_text(REWRITE.sub(rf"\1\2\3{BEFORE}", path.read_text()))
+    work.rename(folder)  # in one step: an interrupted extraction leaves no half-rewritten folder
     return folder
 
 
@@ -105,24 +120,33 @@ def one_round(generator: str, duration: float) -> dict[str, float]:
         "after": prepared("etg_drake", generator, duration),
         "plant": (plant_sim, lambda: None, None),
     }
-    wall = dict.fromkeys(loops, 0.0)
-    names = list(loops)
-    t, k = 0.0, 0
-    while t < duration - 1e-12:
-        t = min(duration, t + CHUNK_S)
-        for name in names[k % 3 :] + names[: k % 3]:
-            sim, _, check = loops[name]
-            start = time.perf_counter()
+
+    def advance(loop: Loop) -> Callable[[float], None]:
+        sim, _, check = loop
+
+        def to(t: float) -> None:
             sim.AdvanceTo(t)
             if check is not None:
                 check()
-            wall[name] += time.perf_counter() - start
-        k += 1
+
+        return to
+
+    walls = advance_in_turn([advance(loop) for loop in loops.values()], duration, CHUNK_S)
+    wall = dict(zip(loops, walls, strict=True))
     for name, (_, collect, _) in loops.items():
         start = time.perf_counter()
         collect()
         wall[name] += time.perf_counter() - start
     return {name: w / duration * 1e3 for name, w in wall.items()}  # s per s → µs per 1 ms step
+
+
+def check_generated_kernels() -> None:
+    """Both versions must run their generated rigid kernel (a copy that misses it, through a changed
+    fingerprint, runs the MultibodyPlant path, several times slower, and the comparison is void)."""
+    for package in (BEFORE, "etg_drake"):
+        rigid: ModuleType = importlib.import_module(f"{package}.plant.rigid_model")
+        if not rigid.RigidModel().uses_generated_code:
+            raise SystemExit(f"{package}: the rigid model does not use its generated kernel")
 
 
 def main() -> None:
@@ -137,6 +161,7 @@ def main() -> None:
     if args.rounds < 1 or args.sim_seconds <= 0:
         parser.error("--rounds must be >= 1 and --sim-seconds > 0")
     sys.path.insert(0, str(extract(args.before)))
+    check_generated_kernels()
     for package in (BEFORE, "etg_drake"):  # compile (or load) the kernels before timing
         prepared(package, args.generator, 0.1)[0].AdvanceTo(0.1)
     print(f"reference loop before: {reference_ns():.0f} ns/iteration")

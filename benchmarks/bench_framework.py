@@ -16,8 +16,8 @@ and then, in the same round, the same chain alone, evaluated warm in a tight loo
 its input, ``Eval`` of its output, less the loop with ``FixValue`` only).
 
 Then it counts the Python callbacks per step of the paper ETG run (``paper_scenario("etg")``,
-tracking, through :func:`etg_drake.simulate.run`): the calls of the blocks' ``_calc*``,
-``_update*`` and ``_hold*`` methods (``tests/calc_counts.py``, the counting of
+tracking, through :func:`etg_drake.simulate.run`): the calls of the blocks' ``_calc*``
+and ``_update*`` methods (``tests/calc_counts.py``, the counting of
 ``tests/test_calc_counts.py``) between a short run and a longer one, per extra step.  The plant's
 own Python wheel-friction system is in the plant alone and is not counted.
 
@@ -44,7 +44,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # tests/
 
 import numpy as np
 from _reference import reference_ns
-from bench_plant import check_accelerometer_log, constant_torques, plant_alone, simulator_at_q0
+from bench_plant import (
+    advance_in_turn,
+    check_accelerometer_log,
+    constant_torques,
+    plant_alone,
+    simulator_at_q0,
+)
 from calc_counts import CALLBACKS, counted_calls
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, Context, DiagramBuilder, LeafSystem, OutputPort
@@ -129,17 +135,13 @@ def plant_with_chain(blocks: int) -> Loop:
 
 
 def advance_interleaved(loops: list[Loop], sim_seconds: float) -> None:
-    """Advance every loop to ``sim_seconds`` in chunks of ``CHUNK_S`` (a run's chunk), one loop after
-    the other, the order rotated at each chunk; each loop's ``wall`` sums its own chunks."""
+    """Advance every loop to ``sim_seconds`` in chunks of ``CHUNK_S`` (a run's chunk), in turn
+    (``bench_plant.advance_in_turn``); each loop's ``wall`` sums its own chunks."""
     for loop in loops:
         loop.sim.Initialize()
-    chunks = max(1, round(sim_seconds / CHUNK_S))
-    for k in range(1, chunks + 1):
-        for loop in loops[k % len(loops) :] + loops[: k % len(loops)]:
-            start = time.perf_counter()
-            loop.sim.AdvanceTo(k * sim_seconds / chunks)
-            loop.wall += time.perf_counter() - start
-    for loop in loops:
+    walls = advance_in_turn([loop.sim.AdvanceTo for loop in loops], sim_seconds, CHUNK_S)
+    for loop, wall in zip(loops, walls, strict=True):
+        loop.wall += wall
         check_accelerometer_log(loop.sim, loop.yb)
 
 

@@ -16,6 +16,7 @@ import math
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
@@ -60,6 +61,23 @@ def plant_alone() -> tuple[Simulator, YoubotPlant]:
     sim = simulator_at_q0(diagram, yb)
     diagram.get_input_port(0).FixValue(sim.get_mutable_context(), constant_torques(yb))
     return sim, yb
+
+
+def advance_in_turn(
+    advances: list[Callable[[float], None]], sim_seconds: float, chunk_s: float
+) -> list[float]:
+    """Call every ``advance(t)`` for t = chunk_s, 2 chunk_s, … sim_seconds, one loop after the other with
+    the order rotated at each chunk, so that the machine's drift hits them alike; the wall seconds each
+    spent, in the order given (what the paired benchmarks, bench_framework and bench_before_after, time)."""
+    wall = [0.0] * len(advances)
+    chunks = max(1, round(sim_seconds / chunk_s))
+    order = list(range(len(advances)))
+    for k in range(1, chunks + 1):
+        for i in order[k % len(order) :] + order[: k % len(order)]:
+            start = time.perf_counter()
+            advances[i](k * sim_seconds / chunks)
+            wall[i] += time.perf_counter() - start
+    return wall
 
 
 def plant_wall_per_sim_second(sim_seconds: float) -> float:

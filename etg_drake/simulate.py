@@ -177,9 +177,9 @@ def run(
     x_settled = settled_plant_state(scenario)
     built.youbot.plant.SetPositionsAndVelocities(plant_ctx, as_drake(x_settled))
     built.start_reference(ctx, np.concatenate(built.youbot.to_paper(x_settled)))
-    _prime_holds(built, ctx)
     if before_start is not None:
-        before_start(built, sim)
+        before_start(built, sim)  # it may set another initial state: the holds are primed from it
+    _prime_holds(built, ctx)
     sim.set_target_realtime_rate(realtime_rate)
     sim.Initialize()
     status, detail = "ok", ""

@@ -21,10 +21,10 @@ import etg_drake.plant.elastic_log
 import etg_drake.systems
 import etg_drake.systems.time_warp
 
-WORK = ("_calc", "_update", "_hold", "_select")
+WORK = ("_calc", "_update", "_select")
 """Prefixes of the block methods that do a step's work (the calcs, the updates and what they call)."""
 
-CALLBACKS = ("_calc", "_update", "_hold")
+CALLBACKS = ("_calc", "_update")
 """Prefixes of the methods Drake calls (``_select`` is called from inside a calc or an update)."""
 
 
