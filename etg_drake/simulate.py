@@ -107,11 +107,12 @@ def settled_plant_state(scenario: Scenario) -> FloatArray:
 
 def _prime_holds(built: BuiltDiagram, context: Any) -> None:
     """Start every zero-order hold at what it samples in the initial state (no zeros at the first
-    step), in the order the builder added them: the held [q; q̇] first, which the rest reads."""
-    for system in built.diagram.GetSystems():
-        if isinstance(system, ZeroOrderHold):
-            hold_ctx = system.GetMyMutableContextFromRoot(context)
-            hold_ctx.SetDiscreteState(as_drake(vector(system.get_input_port(), hold_ctx)))
+    step): the held [q; q̇] (``state_hold``) first, which the rest reads, then the others."""
+    holds = [s for s in built.diagram.GetSystems() if isinstance(s, ZeroOrderHold)]
+    holds.sort(key=lambda hold: hold.get_name() != "state_hold")  # stable: the rest keep their order
+    for hold in holds:
+        hold_ctx = hold.GetMyMutableContextFromRoot(context)
+        hold_ctx.SetDiscreteState(as_drake(vector(hold.get_input_port(), hold_ctx)))
 
 
 def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
