@@ -49,6 +49,13 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 POLL_S = 0.5
 """Seconds between captures while waiting for ``ready``."""
 
+CAPTURE_S = 10.0
+"""Seconds a capture may take even when the deadline is nearer or past.
+
+The deadline bounds the waiting (for the load, for ``ready``, for
+``until``); the capture that ends it still gets this long, so a wait that
+runs to its deadline is not reported as a failed screenshot."""
+
 
 class BrowserError(RuntimeError):
     """Chromium is missing, failed, or produced no screenshot in time."""
@@ -106,7 +113,8 @@ def screenshot(
     captured.  With ``ready`` given, captures repeat every :data:`POLL_S`
     seconds until ``ready(png)`` is true; if it never is before the
     deadline, the last capture is returned for the caller to judge.
-    ``timeout_s`` bounds each attempt; after ``retries`` more attempts (each
+    ``timeout_s`` bounds each attempt's waiting (a capture still gets
+    :data:`CAPTURE_S`); after ``retries`` more attempts (each
     in a fresh browser) :class:`BrowserError` is raised with the reason.
     """
     out = Path(png_path).resolve()
@@ -147,8 +155,8 @@ def page_value(
     every :data:`POLL_S` seconds after the load event and ``settle_s``; the
     last value is returned at the deadline if ``until`` never held, for the
     caller to judge.  With ``png_path`` the viewport is also captured when
-    the value is taken.  E.g. the frames of a live Meshcat's published
-    recording: ``viewer.animator.duration``.
+    the value is taken (given :data:`CAPTURE_S`, even at the deadline).
+    E.g. the frames of a live Meshcat's published recording: ``viewer.animator.duration``.
     """
     out = Path(png_path).resolve() if png_path is not None else None
 
@@ -213,9 +221,11 @@ def _on_page(
 
 
 def _capture_png(page: Page, out: Path, deadline: float) -> None:
-    """The viewport as a PNG at ``out``, written whole or not at all."""
+    """The viewport as a PNG at ``out``, written whole or not at all.
+
+    It may take until the deadline, and at least :data:`CAPTURE_S`."""
     part = out.with_name(out.name + ".part")
-    page.screenshot(path=str(part), type="png", timeout=_left_ms(deadline))
+    page.screenshot(path=str(part), type="png", timeout=max(_left_ms(deadline), CAPTURE_S * 1000.0))
     part.replace(out)
 
 

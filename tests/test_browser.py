@@ -209,8 +209,22 @@ def test_page_value_waits_for_the_value_and_reports_a_throwing_expression_as_non
     assert browser.page_value(page.as_uri(), "window.late", settle_s=0.0, timeout_s=30.0) == 42
     assert time.monotonic() - start >= 1.5  # it waited for the page's timer, not the first evaluation
     png = tmp_path / "late.png"
+    start = time.monotonic()
+
+    def judged_past_the_deadline(value: object) -> bool:
+        time.sleep(max(0.0, start + 11.0 - time.monotonic()))  # a wait that outlasts timeout_s=10
+        return False
+
     value = browser.page_value(
-        page.as_uri(), "no_such_name.x", settle_s=0.0, timeout_s=10.0, png_path=png, width=320, height=200
+        page.as_uri(),
+        "no_such_name.x",
+        until=judged_past_the_deadline,
+        settle_s=0.0,
+        timeout_s=10.0,
+        png_path=png,
+        width=320,
+        height=200,
     )
     assert value is None  # the expression threw on the page, until the deadline
+    # the capture after the deadline still had its own CAPTURE_S (CI once gave it 1 ms and failed)
     assert browser.read_png(png).shape[:2] == (200, 320)
