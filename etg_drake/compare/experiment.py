@@ -23,7 +23,6 @@ the closed-loop runs (:mod:`~etg_drake.compare.runs`), the rows and the table
 from __future__ import annotations
 
 import dataclasses
-import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -60,10 +59,6 @@ class CompareResult:
     timings_s: dict[str, float]
     files: list[Path]
     status: str
-
-
-def default_jobs() -> int:
-    return max(1, min(2, os.cpu_count() or 1))
 
 
 def run_compare(
