@@ -23,7 +23,6 @@ import numpy as np
 from numpy.typing import NDArray
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.primitives import ZeroOrderHold
 
 from etg_drake.coordinates import CONTROL_NAMES, N_Q
 from etg_drake.diagram import LOGGED, SOURCES, BuiltDiagram, build_diagram
@@ -107,10 +106,8 @@ def settled_plant_state(scenario: Scenario) -> FloatArray:
 
 def _prime_holds(built: BuiltDiagram, context: Any) -> None:
     """Start every zero-order hold at what it samples in the initial state (no zeros at the first
-    step): the held [q; q̇] (``state_hold``) first, which the rest reads, then the others."""
-    holds = [s for s in built.diagram.GetSystems() if isinstance(s, ZeroOrderHold)]
-    holds.sort(key=lambda hold: hold.get_name() != "state_hold")  # stable: the rest keep their order
-    for hold in holds:
+    step), in ``built.holds``' order: the held [q; q̇] first, which the rest reads."""
+    for hold in built.holds:
         hold_ctx = hold.GetMyMutableContextFromRoot(context)
         hold_ctx.SetDiscreteState(as_drake(vector(hold.get_input_port(), hold_ctx)))
 

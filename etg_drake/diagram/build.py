@@ -72,6 +72,9 @@ class BuiltDiagram:
     generator_state: OutputPort | None = None
     """The [q; q̇] the generator reads, held (the robot's, sampled at the last step) or discrete (the
     reference model's, for the next step): where the run checks cond(E); None without a generator."""
+    holds: list[ZeroOrderHold] = dataclasses.field(default_factory=list)
+    """Every ``ZeroOrderHold``, in the order a run primes them: ``state_hold`` (the held [q; q̇])
+    first, then each after the holds its input reads."""
 
     def start_reference(self, context: Context, x: np.ndarray) -> None:
         """Start a reference that has state (the reference model) at [q; q̇] = ``x``, where the robot rests."""
@@ -114,7 +117,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         return system
 
     proj = add("state_projection", StateProjection(yb.state_map))
-    state_hold = add("state_hold", ZeroOrderHold(period, 2 * N_Q))  # the held [q; q̇], in C++
+    state_hold = ZeroOrderHold(period, 2 * N_Q)  # the held [q; q̇], in C++
+    add("state_hold", state_hold)
     dyn = add("rigid_model", RigidModelBlock(rigid))
     dm = add("DM", DynamicModel())
     blocks: dict[str, LeafSystem] = {"projection": proj, "dynamics": dyn, "dm": dm}
@@ -123,21 +127,19 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     builder.Connect(state_hold.get_output_port(), proj.GetInputPort("held"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
-    parts = Parts(builder, add, blocks, scenario, rigid, state_hold.get_output_port())
+    parts = Parts(builder, add, blocks, scenario, rigid, state_hold.get_output_port(), holds=[state_hold])
     u_port = add_reference(scenario.reference_source, parts)
 
-    tau_hold = add("tau_hold", ZeroOrderHold(period, N_CONTROLS))
-    u_hold = add("u_hold", ZeroOrderHold(period, 1))
-    builder.Connect(dm.GetOutputPort("tau"), tau_hold.get_input_port())
-    builder.Connect(u_port, u_hold.get_input_port())
+    tau_held = parts.hold("tau_hold", dm.GetOutputPort("tau"))
+    u_held = parts.hold("u_hold", u_port)
     to_actuation = add("tau_to_actuation", MatrixGain(as_drake(actuation_gain_matrix(yb))))
-    builder.Connect(tau_hold.get_output_port(), to_actuation.get_input_port())
+    builder.Connect(tau_held, to_actuation.get_input_port())
     builder.Connect(to_actuation.get_output_port(), plant_box.GetInputPort("actuation"))
 
     loggers = {
         "state": LogVectorOutput(state_hold.get_output_port(), builder, period),
-        "tau": LogVectorOutput(tau_hold.get_output_port(), builder, period),
-        "u": LogVectorOutput(u_hold.get_output_port(), builder, period),
+        "tau": LogVectorOutput(tau_held, builder, period),
+        "u": LogVectorOutput(u_held, builder, period),
     }
     for name in ("error", "warp", "reference", "feedback"):  # the order of the logs before the seam
         if name in parts.logged:
@@ -163,4 +165,6 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         add_meshcat_visualizer(builder, plant_box.GetOutputPort("query"), meshcat)
     diagram = builder.Build()
     diagram.set_name(f"etg_drake_{scenario.generator}")
-    return BuiltDiagram(diagram, scenario, yb, blocks, loggers, rigid, derived, parts.generator_state)
+    return BuiltDiagram(
+        diagram, scenario, yb, blocks, loggers, rigid, derived, parts.generator_state, parts.holds
+    )

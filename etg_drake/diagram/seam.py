@@ -54,6 +54,8 @@ class Parts:
     """The signals a variant adds to the loggers (error, reference, feedback, warp), by log name."""
     generator_state: OutputPort | None = None
     """See ``BuiltDiagram.generator_state``."""
+    holds: list[ZeroOrderHold] = dataclasses.field(default_factory=list)
+    """See ``BuiltDiagram.holds``: :meth:`hold` appends to it."""
 
     def port(self, block: str, name: str) -> OutputPort:
         return self.blocks[block].GetOutputPort(name)
@@ -64,8 +66,10 @@ class Parts:
     def hold(self, name: str, src: OutputPort) -> OutputPort:
         """``src`` sampled every controller period by a C++ ``ZeroOrderHold`` (for a logger: it reads
         the step's value, held, instead of re-evaluating ``src`` after the step's update)."""
-        zoh = self.add(name, ZeroOrderHold(self.scenario.controller.period, src.size()))
+        zoh = ZeroOrderHold(self.scenario.controller.period, src.size())
+        self.add(name, zoh)
         self.builder.Connect(src, zoh.get_input_port())
+        self.holds.append(zoh)
         return zoh.get_output_port()
 
 
