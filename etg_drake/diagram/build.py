@@ -117,17 +117,15 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         return system
 
     proj = add("state_projection", StateProjection(yb.state_map))
-    state_hold = ZeroOrderHold(period, 2 * N_Q)  # the held [q; q̇], in C++
-    add("state_hold", state_hold)
     dyn = add("rigid_model", RigidModelBlock(rigid))
     dm = add("DM", DynamicModel())
     blocks: dict[str, LeafSystem] = {"projection": proj, "dynamics": dyn, "dm": dm}
+    parts = Parts(builder, add, blocks, scenario, rigid)
     builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))
-    builder.Connect(proj.GetOutputPort("state"), state_hold.get_input_port())
-    builder.Connect(state_hold.get_output_port(), proj.GetInputPort("held"))
+    state_held = parts.state_held = parts.hold("state_hold", proj.GetOutputPort("state"))  # first
+    builder.Connect(state_held, proj.GetInputPort("held"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
-    parts = Parts(builder, add, blocks, scenario, rigid, state_hold.get_output_port(), holds=[state_hold])
     u_port = add_reference(scenario.reference_source, parts)
 
     tau_held = parts.hold("tau_hold", dm.GetOutputPort("tau"))
@@ -137,7 +135,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     builder.Connect(to_actuation.get_output_port(), plant_box.GetInputPort("actuation"))
 
     loggers = {
-        "state": LogVectorOutput(state_hold.get_output_port(), builder, period),
+        "state": LogVectorOutput(state_held, builder, period),
         "tau": LogVectorOutput(tau_held, builder, period),
         "u": LogVectorOutput(u_held, builder, period),
     }

@@ -48,14 +48,15 @@ class Parts:
     blocks: dict[str, LeafSystem]
     scenario: Scenario
     rigid: RigidModel
-    state_held: OutputPort
-    """The robot's [q; q̇] of the last controller step (the ``state_hold`` of the projection)."""
+    state_held: OutputPort | None = None
+    """The robot's [q; q̇] of the last controller step (the ``state_hold`` of the projection, the
+    first of :attr:`holds`)."""
     logged: dict[str, OutputPort] = dataclasses.field(default_factory=dict)
     """The signals a variant adds to the loggers (error, reference, feedback, warp), by log name."""
     generator_state: OutputPort | None = None
     """See ``BuiltDiagram.generator_state``."""
     holds: list[ZeroOrderHold] = dataclasses.field(default_factory=list)
-    """See ``BuiltDiagram.holds``: :meth:`hold` appends to it."""
+    """See ``BuiltDiagram.holds``: :meth:`hold` appends to it, the one way the diagram adds a hold."""
 
     def port(self, block: str, name: str) -> OutputPort:
         return self.blocks[block].GetOutputPort(name)
