@@ -43,7 +43,7 @@ from _reference import reference_ns
 from bench_plant import advance_in_turn, plant_alone
 from pydrake.systems.analysis import Simulator
 
-from etg_drake.params import GENERATORS
+from etg_drake import generators
 from etg_drake.simulate import CHUNK_S
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -154,7 +154,7 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--before", required=True, help="the earlier revision (a commit, tag or branch)")
-    parser.add_argument("--generator", choices=GENERATORS, default="etg")
+    parser.add_argument("--generator", choices=generators.names("online"), default="etg")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--sim-seconds", type=float, default=1.5)
     args = parser.parse_args()

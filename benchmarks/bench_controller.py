@@ -35,11 +35,11 @@ def measure(generator: str, updates: int, batches: int, tracking: bool = False) 
     qd = np.zeros(9)
     qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
     x0 = built.youbot.from_paper(built.scenario.q0_array, qd)
-    dm = built.blocks["dm"]
+    dm = built.blocks.DM
     dm_ctx = dm.GetMyContextFromRoot(ctx)
     tau_port = dm.GetOutputPort("tau")
     states = [x0 + 1e-6 * np.random.default_rng(i).normal(size=x0.size) for i in range(64)]
-    ref = built.blocks.get("reference")
+    ref = built.blocks.reference_model
     rctx = ref.GetMyMutableContextFromRoot(ctx) if ref is not None else None
     x_ref = np.concatenate([built.scenario.q0_array, qd])
     refs = [x_ref + 1e-6 * np.random.default_rng(100 + i).normal(size=x_ref.size) for i in range(64)]
@@ -66,7 +66,7 @@ def measure_lookahead(updates: int, batches: int) -> float:
     its forced discrete update."""
     built = build_diagram(paper_scenario("etg_timewarp"))  # the experiment's controller: x_r is its input
     ctx = built.diagram.CreateDefaultContext()
-    look = built.blocks["lookahead"]
+    look = built.blocks.generator.look_ahead
     lctx = look.GetMyMutableContextFromRoot(ctx)
     qd = np.zeros(9)
     qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]

@@ -45,18 +45,16 @@ def warp_figures(log: Any) -> dict[str, Any]:
 
 
 def run_variant(generator: str, time_warp: dict[str, Any], duration: float) -> dict[str, Any]:
-    """metrics.json of the paper scenario for ``generator`` with these ``TimeWarpParams`` fields, on
+    """metrics.json of the paper scenario for ``generator`` with these ``EtgTimewarpConfig`` fields, on
     the elastic arm with the experiment's controller (its ``max_error_after_first_reach_m`` is the
     largest ‖k(q) − p_f‖ after the first entry into the ball), plus for ``etg_timewarp`` the figures
     of :func:`warp_figures`."""
-    import dataclasses
-
-    from etg_drake.params import TimeWarpParams
-    from etg_drake.scenario import experiment_controller, paper_scenario
+    from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
+    from etg_drake.scenario import paper_scenario
     from etg_drake.simulate import outcome_metrics, run
 
-    ctrl = dataclasses.replace(experiment_controller(), time_warp=TimeWarpParams(**time_warp))
-    sc = paper_scenario(generator, duration=duration, controller=ctrl)
+    config = EtgTimewarpConfig(**time_warp) if generator == "etg_timewarp" else generator
+    sc = paper_scenario(config, duration=duration)
     outcome = run(sc)
     m = outcome_metrics(outcome)
     m.update(warp_figures(outcome.log))

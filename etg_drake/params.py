@@ -20,11 +20,6 @@ from typing import Any, TypeVar
 from etg_drake.coordinates import CONTROL_NAMES, N_CONSTRAINTS, N_TASK, Q_NAMES
 from etg_drake.errors import ConfigError
 
-GENERATORS = ("tg", "etg", "etg_timewarp")
-"""A scenario's ``generator``: the paper's TG (Eq. 12) and ETG (Fig. 2), and ``etg_timewarp``
-(not in the paper: the time-warped ETG, docs/controller.md).  Here, in a module without pydrake,
-so that the command line lists them without loading Drake."""
-
 # Arm joint ranges (rad) of the public youBot description, J1…J4.  The paper
 # does not list its limits (Eq. 6); we centre each range on the arm pose of
 # q₀ (Section 5.2), see docs/paper-notes.md.
@@ -202,82 +197,6 @@ class TrackingParams:
         check_nonnegative(f"{prefix}.velocity_filter_s", self.velocity_filter_s)
 
 
-TIME_WARP_DAMPINGS = ("constant_zeta", "paper")
-
-
-@dataclasses.dataclass
-class TimeWarpParams:
-    """The time-warped extended generator, ``generator: etg_timewarp`` (not in the paper; issue 14).
-
-    Three pieces, each switched by one field so that it can be ablated alone
-    (docs/controller.md, "The time-warped generator"; the math is :mod:`etg_drake.model.time_warp`):
-
-    * ``damping``: how the error terms scale.  "constant_zeta" warps them as time does (Λ_V by σ,
-      Λ_P by σ², u = σ²): the task error keeps Eq. (11)'s damping ratio under any constant scale;
-      "paper" scales both by u (u = σ), as Eq. (17) does.
-    * ``brake_rate_max``: the largest braking rate β (1/s) of the term β q̇; 0 switches braking off
-      (then, as in the paper, the velocity-dependent torque is out of the scaling's reach).
-    * ``lookahead_horizon_s``: how far the generator's own trajectory is predicted, at the current
-      scale, to bound the speed so that the predicted velocity-dependent torque stays inside
-      ``lookahead_torque_fraction`` of the margins; 0 switches the look-ahead off.
-    """
-
-    damping: str = "constant_zeta"
-    """"constant_zeta" (Λ_V σ, Λ_P σ², u = σ²) or "paper" (Λ_V u, Λ_P u, u = σ)."""
-    brake_rate_max: float = 50.0
-    """Largest braking rate |β| of q̈ = β q̇ + …, 1/s (0 = no braking); at most 0.5 / period."""
-    lookahead_horizon_s: float = 0.5
-    """Prediction horizon of the look-ahead, s (0 = no look-ahead)."""
-    lookahead_step_s: float = 0.025
-    """Step of the look-ahead's prediction (semi-implicit Euler), s; one step is taken per controller
-    period, so the horizon is refreshed every horizon / step periods."""
-    lookahead_torque_fraction: float = 0.5
-    """The predicted velocity-dependent torque must stay inside this fraction of the margins, (0, 1].
-    0.5 since issue 14's random suite on the tracking loop: at 0.8 task 13 ran into a state with no
-    feasible (σ, β) (docs/controller.md, "On random tasks")."""
-    sigma_max: float = 2.0
-    """Largest warp speed σ, [1, 4]: 1 is the TG's own speed (the paper's u ≤ 1); above 1 the warp
-    may run the TG's trajectory faster where the torques allow (the gains become σ Λ_V, σ² Λ_P)."""
-    sigma_max_distance_m: float = 0.05
-    """Within this distance of the target (‖k − p_f‖, m) the ceiling of σ falls linearly from
-    ``sigma_max`` to 1, so that at the goal the gains are Eq. (11)'s; 0 keeps ``sigma_max`` everywhere."""
-    rho_scale: float = 1.0
-    """σ recovers by Eq. (21) with ρ of Eq. (22) times this factor, (0, 1]."""
-    brake_time_s: float = 0.25
-    """When the look-ahead bounds the speed to λ < 1 of the current one, the generator brakes at
-    β_des = ln(λ) / brake_time_s, s."""
-
-    def validate(self, prefix: str = "controller.time_warp", period: float = 1.0e-3) -> None:
-        if self.damping not in TIME_WARP_DAMPINGS:
-            raise ConfigError(
-                f"{prefix}.damping", f"must be one of {', '.join(TIME_WARP_DAMPINGS)}, got {self.damping!r}"
-            )
-        check_in_range(f"{prefix}.brake_rate_max", self.brake_rate_max, 0.0, 0.5 / period)
-        check_nonnegative(f"{prefix}.lookahead_horizon_s", self.lookahead_horizon_s)
-        check_positive(f"{prefix}.lookahead_step_s", self.lookahead_step_s)
-        if self.lookahead_horizon_s > 0.0 and self.lookahead_step_s > self.lookahead_horizon_s:
-            raise ConfigError(
-                f"{prefix}.lookahead_step_s",
-                f"must lie in (0, lookahead_horizon_s = {self.lookahead_horizon_s}], "
-                f"got {self.lookahead_step_s!r}",
-            )
-        check_in_range(f"{prefix}.lookahead_torque_fraction", self.lookahead_torque_fraction, 1e-6, 1.0)
-        check_positive(f"{prefix}.brake_time_s", self.brake_time_s)
-        check_in_range(f"{prefix}.rho_scale", self.rho_scale, 1e-6, 1.0)
-        check_in_range(f"{prefix}.sigma_max", self.sigma_max, 1.0, 4.0)
-        check_nonnegative(f"{prefix}.sigma_max_distance_m", self.sigma_max_distance_m)
-
-    @property
-    def paper_damping(self) -> bool:
-        return self.damping == "paper"
-
-    def lookahead_steps(self) -> int:
-        """Predicted steps per horizon (0 without look-ahead)."""
-        if self.lookahead_horizon_s <= 0.0:
-            return 0
-        return max(1, round(self.lookahead_horizon_s / self.lookahead_step_s))
-
-
 @dataclasses.dataclass
 class ControllerParams:
     """Gains of the trajectory generator (Eq. 11) and of the extended generator (Section 4).
@@ -317,8 +236,6 @@ class ControllerParams:
     """u(0) when ``u_initial`` is "fixed"."""
     tracking: TrackingParams = dataclasses.field(default_factory=TrackingParams)
     """Joint-space tracking of the generator's reference model (off by default: the paper's loop)."""
-    time_warp: TimeWarpParams = dataclasses.field(default_factory=TimeWarpParams)
-    """The pieces of ``generator: etg_timewarp`` (not in the paper; used by no other generator)."""
 
     def validate(self, prefix: str = "controller") -> None:
         check_positive(f"{prefix}.lambda_p", self.lambda_p)
@@ -371,7 +288,6 @@ class ControllerParams:
         if self.rho_min > self.rho_max:
             raise ConfigError(f"{prefix}.rho_min", f"must be <= rho_max = {self.rho_max}, got {self.rho_min}")
         self.tracking.validate(f"{prefix}.tracking", self.period)
-        self.time_warp.validate(f"{prefix}.time_warp", self.period)
         if self.u_initial not in ("largest_feasible", "fixed"):
             raise ConfigError(
                 f"{prefix}.u_initial", f"must be 'largest_feasible' or 'fixed', got {self.u_initial!r}"

@@ -21,6 +21,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from etg_drake import generators
 from etg_drake.analysis import VIBRATION_BAND_HZ, amplitude_spectrum, gravity_removed, safety_margins
 from etg_drake.io import write_bytes_atomic
 from etg_drake.metrics import limited_controls, link4_pitch, signal, tip_positions
@@ -38,7 +39,8 @@ FIG_SIZE_IN: dict[str, tuple[float, float]] = {
 }
 """Size of each figure in inches; at :data:`DPI` this is its size in pixels / 100."""
 
-COLOURS = {"tg": "tab:blue", "etg": "tab:orange"}
+COLOURS = {name: generators.colour(name) for name in ("tg", "etg")}
+"""The two generators' colours in the paper's figures (the registry's)."""
 AXES = ("X", "Y", "Z")
 SPECTRUM_MAX_HZ = 50.0
 SPECTRUM_DECADES = 1e-5

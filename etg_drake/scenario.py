@@ -5,7 +5,7 @@ key is optional and defaults to the paper's experiment (Section 5.2).
 
     q0: [0, 0, 0, 0, 0, 0, -0.3927, 0.3927, 0]
     target: [2.0, 1.0, 0.3]
-    generator: etg          # or tg, etg_timewarp
+    generator: etg          # or tg, etg_timewarp, or a config: !EtgTimewarpConfig {sigma_max: 3.0}
     duration: 12.0
     robot: {r: 0.05}
     controller: {eps_tau: 0.1}
@@ -14,16 +14,18 @@ key is optional and defaults to the paper's experiment (Section 5.2).
 
 # No `from __future__ import annotations`: yaml_load_typed reads the field types at run time.
 import dataclasses
+import typing
 from pathlib import Path
 
 import numpy as np
 
+from etg_drake import generators
 from etg_drake.analysis import DEFAULT_TOLERANCE_M
 from etg_drake.coordinates import N_Q, N_TASK, Q_NAMES
 from etg_drake.errors import ConfigError, SingularConfigurationError
+from etg_drake.generators.base import GeneratorConfig
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
 from etg_drake.params import (
-    GENERATORS,
     ControllerParams,
     RobotParams,
     TrackingParams,
@@ -33,6 +35,11 @@ from etg_drake.params import (
 )
 from etg_drake.plant.params import PlantParams
 from etg_drake.reference import ReferenceSource, TrajectoryReference, resolve_reference
+
+if typing.TYPE_CHECKING:
+    GeneratorChoice = str | GeneratorConfig
+else:  # the union yaml_load_typed reads: a bare name, or one of the online generators' configs
+    GeneratorChoice = typing.Union[(str, *generators.config_types())]
 
 
 def experiment_controller() -> ControllerParams:
@@ -54,9 +61,10 @@ class Scenario:
     """Initial configuration q₀ (Eq. 23 order); q̇₀ = 0 (Eq. 3)."""
     target: list[float] = dataclasses.field(default_factory=lambda: list(PAPER_TARGET))
     """The end-effector goal p_f, m."""
-    generator: str = "etg"
-    """"tg" (Eq. 12, u ≡ 1, Fig. 1), "etg" (Eq. 17 with the virtual control, Fig. 2) or "etg_timewarp"
-    (not in the paper: the time-warped ETG that can brake and looks ahead, docs/controller.md)."""
+    generator: GeneratorChoice = "etg"
+    """An online generator of the registry (:mod:`etg_drake.generators`): its name for its defaults
+    ("tg": Eq. 12, u ≡ 1, Fig. 1; "etg": Eq. 17 with the virtual control, Fig. 2; "etg_timewarp": not in
+    the paper, the time-warped ETG), or its config, e.g. ``!EtgTimewarpConfig {sigma_max: 3.0}``."""
     duration: float = 12.0
     """Simulated time, s."""
     tolerance_m: float = DEFAULT_TOLERANCE_M
@@ -71,6 +79,20 @@ class Scenario:
     offline q(t), no generator).  None (the default) follows ``controller.tracking.enabled``."""
 
     @property
+    def generator_name(self) -> str:
+        """The generator's registry name (``generator`` itself, or its config's)."""
+        return self.generator if isinstance(self.generator, str) else type(self.generator).name
+
+    @property
+    def generator_config(self) -> GeneratorConfig:
+        """The generator's config (the defaults for a bare name)."""
+        if isinstance(self.generator, str):
+            config = generators.config_of(self.generator)
+            assert isinstance(config, GeneratorConfig)
+            return config
+        return self.generator
+
+    @property
     def reference_source(self) -> ReferenceSource:
         """The reference variant this scenario builds (``reference``, or the one tracking.enabled names)."""
         return resolve_reference(self.reference, self.controller.tracking.enabled)
@@ -82,12 +104,16 @@ class Scenario:
         self.plant.validate("plant")
         check_vector("q0", self.q0, N_Q)
         check_vector("target", self.target, N_TASK)
-        if self.generator not in GENERATORS:
-            raise ConfigError("generator", f"must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
+        online = generators.names("online")
+        if self.generator_name not in online:
+            raise ConfigError(
+                "generator", f"must be one of {', '.join(online)} (online generators), got {self.generator!r}"
+            )
         source = self.reference_source
         if isinstance(source, TrajectoryReference):
             source.load()
         check_positive("duration", self.duration)
+        self.generator_config.validate("generator", self.controller.period)
         check_positive("tolerance_m", self.tolerance_m)
         ratio = self.controller.period / self.plant.time_step
         if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
@@ -145,7 +171,7 @@ def load_scenario(filename: str | Path | None = None, data: str | None = None) -
     return load_params(Scenario, filename=filename, data=data)
 
 
-def paper_scenario(generator: str = "etg", **changes: object) -> Scenario:
+def paper_scenario(generator: GeneratorChoice = "etg", **changes: object) -> Scenario:
     """The experiment of Section 5.2 with the given generator (and optional field changes)."""
     scenario = dataclasses.replace(Scenario(), generator=generator, **changes)  # type: ignore[arg-type]
     scenario.validate()

@@ -134,7 +134,7 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
     out["tau_min"] = np.asarray(ctrl.tau_min, dtype=float)
     out["tau_max"] = np.asarray(ctrl.tau_max, dtype=float)
     out["eps_tau"] = np.asarray(ctrl.eps_tau, dtype=float)
-    out["generator"] = np.asarray(built.scenario.generator)
+    out["generator"] = np.asarray(built.scenario.generator_name)
     return out
 
 
@@ -209,11 +209,7 @@ def run(
             progress(t, scenario.duration)
     log = collect_log(built, ctx)
     wall = time.perf_counter() - wall0  # the simulation and its log, what a run pays per step
-    infeasible = 0
-    vcc = built.blocks.get("vcc")
-    if vcc is not None:
-        infeasible = int(vector(vcc.GetOutputPort("state"), vcc.GetMyContextFromRoot(ctx))[1])
-    return RunOutcome(status, detail, ctx.get_time(), wall, log, infeasible, built, sim)
+    return RunOutcome(status, detail, ctx.get_time(), wall, log, built.infeasible_steps(ctx), built, sim)
 
 
 def outcome_metrics(outcome: RunOutcome) -> dict[str, Any]:
@@ -237,7 +233,7 @@ def outcome_metrics(outcome: RunOutcome) -> dict[str, Any]:
             f"‖k(q) − p_f‖ = {metrics['final_position_error_m']:.4g} m at t = {outcome.end_time_s:.3f} s"
         )
     metrics["status_detail"] = outcome.detail
-    metrics["generator"] = sc.generator
+    metrics["generator"] = sc.generator_name
     return metrics
 
 
@@ -259,7 +255,7 @@ def write_outputs(outcome: RunOutcome, out_dir: Path, *, save_log: bool = True) 
             "status": "error",
             "status_detail": f"computing the metrics failed: {type(err).__name__}: {err}; run status was "
             f"{outcome.status} {outcome.detail}".strip(),
-            "generator": outcome.built.scenario.generator,
+            "generator": outcome.built.scenario.generator_name,
             "sim_time_s": outcome.end_time_s,
             "wall_time_s": outcome.wall_time_s,
         }

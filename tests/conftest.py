@@ -23,11 +23,12 @@ def compare_run(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-un
     """`etg-drake compare`'s code path on the paper scenario, every generator but the jerk sweep
     (the README's sweep rows come from the full command): (out dir, CompareResult, rows by name).
     ``tests/test_timewarp_paper.py`` reads its ``etg_timewarp`` run too."""
-    from etg_drake.compare.experiment import GENERATORS, run_compare
+    from etg_drake import generators
+    from etg_drake.compare.experiment import run_compare
     from etg_drake.scenario import paper_scenario
 
     out = tmp_path_factory.mktemp("compare")
-    names = [n for n in GENERATORS if n != "jerk_sweep"]
+    names = [n for n in generators.names() if n != "jerk_sweep"]
     result = run_compare(
         paper_scenario("etg"), out, only=names, modes=COMPARE_MODES, jobs=2, log=lambda m: None
     )

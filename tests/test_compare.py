@@ -12,11 +12,13 @@ from pathlib import Path
 import pytest
 from readme_tables import masked, number_problems
 
+from etg_drake import generators
 from etg_drake.cli import main
-from etg_drake.compare.experiment import OFFLINE, ONLINE
 from etg_drake.compare.planning import shaping_modes
 
 ROOT = Path(__file__).resolve().parents[1]
+OFFLINE = tuple(n for n in generators.names("offline") if n != "jerk_sweep")
+"""The offline plans the test session runs (the jerk sweep only runs in the full command)."""
 
 REQUIRED = (
     "generator", "status", "task_time_s", "planned_duration_s", "tau_limit_excess",
@@ -32,7 +34,7 @@ def compared(compare_run):  # type: ignore[no-untyped-def]
 
 def test_every_generator_runs_to_ok(compared) -> None:  # type: ignore[no-untyped-def]
     out, result, rows = compared
-    assert set(rows) == {*ONLINE, *OFFLINE}
+    assert set(rows) == set(generators.names()) - {"jerk_sweep"}
     for name, row in rows.items():
         assert row["status"] == "ok", (name, row["status_detail"])
     on_disk = json.loads((out / "compare.json").read_text())

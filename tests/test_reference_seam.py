@@ -40,8 +40,9 @@ def offline_run() -> RunOutcome:
 def test_offline_trajectory_is_tracked_without_generator_blocks(offline_run: RunOutcome) -> None:
     out = offline_run
     assert out.status == "ok", out.detail
-    assert not {"error", "tg", "dp", "vcc"} & set(out.built.blocks)
-    assert isinstance(out.built.blocks["reference"], TrajectoryReferenceSource)
+    assert out.built.blocks.generator is None
+    assert not {"error_e", "TG", "DP", "VCC"} & {s.get_name() for s in out.built.diagram.GetSystems()}
+    assert isinstance(out.built.blocks.reference_model, TrajectoryReferenceSource)
     log = out.log
     for name in ("q", "qdot", "tau", "accel", "deflection", "tip_true", "u", "reference", "nu_ddot"):
         assert log[name].shape[0] > 1000, name
@@ -92,7 +93,9 @@ def test_trajectory_from_an_npz_in_yaml(tmp_path: Path) -> None:
     np.testing.assert_allclose(traj.value(0.5).ravel(), q0 + 0.5 * MOVE, atol=1e-12)
     np.testing.assert_allclose(traj.EvalDerivative(0.0, 1).ravel(), 0.0, atol=1e-12)  # at rest at both ends
     built = build_diagram(sc)
-    assert isinstance(built.blocks["reference"], TrajectoryReferenceSource) and "error" not in built.loggers
+    assert (
+        isinstance(built.blocks.reference_model, TrajectoryReferenceSource) and "error" not in built.loggers
+    )
 
 
 @pytest.mark.parametrize(
@@ -122,8 +125,8 @@ def test_variant_left_out_follows_the_tracking_switch_and_an_explicit_one_wins()
     assert isinstance(paper_loop.reference_source, StateFeedback)
     explicit = load_scenario(data="reference: !StateFeedback {}")
     assert isinstance(explicit.reference_source, StateFeedback)
-    assert "reference" not in build_diagram(explicit).blocks
-    for variant in ("StateFeedback", "OnlineReference"):  # etg_timewarp closes on either (issue 14)
+    assert build_diagram(explicit).blocks.reference_model is None
+    for variant in ("StateFeedback", "OnlineReference"):  # etg_timewarp closes on either
         assert (
             load_scenario(data=f"generator: etg_timewarp\nreference: !{variant} {{}}").generator
             == "etg_timewarp"

@@ -10,6 +10,7 @@ import pytest
 from etg_drake._jit import interpreted
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.errors import ConfigError
+from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
 from etg_drake.model.dynamic_model import controls_projected
 from etg_drake.model.ideal import closed_form_error_profile, simulate_ideal
@@ -23,7 +24,7 @@ from etg_drake.model.time_warp import (
 from etg_drake.model.trajectory_generator import error_terms, generator_terms, tg_acceleration
 from etg_drake.model.virtual_control import safety_margins
 from etg_drake.model.warp_control import feasible_scales_into, select_warp
-from etg_drake.params import ControllerParams, RobotParams, TimeWarpParams, load_params
+from etg_drake.params import ControllerParams, RobotParams, load_params
 from etg_drake.scenario import load_scenario
 
 ROBOT, CTRL = RobotParams(), ControllerParams()
@@ -219,26 +220,26 @@ def test_speed_bound_and_braking_rate() -> None:
 
 
 def test_time_warp_parameters_load_and_are_validated_by_field() -> None:
-    sc = load_scenario(
-        data="generator: etg_timewarp\ncontroller: {time_warp: {damping: paper, brake_rate_max: 0}}\n"
-    )
-    assert sc.generator == "etg_timewarp" and sc.controller.time_warp.paper_damping
-    tw = load_params(TimeWarpParams, data="lookahead_horizon_s: 0.0\n")
-    assert tw.lookahead_steps() == 0 and TimeWarpParams().lookahead_steps() == 20
+    sc = load_scenario(data="generator: !EtgTimewarpConfig {damping: paper, brake_rate_max: 0}\n")
+    assert sc.generator_name == "etg_timewarp" and isinstance(sc.generator, EtgTimewarpConfig)
+    assert sc.generator.paper_damping and sc.generator.brake_rate_max == 0.0
+    assert load_scenario(data="generator: etg_timewarp\n").generator_config == EtgTimewarpConfig()
+    tw = load_params(EtgTimewarpConfig, data="lookahead_horizon_s: 0.0\n")
+    assert tw.lookahead_steps() == 0 and EtgTimewarpConfig().lookahead_steps() == 20
     bad = {
-        "damping: sqrt\n": "controller.time_warp.damping",
-        "brake_rate_max: 600\n": "controller.time_warp.brake_rate_max",
-        "lookahead_horizon_s: -1\n": "controller.time_warp.lookahead_horizon_s",
-        "lookahead_step_s: 1.0\n": "controller.time_warp.lookahead_step_s",
-        "lookahead_torque_fraction: 0\n": "controller.time_warp.lookahead_torque_fraction",
-        "brake_time_s: 0\n": "controller.time_warp.brake_time_s",
-        "rho_scale: 2\n": "controller.time_warp.rho_scale",
+        "damping: sqrt\n": "generator.damping",
+        "brake_rate_max: 600\n": "generator.brake_rate_max",
+        "lookahead_horizon_s: -1\n": "generator.lookahead_horizon_s",
+        "lookahead_step_s: 1.0\n": "generator.lookahead_step_s",
+        "lookahead_torque_fraction: 0\n": "generator.lookahead_torque_fraction",
+        "brake_time_s: 0\n": "generator.brake_time_s",
+        "rho_scale: 2\n": "generator.rho_scale",
     }
     for text, field in bad.items():
         with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
-            load_scenario(data="generator: etg_timewarp\ncontroller:\n  time_warp:\n    " + text)
+            load_scenario(data="generator: !EtgTimewarpConfig\n  " + text)
     tracked = load_scenario(data="generator: etg_timewarp\ncontroller: {tracking: {enabled: true}}\n")
-    assert tracked.controller.tracking.enabled  # the tracking loop is accepted (issue 14)
+    assert tracked.controller.tracking.enabled  # the tracking loop is accepted
     with pytest.raises(ConfigError, match="generator"):
         load_scenario(data="generator: warp\n")
 

@@ -9,8 +9,9 @@ from typing import Any
 import numpy as np
 import pytest
 
+from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
 from etg_drake.metrics import compute_metrics
-from etg_drake.params import ControllerParams, TimeWarpParams
+from etg_drake.params import ControllerParams
 from etg_drake.scenario import paper_scenario
 from etg_drake.simulate import RunOutcome, run
 from etg_drake.systems._ports import as_drake
@@ -33,8 +34,8 @@ def moving_start(built: Any, sim: Any) -> None:
 
 
 def moving_run(generator: str, **time_warp: Any) -> tuple[RunOutcome, dict[str, Any]]:
-    ctrl = ControllerParams(time_warp=TimeWarpParams(**time_warp))
-    sc = paper_scenario(generator, duration=0.6, controller=ctrl)
+    config = EtgTimewarpConfig(**time_warp) if generator == "etg_timewarp" else generator
+    sc = paper_scenario(config, duration=0.6, controller=ControllerParams())
     outcome = run(sc, before_start=moving_start)
     return outcome, compute_metrics(outcome.log, sc.robot, vcc_infeasible_steps=outcome.vcc_infeasible_steps)
 
@@ -48,7 +49,7 @@ def test_the_start_state_breaks_the_limits_through_its_velocity_terms_alone(
     warp: tuple[RunOutcome, dict[str, Any]],
 ) -> None:
     outcome, _ = warp
-    vcc = outcome.built.blocks["vcc"]
+    vcc = outcome.built.blocks.generator.warp_control
     warp_log = outcome.log["warp"]
     # in the first steps the robot brakes (β < 0): no σ ∈ [0, σ_max] alone keeps the wheels inside
     assert np.min(warp_log[:50, 1]) < 0.0
@@ -83,6 +84,6 @@ def test_command_line_selects_etg_timewarp(tmp_path: Any, capsys: Any) -> None:
     assert metrics["generator"] == "etg_timewarp" and metrics["status"] == "not_reached"
     assert metrics["tau_limit_excess"] == 0.0
     bad = tmp_path / "bad.yaml"
-    bad.write_text("generator: etg_timewarp\ncontroller: {time_warp: {damping: none}}\n")
+    bad.write_text("generator: !EtgTimewarpConfig {damping: none}\n")
     assert main(["simulate", str(bad)]) == 2
-    assert "controller.time_warp.damping" in capsys.readouterr().err
+    assert "generator.damping" in capsys.readouterr().err

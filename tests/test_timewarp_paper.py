@@ -46,11 +46,10 @@ def test_the_run_is_run_variants_scenario(compare_run) -> None:  # type: ignore[
     """compare's etg_timewarp scenario is the one run_variant builds (so the fixture is its run)."""
     import dataclasses
 
-    from etg_drake.params import TimeWarpParams
-    from etg_drake.scenario import experiment_controller, paper_scenario
+    from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
+    from etg_drake.scenario import paper_scenario
 
-    ctrl = dataclasses.replace(experiment_controller(), time_warp=TimeWarpParams())
-    ours = paper_scenario("etg_timewarp", duration=12.0, controller=ctrl)
+    ours = paper_scenario(EtgTimewarpConfig(), duration=12.0)
     theirs = dataclasses.replace(paper_scenario("etg"), generator="etg_timewarp", duration=12.0)
     assert ours == theirs
 

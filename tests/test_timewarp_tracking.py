@@ -95,33 +95,35 @@ def test_the_warp_closes_on_the_reference_model_and_the_feedback_is_in_the_torqu
     x_r = np.concatenate([q0 + 1e-3, qd_ref])
     built.start_reference(ctx, x_r)
 
-    def out(name: str, port: str) -> np.ndarray:
-        return np.asarray(b[name].GetOutputPort(port).Eval(b[name].GetMyContextFromRoot(ctx)))
+    g = b.generator
 
-    x_meas = out("projection", "state")
+    def out(block: Any, port: str) -> np.ndarray:
+        return np.asarray(block.GetOutputPort(port).Eval(block.GetMyContextFromRoot(ctx)))
+
+    x_meas = out(b.state_projection, "state")
     assert not np.allclose(x_meas, x_r)
     tgt, robot, ctrl = sc.target_array, sc.robot, sc.controller
     raw = warp_directions(ErrorModel(tgt, robot, ctrl)(x_r))
-    np.testing.assert_allclose(out("warp_directions", "directions"), raw, rtol=1e-9, atol=1e-12)
-    dyn: RigidModelTerms = (
-        b["dynamics"].GetOutputPort("dynamics").Eval(b["dynamics"].GetMyContextFromRoot(ctx))
+    np.testing.assert_allclose(out(g.warp_directions, "directions"), raw, rtol=1e-9, atol=1e-12)
+    dyn: RigidModelTerms = b.rigid_model.GetOutputPort("dynamics").Eval(
+        b.rigid_model.GetMyContextFromRoot(ctx)
     )
-    fb = out("tracking", "nu_ddot")
+    fb = out(b.joint_tracking, "nu_ddot")
     assert np.linalg.norm(fb) > 0.0
-    sigma, beta, _ = out("vcc", "warp")
+    sigma, beta, _ = out(g.warp_control, "warp")
     np.testing.assert_allclose(
-        out("ts", "qddot"),
+        out(g.warp_scaling, "qddot"),
         warped_acceleration(raw, x_r[N_Q:], sigma, beta) + dyn.n @ fb,
         rtol=1e-9,
         atol=1e-10,
     )
     q_ref = warped_acceleration(raw, x_r[N_Q:], sigma, beta)
-    np.testing.assert_allclose(out("ts_reference", "qddot"), q_ref, rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(out(g.warp_scaling_reference, "qddot"), q_ref, rtol=1e-9, atol=1e-10)
     # VCC limits the torque with the feedback: DP's b is the one of the shifted directions
     coef = np.empty(4 * N_CONTROLS)
-    warp_coefficients_into(dyn.pm, dyn.pc, out("warp_feedback", "directions"), x_r[N_Q:], False, coef)
-    np.testing.assert_allclose(out("dp", "coef"), coef, rtol=1e-9, atol=1e-10)
-    ref = b["reference"]
+    warp_coefficients_into(dyn.pm, dyn.pc, out(g.warp_feedback, "directions"), x_r[N_Q:], False, coef)
+    np.testing.assert_allclose(out(g.warp_parameters, "coef"), coef, rtol=1e-9, atol=1e-10)
+    ref = b.reference_model
     state = ref.AllocateDiscreteVariables()
     ref.CalcForcedDiscreteVariableUpdate(ref.GetMyContextFromRoot(ctx), state)
     np.testing.assert_allclose(
@@ -129,7 +131,7 @@ def test_the_warp_closes_on_the_reference_model_and_the_feedback_is_in_the_torqu
         rtol=1e-9, atol=1e-12,
     )  # fmt: skip
     # the look-ahead's first predicted step starts at x_r
-    look = b["lookahead"]
+    look = g.look_ahead
     lstate = look.AllocateDiscreteVariables()
     look.CalcForcedDiscreteVariableUpdate(look.GetMyContextFromRoot(ctx), lstate)
     x_next, _ = look.predict(x_r, sigma)

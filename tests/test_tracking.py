@@ -187,7 +187,9 @@ def test_tracking_loop_follows_its_reference_on_the_nominal_robot() -> None:
     sc = paper_scenario("etg", duration=1.5, controller=ControllerParams(tracking=PARAMS))
     outcome = run(sc)
     assert outcome.status == "ok", outcome.detail
-    assert set(outcome.built.blocks) >= {"reference", "tracking", "ts"}
+    blocks = outcome.built.blocks
+    assert blocks.reference_model is not None and blocks.joint_tracking is not None
+    assert blocks.generator.TS is not None
     ref, q = outcome.log["reference"], outcome.log["q"]
     k = min(len(ref), len(q))
     gap = np.max(np.abs(ref[:k, :N_Q] - q[:k]), axis=0)

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from etg_drake.scenario import Scenario
 
 
 class _BadInput(Exception):
@@ -15,3 +19,10 @@ def _prepare_out_dir(path: Path, overwrite: bool) -> Path:
         raise _BadInput(f"--out: {path} already holds files; choose another directory or pass --overwrite")
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def _override_generator(scenario: Scenario, name: str | None) -> None:
+    """``--generator NAME``: that generator with its defaults, unless the scenario already configures it."""
+    if name and name != scenario.generator_name:
+        scenario.generator = name
+        scenario.validate()

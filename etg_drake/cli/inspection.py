@@ -7,7 +7,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from etg_drake.cli.common import _BadInput, _prepare_out_dir
+from etg_drake.cli.common import _BadInput, _override_generator, _prepare_out_dir
 
 
 def _cmd_ideal(args: argparse.Namespace) -> int:
@@ -39,10 +39,8 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     from etg_drake.scenario import load_scenario, paper_scenario
 
     scenario = load_scenario(filename=args.scenario) if args.scenario else paper_scenario("etg")
-    if args.generator:
-        scenario.generator = args.generator
-        scenario.validate()
-    out = Path(args.out or f"out/diagram_{scenario.generator}.svg")
+    _override_generator(scenario, args.generator)
+    out = Path(args.out or f"out/diagram_{scenario.generator_name}.svg")
     built = build_diagram(scenario)
     try:
         draw_diagram(built.diagram, out, max_depth=args.depth)
@@ -61,13 +59,11 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     from etg_drake.scenario import load_scenario
 
     scenario = load_scenario(filename=args.scenario) if args.scenario else load_scenario(data="{}")
-    if args.generator:
-        scenario.generator = args.generator
-        scenario.validate()
+    _override_generator(scenario, args.generator)
     out = _prepare_out_dir(Path(args.out), args.overwrite)
     result = identify_modes(scenario)
     loop = "tracking" if result.tracking else "paper loop"
-    print(f"closed-loop modes ({scenario.generator}, {loop}): {result.status}")
+    print(f"closed-loop modes ({scenario.generator_name}, {loop}): {result.status}")
     print(format_table(result))
     write_json_atomic(out / "modes.json", result.to_json())
     plot_modes(result, out / "modes.png")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from etg_drake import generators
 from etg_drake.cli.inspection import _cmd_diagram, _cmd_ideal, _cmd_modes
 from etg_drake.cli.runs import _cmd_compare, _cmd_paper, _cmd_simulate, _cmd_sweep
-from etg_drake.params import GENERATORS
 
 
 def _add_realtime_rate(parser: argparse.ArgumentParser) -> None:
@@ -50,8 +50,9 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
     simulate.add_argument(
         "--generator",
-        choices=GENERATORS,
-        help="override the scenario's generator (etg_timewarp: the time-warped ETG, not in the paper)",
+        choices=generators.names("online"),
+        help="override the scenario's generator, with its defaults (etg_timewarp: the time-warped ETG, "
+        "not in the paper)",
     )
     simulate.add_argument(
         "--out", metavar="DIR", help="output directory (default out/<scenario>-<generator>)"
@@ -134,7 +135,9 @@ def build_parser() -> argparse.ArgumentParser:
     diagram.add_argument(
         "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario (default: paper's)"
     )
-    diagram.add_argument("--generator", choices=GENERATORS, help="override the scenario's generator")
+    diagram.add_argument(
+        "--generator", choices=generators.names("online"), help="override the scenario's generator"
+    )
     diagram.add_argument(
         "--out", metavar="FILE", help="FILE.svg, FILE.png or FILE.dot (default out/diagram_<generator>.svg)"
     )
@@ -158,7 +161,9 @@ def build_parser() -> argparse.ArgumentParser:
     modes.add_argument(
         "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: defaults)"
     )
-    modes.add_argument("--generator", choices=GENERATORS, help="override the scenario's generator")
+    modes.add_argument(
+        "--generator", choices=generators.names("online"), help="override the scenario's generator"
+    )
     modes.add_argument(
         "--out", metavar="DIR", default="out/modes", help="output directory (default out/modes)"
     )
@@ -185,9 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument(
         "--only",
         metavar="NAME,...",
-        help=(
-            "run only these: tg, etg, etg_timewarp, time_optimal, jerk_limited, jerk_sweep, shaped, shaped_ei"
-        ),
+        help=(f"run only these: {', '.join(generators.names())}"),
     )
     compare.add_argument(
         "--modes",

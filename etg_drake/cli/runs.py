@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from etg_drake.cli.common import _BadInput, _prepare_out_dir
+from etg_drake.cli.common import _BadInput, _override_generator, _prepare_out_dir
 
 
 def _start_meshcat():  # type: ignore[no-untyped-def]
@@ -25,11 +25,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
     scenario = load_scenario(filename=args.scenario)
-    if args.generator:
-        scenario.generator = args.generator
-        scenario.validate()
+    _override_generator(scenario, args.generator)
     out = _prepare_out_dir(
-        Path(args.out or f"out/{Path(args.scenario).stem}-{scenario.generator}"), args.overwrite
+        Path(args.out or f"out/{Path(args.scenario).stem}-{scenario.generator_name}"), args.overwrite
     )
     meshcat = _start_meshcat() if args.meshcat else None
     live = LiveRecording(meshcat) if meshcat is not None else None
@@ -38,7 +36,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             scenario,
             meshcat=meshcat,
             stop=stop,
-            progress=terminal_progress(scenario.generator),
+            progress=terminal_progress(scenario.generator_name),
             before_start=live.before_start if live else None,
             realtime_rate=rate,
         )
@@ -141,15 +139,17 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         require("ruckig")
     except MissingExtraError as err:
         raise _BadInput(str(err)) from None
-    from etg_drake.compare.experiment import GENERATORS, run_compare
+    from etg_drake import generators
+    from etg_drake.compare.experiment import run_compare
     from etg_drake.compare.planning import parse_modes
     from etg_drake.compare.rows import table
 
-    only = [n.strip() for n in args.only.split(",")] if args.only else list(GENERATORS)
-    bad = [n for n in only if n not in GENERATORS]
+    known = generators.names()
+    only = [n.strip() for n in args.only.split(",")] if args.only else list(known)
+    bad = [n for n in only if n not in known]
     if bad or not only:
         raise _BadInput(
-            f"--only: unknown generator {', '.join(bad) or '(none)'}; allowed: {', '.join(GENERATORS)}"
+            f"--only: unknown generator {', '.join(bad) or '(none)'}; allowed: {', '.join(known)}"
         )
     modes = None
     if args.modes:

@@ -2,9 +2,9 @@
 
 Generators (docs/compare.md):
 
-* ``tg``, ``etg`` — the paper's generators, and ``etg_timewarp`` (issue 14's), run as ``etg-drake
-  simulate`` runs them (the scenario's controller: by default the experiment's, with the joint-level
-  tracking loop);
+* the online generators of the registry (:mod:`etg_drake.generators`: ``tg``, ``etg`` — the paper's —
+  and ``etg_timewarp``), run as ``etg-drake simulate`` runs them (the scenario's controller: by default
+  the experiment's, with the joint-level tracking loop);
 * ``time_optimal`` — the TG's path retimed by TOPP-RA under the wheel-torque margins;
 * ``jerk_limited`` — the same path, Ruckig on s, jerk limit a_max / T_j with T_j the period of the
   lowest identified mode, ṡ and s̈ limits bisected; ``jerk_sweep`` — the same for several T_j;
@@ -28,25 +28,12 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from etg_drake import generators
 from etg_drake.compare.planning import plan_offline, shaping_modes, trajectory_of
 from etg_drake.compare.rows import make_row, table
 from etg_drake.compare.runs import RunTask, run_all
 from etg_drake.scenario import Scenario
 
-GENERATORS = (
-    "tg",
-    "etg",
-    "etg_timewarp",
-    "time_optimal",
-    "jerk_limited",
-    "jerk_sweep",
-    "shaped",
-    "shaped_ei",
-)
-"""What ``--only`` may name; ``jerk_sweep`` is the Pareto sweep of the jerk limit."""
-ONLINE = ("tg", "etg", "etg_timewarp")
-"""Generators closed on the state (of the reference model, with the experiment's tracking loop)."""
-OFFLINE = ("time_optimal", "jerk_limited", "shaped", "shaped_ei")
 RUN_TAIL_S = 2.0
 """An offline run goes on this long after its planned end, s: the residual window (1 s after the task
 time, which comes before the planned end) then ends ≥ 1 s before the record does, away from the
@@ -65,15 +52,17 @@ def run_compare(
     scenario: Scenario,
     out_dir: Path,
     *,
-    only: Sequence[str] = GENERATORS,
+    only: Sequence[str] | None = None,
     modes: Sequence[tuple[float, float]] | None = None,
     jobs: int = 1,
     replay: bool = True,
     log: Callable[[str], None] = print,
 ) -> CompareResult:
-    """Plan, run and tabulate the generators ``only`` on ``scenario``; write everything into ``out_dir``."""
+    """Plan, run and tabulate the generators ``only`` (default: every generator of the registry) on
+    ``scenario``; write everything into ``out_dir``."""
     from etg_drake.io import write_json_atomic, write_text_atomic
 
+    only = generators.names() if only is None else tuple(only)
     out_dir.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
     timings: dict[str, float] = {}
@@ -87,7 +76,7 @@ def run_compare(
             timings["modes"] = time.perf_counter() - t0
             write_json_atomic(out_dir / "modes.json", result.to_json())
             log(f"modes: {', '.join(f'{f:.2f} Hz ζ {z:.3f}' for f, z in modes)} ({timings['modes']:.1f} s)")
-        offline = [n for n in only if n in OFFLINE or n == "jerk_sweep"]
+        offline = [n for n in only if n in generators.names("offline")]
         plans = plan_offline(scenario, modes, offline, log) if offline else None
         if plans is not None:
             timings.update({f"plan_{k}": v for k, v in plans.timings_s.items()})
@@ -100,10 +89,10 @@ def run_compare(
         files.append(write_json_atomic(out_dir / "timings.json", {"status": "interrupted", **timings}))
         return CompareResult(rows, timings, files, "interrupted")
     tasks: list[RunTask] = []
-    for name in ONLINE:
+    for name in generators.names("online"):
         if name in only:
-            sc = dataclasses.replace(scenario, generator=name)
-            tasks.append(RunTask(name, sc, None, scenario.duration, out_dir / name))
+            sc = dataclasses.replace(scenario, generator=_configured(scenario, name))
+            tasks.append(RunTask(name, sc, None, scenario.duration, out_dir / name, generators.spec(name)))
     if plans is not None:
         for name, plan in plans.plans.items():
             wanted = name in only or (name.startswith("jerk_sweep_") and "jerk_sweep" in only)
@@ -111,7 +100,7 @@ def run_compare(
                 continue
             sc = dataclasses.replace(scenario, generator="tg")
             traj = trajectory_of(plans.path, plan.profile)
-            tasks.append(RunTask(name, sc, traj, plan.duration + RUN_TAIL_S, out_dir / name))
+            tasks.append(RunTask(name, sc, traj, plan.duration + RUN_TAIL_S, out_dir / name, None))
     t0 = time.perf_counter()
     results = run_all(tasks, jobs, log)
     timings["runs"] = time.perf_counter() - t0
@@ -141,3 +130,8 @@ def run_compare(
         status = "interrupted"
     files.append(write_json_atomic(out_dir / "timings.json", {"status": status, "jobs": jobs, **timings}))
     return CompareResult(rows, timings, files, status)
+
+
+def _configured(scenario: Scenario, name: str) -> Any:
+    """The scenario's own generator config when it configures ``name``, else ``name`` (its defaults)."""
+    return scenario.generator if scenario.generator_name == name else name

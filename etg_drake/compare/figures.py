@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from etg_drake import generators
 from etg_drake.analysis import safety_margins
 from etg_drake.io import write_bytes_atomic, write_text_atomic
 from etg_drake.metrics import limited_controls, signal
@@ -19,20 +20,11 @@ from etg_drake.scenario import Scenario
 
 ROBOT_SPACING_M = 1.2
 """The replay puts robot i at y = −i · this, m."""
-COLOURS = {
-    "tg": "#d62728",
-    "etg": "#1f77b4",
-    "etg_timewarp": "#17becf",
-    "time_optimal": "#2ca02c",
-    "jerk_limited": "#9467bd",
-    "shaped": "#ff7f0e",
-    "shaped_ei": "#8c564b",
-}
 SWEEP_COLOUR = "#7f7f7f"
 
 
 def _colour(name: str) -> str:
-    return COLOURS.get(name, SWEEP_COLOUR)
+    return generators.colour(name, SWEEP_COLOUR)
 
 
 def _save(fig: Figure, path: Path) -> Path:
@@ -177,8 +169,7 @@ def write_side_by_side_replay(
     record_logged_runs(visualizer, ctx, plant, models, logs, dict.fromkeys(names, state_map), offsets)
     legend = []
     for n in names:
-        hexa = _colour(n)
-        colour = Rgba(int(hexa[1:3], 16) / 255.0, int(hexa[3:5], 16) / 255.0, int(hexa[5:7], 16) / 255.0, 1.0)
+        colour = Rgba(*generators.rgb(n, SWEEP_COLOUR), 1.0)
         off = np.array([0.0, offsets[n], 0.0])
         tips = np.array([end_effector_position(q, scenario.robot) for q in logs[n]["q"][::20]]) + off
         meshcat.SetLine(f"paths/{n}", tips.T, 3.0, colour)

@@ -18,7 +18,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from etg_drake import generators
 from etg_drake.compare.planning import SampledTrajectory
+from etg_drake.generators import GeneratorSpec
 from etg_drake.scenario import Scenario
 
 FloatArray = NDArray[np.float64]
@@ -34,6 +36,9 @@ class RunTask:
     trajectory: SampledTrajectory | None
     duration: float
     out_dir: Path
+    generator: GeneratorSpec | None
+    """The online generator's registry entry (registered again in a worker process, so that a
+    generator registered at run time, outside the package, runs there too); None for an offline plan."""
 
 
 def controller_step_time(built: Any, context: Any, n: int = 200) -> float:
@@ -42,7 +47,7 @@ def controller_step_time(built: Any, context: Any, n: int = 200) -> float:
     state, the reference model's, the integrators'), so that every block of the τ chain — the
     generator on the reference model included — is recomputed; the update events are not counted."""
     xd = context.get_discrete_state().Clone()
-    dm = built.blocks["dm"]
+    dm = built.blocks.DM
     dctx = dm.GetMyContextFromRoot(context)
     port = dm.GetOutputPort("tau")
     port.Eval(dctx)
@@ -58,6 +63,8 @@ def run_task(task: RunTask) -> dict[str, Any]:
     from etg_drake.io import write_json_atomic
     from etg_drake.simulate import run, write_outputs
 
+    if task.generator is not None and task.generator.name not in generators.names():
+        generators.register(task.generator)
     sc = dataclasses.replace(task.scenario, duration=task.duration)
     if task.trajectory is not None:
         from etg_drake.reference import TrajectoryReference

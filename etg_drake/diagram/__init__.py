@@ -36,7 +36,7 @@ from etg_drake.diagram.build import (
     DerivedLog,
     build_diagram,
 )
-from etg_drake.diagram.seam import Parts, add_reference
+from etg_drake.diagram.seam import LoopBlocks, Seam, add_reference
 
 __all__ = [
     "LOGGED",
@@ -44,7 +44,8 @@ __all__ = [
     "SOURCES",
     "BuiltDiagram",
     "DerivedLog",
-    "Parts",
+    "LoopBlocks",
+    "Seam",
     "add_reference",
     "build_diagram",
 ]

@@ -8,19 +8,19 @@ from collections.abc import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import (
     LogVectorOutput,
-    MatrixGain,
     VectorLogSink,
     ZeroOrderHold,
 )
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
-from etg_drake.diagram.seam import Parts, add_reference
+from etg_drake.diagram.seam import LoopBlocks, Seam, add_reference
+from etg_drake.generators.base import LoopBuilder
 from etg_drake.plant.elastic_log import ElasticSignals
 from etg_drake.plant.rigid_model import RigidModel
-from etg_drake.plant.youbot import YoubotPlant, actuation_gain_matrix, add_youbot_plant
+from etg_drake.plant.youbot import YoubotPlant, add_tau_input, add_youbot_plant
 from etg_drake.scenario import Scenario
 from etg_drake.systems import (
     DynamicModel,
@@ -59,14 +59,15 @@ class BuiltDiagram:
     diagram: Diagram
     scenario: Scenario
     youbot: YoubotPlant
-    blocks: dict[str, LeafSystem]
-    """The controller's blocks by their Fig. 1–2 names: projection, error, tg, dynamics, dp, vcc, ts, dm
-    (reference, tracking with a tracking reference; no error, tg, dp, vcc with ``TrajectoryReference``)."""
+    blocks: LoopBlocks
+    """The controller's blocks, by their names in the diagram (the generator's in ``blocks.generator``)."""
     loggers: dict[str, VectorLogSink]
     """One logger per sampled signal: each entry of :data:`LOGGED` not in ``derived``, and the
     sources of ``derived`` (``state``: the held [q; q̇]; ``plant_state``; ``feedback``: the tracking
     loop's held feedback, where there is one)."""
     rigid_model: RigidModel
+    infeasible_steps: Callable[[Context], int]
+    """The generator's count of steps whose limits could not all be met, from the root context."""
     derived: dict[str, DerivedLog] = dataclasses.field(default_factory=dict)
     """The entries of :data:`LOGGED` computed after the run from a logger's samples."""
     generator_state: OutputPort | None = None
@@ -78,7 +79,7 @@ class BuiltDiagram:
 
     def start_reference(self, context: Context, x: np.ndarray) -> None:
         """Start a reference that has state (the reference model) at [q; q̇] = ``x``, where the robot rests."""
-        ref = self.blocks.get("reference")
+        ref = self.blocks.reference_model
         if isinstance(ref, ReferenceModel):
             ref.GetMyMutableContextFromRoot(context).SetDiscreteState(as_drake(x))
 
@@ -89,11 +90,12 @@ tip accelerometer and its logger): the "mobile manipulator" of Fig. 1, one box w
 
 
 def _add_plant_box(builder: DiagramBuilder, scenario: Scenario) -> tuple[YoubotPlant, Diagram]:
-    """The simulated youBot as one sub-diagram: actuation → state, tip_acceleration, query, body_poses."""
+    """The simulated youBot as one sub-diagram: tau (paper order) → state, tip_acceleration, query,
+    body_poses."""
     inner = DiagramBuilder()
     yb = add_youbot_plant(inner, scenario.robot, scenario.plant, accelerometer=True)
     assert yb.accelerometer is not None
-    inner.ExportInput(yb.plant.get_actuation_input_port(), "actuation")
+    inner.ExportInput(add_tau_input(inner, yb), "tau")
     inner.ExportOutput(yb.plant.get_state_output_port(), "state")
     inner.ExportOutput(yb.accelerometer.output, "tip_acceleration")
     inner.ExportOutput(yb.scene_graph.get_query_output_port(), "query")
@@ -110,29 +112,20 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
     builder = DiagramBuilder()
     yb, plant_box = _add_plant_box(builder, scenario)
     rigid = RigidModel(scenario.robot, scenario.plant)
-
-    def add(name: str, system: LeafSystem) -> LeafSystem:
-        builder.AddSystem(system)
-        system.set_name(name)
-        return system
-
-    proj = add("state_projection", StateProjection(yb.state_map))
-    dyn = add("rigid_model", RigidModelBlock(rigid))
-    dm = add("DM", DynamicModel())
-    blocks: dict[str, LeafSystem] = {"projection": proj, "dynamics": dyn, "dm": dm}
-    parts = Parts(builder, add, blocks, scenario, rigid)
+    loop = LoopBuilder(builder, scenario.target_array, scenario.robot, scenario.controller, rigid)
+    proj = loop.add("state_projection", StateProjection(yb.state_map))
+    dyn = loop.add("rigid_model", RigidModelBlock(rigid))
+    dm = loop.add("DM", DynamicModel())
     builder.Connect(plant_box.GetOutputPort("state"), proj.GetInputPort("plant_state"))
-    state_held = parts.state_held = parts.hold("state_hold", proj.GetOutputPort("state"))  # first
+    state_held = loop.hold("state_hold", proj.GetOutputPort("state"))  # first
     builder.Connect(state_held, proj.GetInputPort("held"))
     builder.Connect(proj.GetOutputPort("state"), dyn.GetInputPort("state"))
     builder.Connect(dyn.GetOutputPort("dynamics"), dm.GetInputPort("dynamics"))
-    u_port = add_reference(scenario.reference_source, parts)
+    seam = add_reference(scenario.reference_source, Seam(loop, scenario, proj, dyn, dm, state_held))
 
-    tau_held = parts.hold("tau_hold", dm.GetOutputPort("tau"))
-    u_held = parts.hold("u_hold", u_port)
-    to_actuation = add("tau_to_actuation", MatrixGain(as_drake(actuation_gain_matrix(yb))))
-    builder.Connect(tau_held, to_actuation.get_input_port())
-    builder.Connect(to_actuation.get_output_port(), plant_box.GetInputPort("actuation"))
+    tau_held = loop.hold("tau_hold", dm.GetOutputPort("tau"))
+    u_held = loop.hold("u_hold", seam.u)
+    builder.Connect(tau_held, plant_box.GetInputPort("tau"))
 
     loggers = {
         "state": LogVectorOutput(state_held, builder, period),
@@ -140,8 +133,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         "u": LogVectorOutput(u_held, builder, period),
     }
     for name in ("error", "warp", "reference", "feedback"):  # the order of the logs before the seam
-        if name in parts.logged:
-            loggers[name] = LogVectorOutput(parts.logged[name], builder, period)
+        if name in seam.logged:
+            loggers[name] = LogVectorOutput(seam.logged[name], builder, period)
     loggers["plant_state"] = LogVectorOutput(plant_box.GetOutputPort("state"), builder, period)
     elastic = ElasticSignals(yb.plant, yb.state_map)
     derived = {
@@ -150,7 +143,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         "deflection": DerivedLog("plant_state", elastic.deflection),
         "tip_true": DerivedLog("plant_state", elastic.tip),
     }
-    if "feedback" in parts.logged:  # JointTracking's held [ν̈_fb; w; ν_r − ν]: ν̈_fb is logged
+    if "feedback" in seam.logged:  # JointTracking's held [ν̈_fb; w; ν_r − ν]: ν̈_fb is logged
         derived["nu_ddot"] = DerivedLog("feedback", lambda x: x[:, :N_CONTROLS].copy())
     for name, log in loggers.items():
         log.set_name(f"log_{name}")
@@ -162,7 +155,21 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
 
         add_meshcat_visualizer(builder, plant_box.GetOutputPort("query"), meshcat)
     diagram = builder.Build()
-    diagram.set_name(f"etg_drake_{scenario.generator}")
+    diagram.set_name(f"etg_drake_{scenario.generator_name}")
+    infeasible = seam.generator.infeasible_steps if seam.generator is not None else _no_generator
     return BuiltDiagram(
-        diagram, scenario, yb, blocks, loggers, rigid, derived, parts.generator_state, parts.holds
+        diagram,
+        scenario,
+        yb,
+        seam.blocks,
+        loggers,
+        rigid,
+        infeasible,
+        derived,
+        seam.generator_state,
+        loop.holds,
     )
+
+
+def _no_generator(context: Context) -> int:
+    return 0

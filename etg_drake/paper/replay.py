@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from etg_drake import generators
 from etg_drake.simulate import RunOutcome
 
 ETG_OFFSET_Y = -1.2
@@ -58,12 +59,11 @@ def write_replay(outcomes: dict[str, RunOutcome], path: Path, meshcat: Any | Non
         {n: o.built.youbot.state_map for n, o in outcomes.items()},
         offsets,
     )  # fmt: skip
-    colours = {"tg": Rgba(0.85, 0.15, 0.1, 1.0), "etg": Rgba(0.1, 0.45, 0.9, 1.0)}
     for n in names:
         sc = outcomes[n].built.scenario
         off = np.array([0.0, offsets[n], 0.0])
         tips = np.array([end_effector_position(q, sc.robot) for q in outcomes[n].log["q"][::20]]) + off
-        colour = colours.get(n, Rgba(0.2, 0.7, 0.2, 1.0))
+        colour = Rgba(*generators.rgb(str(outcomes[n].log["generator"])), 1.0)
         meshcat.SetLine(f"paths/{n}", tips.T, 3.0, colour)
         meshcat.SetObject(f"targets/{n}", Sphere(0.025), colour)
         meshcat.SetTransform(f"targets/{n}", RigidTransform(sc.target_array + off))

@@ -23,7 +23,7 @@ from pydrake.multibody.plant import (
     MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import ForceElementIndex, ModelInstanceIndex, RevoluteSpring, RigidBody
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, InputPort
 from pydrake.systems.primitives import MatrixGain
 
 from etg_drake.coordinates import GRAVITY, N_CONTROLS
@@ -193,6 +193,15 @@ def actuation_gain_matrix(yb: YoubotPlant) -> FloatArray:
     return p
 
 
+def add_tau_input(builder: DiagramBuilder, yb: YoubotPlant) -> InputPort:
+    """The plant's actuation fed from τ = [τ_φ₁, τ_φ₂, τ_q₁…τ_q₄] (paper order) through the permutation
+    :func:`actuation_gain_matrix` (a C++ ``MatrixGain`` named ``tau_to_actuation``); returns its input."""
+    gain = builder.AddSystem(MatrixGain(arr(actuation_gain_matrix(yb))))
+    gain.set_name("tau_to_actuation")
+    builder.Connect(gain.get_output_port(), yb.plant.get_actuation_input_port())
+    return gain.get_input_port()
+
+
 def build_plant_diagram(
     robot: RobotParams | None = None,
     params: PlantParams | None = None,
@@ -209,10 +218,7 @@ def build_plant_diagram(
     """
     builder = DiagramBuilder()
     yb = add_youbot_plant(builder, robot, params, accelerometer=accelerometer)
-    gain = builder.AddSystem(MatrixGain(arr(actuation_gain_matrix(yb))))
-    gain.set_name("tau_to_actuation")
-    builder.Connect(gain.get_output_port(), yb.plant.get_actuation_input_port())
-    builder.ExportInput(gain.get_input_port(), "tau")
+    builder.ExportInput(add_tau_input(builder, yb), "tau")
     builder.ExportOutput(yb.plant.get_state_output_port(), "state")
     if meshcat is not None:
         from etg_drake.plant.meshcat import add_meshcat_visualizer

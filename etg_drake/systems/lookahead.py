@@ -3,6 +3,8 @@ trajectory (:mod:`etg_drake.model.lookahead`), as [σ cap, β_des] for VCC."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
@@ -21,6 +23,9 @@ from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import SUCCEEDED, as_drake, discrete, set_discrete, set_vector, vector
 from etg_drake.systems.warp_control import N_WARP, _Limits
 
+if TYPE_CHECKING:
+    from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
+
 
 class LookAhead(LeafSystem):
     """The look-ahead of (TW): predicts the generator's own trajectory from the measured state at the
@@ -38,10 +43,14 @@ class LookAhead(LeafSystem):
     """
 
     def __init__(
-        self, target: np.ndarray, robot: RobotParams, controller: ControllerParams, rigid: RigidModel
+        self,
+        target: np.ndarray,
+        robot: RobotParams,
+        controller: ControllerParams,
+        tw: EtgTimewarpConfig,
+        rigid: RigidModel,
     ) -> None:
         super().__init__()
-        tw = controller.time_warp
         self._model = ErrorModel(target, robot, controller)
         self._rigid, self._lim = rigid, _Limits(controller)
         self._k_max, self._h, self._paper = tw.lookahead_steps(), tw.lookahead_step_s, tw.paper_damping

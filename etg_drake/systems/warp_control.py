@@ -4,7 +4,7 @@ each step by :func:`~etg_drake.model.warp_control.select_warp`, with σ recoveri
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
@@ -15,6 +15,9 @@ from etg_drake.model.virtual_control import growth_coefficient, recover, safety_
 from etg_drake.model.warp_control import select_warp, warp_ceiling
 from etg_drake.params import ControllerParams
 from etg_drake.systems._ports import SUCCEEDED, as_drake, discrete, set_discrete, set_vector, vector
+
+if TYPE_CHECKING:
+    from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
 
 N_WARP = 3
 """The ``warp`` port: [σ, β, σ cap of the look-ahead]."""
@@ -41,9 +44,8 @@ class WarpControl(LeafSystem):
     :func:`~etg_drake.model.time_warp.select_warp`.
     """
 
-    def __init__(self, controller: ControllerParams) -> None:
+    def __init__(self, controller: ControllerParams, tw: EtgTimewarpConfig) -> None:
         super().__init__()
-        tw = controller.time_warp
         self._c, self._paper, self._brake = controller, tw.paper_damping, tw.brake_rate_max
         self._lim, self._rho_scale, self._x_max = _Limits(controller), tw.rho_scale, tw.sigma_max
         self._blend = tw.sigma_max_distance_m

@@ -1,0 +1,141 @@
+"""What an online generator's ``add`` receives and returns, and the builder it adds its blocks with.
+
+An online generator module (see :mod:`etg_drake.generators`) defines::
+
+    @dataclasses.dataclass
+    class Config(GeneratorConfig):       # its parameters, a tagged YAML variant of ``generator``
+        name: ClassVar[str] = "..."      # its registry name
+
+    def add(config: Config, loop: LoopBuilder, inputs: GeneratorInputs) -> GeneratorOutputs: ...
+
+``add`` adds the generator's blocks through ``loop`` (so that each block's name in the diagram is the
+field name of its typed blocks, see :meth:`LoopBuilder.collect`), reads ``inputs`` and returns the
+ports the rest of the loop connects: DM's q̈, the logged u and, when the robot tracks a reference
+model, what the reference model integrates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from typing import Any, ClassVar, TypeVar
+
+from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.primitives import ZeroOrderHold
+
+from etg_drake.params import ControllerParams, RobotParams
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.systems.joint_tracking import JointTracking
+
+
+@dataclasses.dataclass
+class GeneratorConfig:
+    """Base of every online generator's config dataclass (a scenario's ``generator``)."""
+
+    name: ClassVar[str] = ""
+    """The generator's registry name."""
+
+    def validate(self, prefix: str = "generator", period: float = 1.0e-3) -> None:
+        """Raise :class:`~etg_drake.errors.ConfigError` naming the first bad field (none here)."""
+
+
+B = TypeVar("B")
+
+
+@dataclasses.dataclass
+class LoopBuilder:
+    """The diagram builder of the controller's loop, with the parameters every block is built from.
+
+    :meth:`add` is the one way a block enters the loop: by its name, which is also its field name in
+    the typed blocks the builder returns (:meth:`collect`).
+    """
+
+    builder: DiagramBuilder
+    target: Any
+    """The task's p_f (3,)."""
+    robot: RobotParams
+    controller: ControllerParams
+    rigid: RigidModel
+    """The controller's rigid model (M, c; the look-ahead predicts with it)."""
+    systems: dict[str, LeafSystem] = dataclasses.field(default_factory=dict)
+    """Every block added, by its name in the diagram."""
+    holds: list[ZeroOrderHold] = dataclasses.field(default_factory=list)
+    """Every hold, in the order :meth:`hold` added them (the order a run primes them in)."""
+
+    def add(self, name: str, system: Any) -> Any:
+        """Add ``system`` to the diagram under ``name`` (unique in the loop); returns it."""
+        if name in self.systems:
+            raise ValueError(f"the loop already has a block named {name!r}")
+        self.builder.AddSystem(system)
+        system.set_name(name)
+        self.systems[name] = system
+        return system
+
+    def connect(self, src: OutputPort, dst: LeafSystem, port: str) -> None:
+        """``src`` into the input port ``port`` of ``dst``."""
+        self.builder.Connect(src, dst.GetInputPort(port))
+
+    def hold(self, name: str, src: OutputPort) -> OutputPort:
+        """``src`` sampled every controller period by a C++ ``ZeroOrderHold`` (for a logger: it reads
+        the step's value, held, instead of re-evaluating ``src`` after the step's update)."""
+        zoh = self.add(name, ZeroOrderHold(self.controller.period, src.size()))
+        self.builder.Connect(src, zoh.get_input_port())
+        self.holds.append(zoh)
+        return zoh.get_output_port()
+
+    def collect(self, kind: type[B]) -> B:
+        """The typed blocks ``kind`` (a dataclass whose fields are block names) from the blocks added."""
+        return kind(**{f.name: self.systems[f.name] for f in dataclasses.fields(kind)})  # type: ignore[arg-type]
+
+
+@dataclasses.dataclass(frozen=True)
+class GeneratorInputs:
+    """What the loop hands a generator."""
+
+    state: OutputPort
+    """The [q; q̇] (18) the generator closes on: the robot's (the paper's loop) or the reference model's."""
+    on_robot: bool
+    """True when ``state`` is the robot's measured state (then the logged e is held like q)."""
+    dynamics: OutputPort
+    """The rigid model's M(q), c(q, q̇), N(q), B at the robot's state (``RigidModelTerms``)."""
+    tracking: JointTracking | None = None
+    """The joint-level loop, when the robot tracks a reference model: its ``directions`` input and
+    output shift the generator's directions by N ν̈_fb, its ``nu_ddot`` is the feedback itself."""
+
+
+@dataclasses.dataclass(frozen=True)
+class GeneratorOutputs:
+    """What a generator hands back to the loop."""
+
+    u: OutputPort
+    """The virtual control u (1), logged as ``u``."""
+    qddot: OutputPort
+    """The q̈ (9) DM turns into τ (Eq. 15)."""
+    blocks: Any
+    """The generator's own blocks, typed (a dataclass whose field names are the blocks' names)."""
+    logged: Mapping[str, OutputPort]
+    """Signals for the loggers by log name (``error``: e of Eq. 10; ``warp`` for the time warp)."""
+    reference: tuple[OutputPort, OutputPort] | None = None
+    """With a reference model: the (directions, u) it integrates by Eq. (17); None on the robot."""
+    infeasible_steps: Callable[[Context], int] = lambda context: 0
+    """The run's count of steps whose limits could not all be met (read from the root context)."""
+
+
+def state_count(system: LeafSystem, index: int) -> Callable[[Context], int]:
+    """A reader of entry ``index`` of ``system``'s ``state`` output from the root context."""
+
+    def read(context: Context) -> int:
+        port = system.GetOutputPort("state")
+        values: Any = port.Eval(system.GetMyContextFromRoot(context))
+        return int(values[index])
+
+    return read
+
+
+__all__ = [
+    "GeneratorConfig",
+    "GeneratorInputs",
+    "GeneratorOutputs",
+    "LoopBuilder",
+    "state_count",
+]

@@ -1,0 +1,181 @@
+"""``etg_timewarp`` (not in the paper): the time-warped extended generator.
+
+The TG's trajectory run at a warp speed σ(t) that may exceed 1 where the torques allow, with a
+braking term β q̇ (so that the velocity-dependent torque is within the scaling's reach) and a
+look-ahead that predicts the generator's own trajectory to bound the speed ahead of time
+(docs/controller.md, "The time-warped generator"; the math is :mod:`etg_drake.model.time_warp`,
+:mod:`etg_drake.model.warp_control`, :mod:`etg_drake.model.lookahead`).
+
+Blocks: the error block (Eq. 10), ``warp_directions`` (the unscaled directions from e's terms),
+``warp_parameters`` (DP of the warp: τ as a function of σ, β), ``warp_control`` (VCC of the warp:
+σ, β), ``look_ahead`` and ``warp_scaling`` (TS of the warp: DM's q̈).  Where the robot tracks a
+reference model, ``warp_feedback`` adds the tracking loop's N ν̈_fb to the unscaled directions that
+DP and TS read, and ``warp_scaling_reference`` (a second TS, without the feedback) is what the
+reference model integrates.
+"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads Config's field types at run time.
+import dataclasses
+from typing import ClassVar
+
+from etg_drake.errors import ConfigError
+from etg_drake.generators.base import (
+    GeneratorConfig,
+    GeneratorInputs,
+    GeneratorOutputs,
+    LoopBuilder,
+    state_count,
+)
+from etg_drake.generators.paper_blocks import add_error
+from etg_drake.params import check_in_range, check_nonnegative, check_positive
+from etg_drake.systems import ErrorBlock
+from etg_drake.systems.lookahead import LookAhead
+from etg_drake.systems.time_warp import WarpDirections, WarpFeedback, WarpParameters, WarpScaling
+from etg_drake.systems.warp_control import WarpControl
+
+DAMPINGS = ("constant_zeta", "paper")
+
+
+@dataclasses.dataclass
+class EtgTimewarpConfig(GeneratorConfig):
+    """``generator: !EtgTimewarpConfig {...}`` (or ``generator: etg_timewarp`` for the defaults).
+
+    Three pieces, each switched by one field so that it can be ablated alone:
+
+    * ``damping``: how the error terms scale.  "constant_zeta" warps them as time does (Λ_V by σ,
+      Λ_P by σ², u = σ²): the task error keeps Eq. (11)'s damping ratio under any constant scale;
+      "paper" scales both by u (u = σ), as Eq. (17) does.
+    * ``brake_rate_max``: the largest braking rate β (1/s) of the term β q̇; 0 switches braking off
+      (then, as in the paper, the velocity-dependent torque is out of the scaling's reach).
+    * ``lookahead_horizon_s``: how far the generator's own trajectory is predicted, at the current
+      scale, to bound the speed so that the predicted velocity-dependent torque stays inside
+      ``lookahead_torque_fraction`` of the margins; 0 switches the look-ahead off.
+    """
+
+    name: ClassVar[str] = "etg_timewarp"
+
+    damping: str = "constant_zeta"
+    """"constant_zeta" (Λ_V σ, Λ_P σ², u = σ²) or "paper" (Λ_V u, Λ_P u, u = σ)."""
+    brake_rate_max: float = 50.0
+    """Largest braking rate |β| of q̈ = β q̇ + …, 1/s (0 = no braking); at most 0.5 / period."""
+    lookahead_horizon_s: float = 0.5
+    """Prediction horizon of the look-ahead, s (0 = no look-ahead)."""
+    lookahead_step_s: float = 0.025
+    """Step of the look-ahead's prediction (semi-implicit Euler), s; one step is taken per controller
+    period, so the horizon is refreshed every horizon / step periods."""
+    lookahead_torque_fraction: float = 0.5
+    """The predicted velocity-dependent torque must stay inside this fraction of the margins, (0, 1].
+    0.5: at 0.8 one task of the seed-0 random suite on the tracking loop ran into a state with no
+    feasible (σ, β) (docs/controller.md, "On random tasks")."""
+    sigma_max: float = 2.0
+    """Largest warp speed σ, [1, 4]: 1 is the TG's own speed (the paper's u ≤ 1); above 1 the warp
+    may run the TG's trajectory faster where the torques allow (the gains become σ Λ_V, σ² Λ_P)."""
+    sigma_max_distance_m: float = 0.05
+    """Within this distance of the target (‖k − p_f‖, m) the ceiling of σ falls linearly from
+    ``sigma_max`` to 1, so that at the goal the gains are Eq. (11)'s; 0 keeps ``sigma_max`` everywhere."""
+    rho_scale: float = 1.0
+    """σ recovers by Eq. (21) with ρ of Eq. (22) times this factor, (0, 1]."""
+    brake_time_s: float = 0.25
+    """When the look-ahead bounds the speed to λ < 1 of the current one, the generator brakes at
+    β_des = ln(λ) / brake_time_s, s."""
+
+    def validate(self, prefix: str = "generator", period: float = 1.0e-3) -> None:
+        if self.damping not in DAMPINGS:
+            raise ConfigError(
+                f"{prefix}.damping", f"must be one of {', '.join(DAMPINGS)}, got {self.damping!r}"
+            )
+        check_in_range(f"{prefix}.brake_rate_max", self.brake_rate_max, 0.0, 0.5 / period)
+        check_nonnegative(f"{prefix}.lookahead_horizon_s", self.lookahead_horizon_s)
+        check_positive(f"{prefix}.lookahead_step_s", self.lookahead_step_s)
+        if self.lookahead_horizon_s > 0.0 and self.lookahead_step_s > self.lookahead_horizon_s:
+            raise ConfigError(
+                f"{prefix}.lookahead_step_s",
+                f"must lie in (0, lookahead_horizon_s = {self.lookahead_horizon_s}], "
+                f"got {self.lookahead_step_s!r}",
+            )
+        check_in_range(f"{prefix}.lookahead_torque_fraction", self.lookahead_torque_fraction, 1e-6, 1.0)
+        check_positive(f"{prefix}.brake_time_s", self.brake_time_s)
+        check_in_range(f"{prefix}.rho_scale", self.rho_scale, 1e-6, 1.0)
+        check_in_range(f"{prefix}.sigma_max", self.sigma_max, 1.0, 4.0)
+        check_nonnegative(f"{prefix}.sigma_max_distance_m", self.sigma_max_distance_m)
+
+    @property
+    def paper_damping(self) -> bool:
+        return self.damping == "paper"
+
+    def lookahead_steps(self) -> int:
+        """Predicted steps per horizon (0 without look-ahead)."""
+        if self.lookahead_horizon_s <= 0.0:
+            return 0
+        return max(1, round(self.lookahead_horizon_s / self.lookahead_step_s))
+
+
+Config = EtgTimewarpConfig
+
+
+@dataclasses.dataclass(frozen=True)
+class WarpBlocks:
+    """The time warp's blocks, by their names in the diagram."""
+
+    error_e: ErrorBlock
+    warp_directions: WarpDirections
+    warp_parameters: WarpParameters
+    warp_control: WarpControl
+    look_ahead: LookAhead
+    warp_scaling: WarpScaling
+
+
+@dataclasses.dataclass(frozen=True)
+class TrackedWarpBlocks(WarpBlocks):
+    """The time warp's blocks where the robot tracks a reference model."""
+
+    warp_feedback: WarpFeedback
+    warp_scaling_reference: WarpScaling
+
+
+def add(config: EtgTimewarpConfig, loop: LoopBuilder, inputs: GeneratorInputs) -> GeneratorOutputs:
+    """The time warp's blocks on ``inputs.state``; DM's q̈ is ``warp_scaling``'s."""
+    err, e = add_error(loop, inputs)
+    paper = config.paper_damping
+    dirs = loop.add("warp_directions", WarpDirections())
+    dp = loop.add("warp_parameters", WarpParameters(paper))
+    vcc = loop.add("warp_control", WarpControl(loop.controller, config))
+    look = loop.add("look_ahead", LookAhead(loop.target, loop.robot, loop.controller, config, loop.rigid))
+    ts = loop.add("warp_scaling", WarpScaling(paper))
+    shifted = dirs
+    if inputs.tracking is not None:
+        shifted = loop.add("warp_feedback", WarpFeedback())
+        loop.connect(inputs.tracking.GetOutputPort("nu_ddot"), shifted, "nu_ddot")
+        loop.connect(dirs.GetOutputPort("directions"), shifted, "directions")
+        loop.connect(inputs.dynamics, shifted, "dynamics")
+    wiring = (  # (from block, its output port, to block, its input port)
+        (err, "terms", dirs, "terms"),
+        (shifted, "directions", dp, "directions"),
+        (vcc, "warp", look, "warp"),
+        (dp, "coef", vcc, "coef"),
+        (err, "e", vcc, "e"),
+        (look, "bound", vcc, "bound"),
+        (shifted, "directions", ts, "directions"),
+        (vcc, "warp", ts, "warp"),
+    )
+    for src, out, dst, inp in wiring:
+        loop.connect(src.GetOutputPort(out), dst, inp)
+    loop.connect(inputs.dynamics, dp, "dynamics")
+    for dst in (dp, look, ts):
+        loop.connect(inputs.state, dst, "state")
+    logged = {"error": e, "warp": loop.hold("warp_hold", vcc.GetOutputPort("warp"))}
+    u = vcc.GetOutputPort("u")
+    infeasible = state_count(vcc, 1)
+    if inputs.tracking is None:
+        qddot = ts.GetOutputPort("qddot")
+        return GeneratorOutputs(u, qddot, loop.collect(WarpBlocks), logged, infeasible_steps=infeasible)
+    ts_ref = loop.add("warp_scaling_reference", WarpScaling(paper))
+    loop.connect(dirs.GetOutputPort("directions"), ts_ref, "directions")
+    loop.connect(inputs.state, ts_ref, "state")
+    loop.connect(vcc.GetOutputPort("warp"), ts_ref, "warp")
+    # the reference model integrates the warped q̈ at x_r without the feedback; u multiplies the
+    # zero half of these directions, so any u would do
+    reference = (ts_ref.GetOutputPort("reference_directions"), u)
+    return GeneratorOutputs(
+        u, ts.GetOutputPort("qddot"), loop.collect(TrackedWarpBlocks), logged, reference, infeasible
+    )

@@ -1,0 +1,198 @@
+"""The generator registry: one seam per generator, names that match the diagram, and a generator
+added from outside the package (this file) that runs through ``simulate`` and ``compare``."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+import pytest
+
+from etg_drake import generators
+from etg_drake.errors import ConfigError
+from etg_drake.generators.base import GeneratorConfig, GeneratorInputs, GeneratorOutputs, LoopBuilder
+from etg_drake.generators.paper_blocks import (
+    add_constant_u,
+    add_error,
+    add_scaling,
+    add_trajectory_generator,
+    shift_by_tracking,
+)
+from etg_drake.scenario import load_scenario, paper_scenario
+from etg_drake.systems import ErrorBlock, TrajectoryGenerator, TrajectoryScaling
+
+ROOT = Path(__file__).resolve().parents[1]
+HALF = 0.5
+
+
+# ------------------------------------------------------------------ a toy generator, outside the package
+
+
+@dataclasses.dataclass
+class HalfSpeedConfig(GeneratorConfig):
+    """The TG with u fixed at ``u`` (Eq. 17 at a constant u)."""
+
+    name: ClassVar[str] = "tg_half"
+    u: float = HALF
+
+
+@dataclasses.dataclass(frozen=True)
+class HalfSpeedBlocks:
+    error_e: ErrorBlock
+    TG: TrajectoryGenerator
+    TS: TrajectoryScaling
+
+
+Config = HalfSpeedConfig
+
+
+def add(config: HalfSpeedConfig, loop: LoopBuilder, inputs: GeneratorInputs) -> GeneratorOutputs:
+    err, e = add_error(loop, inputs)
+    raw = add_trajectory_generator(loop, err).GetOutputPort("directions")
+    u = add_constant_u(loop, config.u)
+    ts = add_scaling(loop, shift_by_tracking(loop, inputs, raw), u)
+    reference = (raw, u) if inputs.tracking is not None else None
+    return GeneratorOutputs(
+        u, ts.GetOutputPort("qddot"), loop.collect(HalfSpeedBlocks), {"error": e}, reference
+    )
+
+
+TOY = generators.GeneratorSpec(
+    "tg_half", "TG at u = 1/2", "#e377c2", "online", "the TG with u fixed at 0.5", module=__name__
+)
+
+
+@pytest.fixture
+def toy() -> Iterator[generators.GeneratorSpec]:
+    generators.register(TOY)
+    yield TOY
+    generators.unregister(TOY.name)
+
+
+# ------------------------------------------------------------------ the registry
+
+
+def test_the_registry_lists_every_generator_once_with_its_kind() -> None:
+    assert generators.names("online") == ("tg", "etg", "etg_timewarp")
+    assert set(generators.names("offline")) == {
+        "time_optimal",
+        "jerk_limited",
+        "jerk_sweep",
+        "shaped",
+        "shaped_ei",
+    }
+    assert len(set(generators.names())) == len(generators.names())
+    colours = [generators.colour(n) for n in generators.names()]
+    assert len(set(colours)) == len(colours)
+    assert generators.label("etg") == "ETG" and generators.label("jerk_sweep_30ms") == "jerk_sweep_30ms"
+    with pytest.raises(KeyError, match="known: tg, etg"):
+        generators.spec("warp")
+    with pytest.raises(ValueError, match="offline"):
+        generators.spec("time_optimal").load()
+    with pytest.raises(ValueError, match="module"):
+        generators.register(dataclasses.replace(TOY, module=""))
+
+
+def test_a_bare_name_means_the_defaults_and_a_tagged_config_its_fields() -> None:
+    from etg_drake.generators.etg import EtgConfig
+
+    bare = load_scenario(data="generator: etg\n")
+    assert bare.generator == "etg" and bare.generator_config == EtgConfig()
+    tagged = load_scenario(data="generator: !EtgTimewarpConfig {sigma_max: 3.0}\n")
+    assert tagged.generator_name == "etg_timewarp" and tagged.generator_config.sigma_max == 3.0  # type: ignore[attr-defined]
+    with pytest.raises(ConfigError, match="online generators") as err:
+        load_scenario(data="generator: time_optimal\n")
+    assert err.value.field == "generator"
+
+
+def test_the_command_line_help_lists_the_registry_without_loading_drake() -> None:
+    proc = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "etg_drake.cli", "simulate", "--help"],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=ROOT,
+    )
+    assert "tg,etg,etg_timewarp" in proc.stdout.replace(" ", "").replace("\n", "")
+    assert not re.search(r"\bpydrake\b", proc.stderr), "--help imported pydrake"
+
+
+def test_no_module_outside_the_registry_dispatches_on_a_generator_name() -> None:
+    pattern = re.compile(r"""generator(_name)?\s*[!=]=\s*["']""")
+    hits = [
+        f"{p.relative_to(ROOT)}:{i}"
+        for p in sorted((ROOT / "etg_drake").rglob("*.py"))
+        if "generators" not in p.parts
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if pattern.search(line)
+    ]
+    assert hits == []
+
+
+@pytest.mark.parametrize("generator", ["tg", "etg", "etg_timewarp"])
+@pytest.mark.parametrize("tracking", [False, True])
+def test_every_block_has_one_name_in_the_diagram_and_in_the_typed_blocks(
+    generator: str, tracking: bool
+) -> None:
+    from etg_drake.diagram import build_diagram
+    from etg_drake.params import ControllerParams, TrackingParams
+
+    sc = paper_scenario(generator, controller=ControllerParams(tracking=TrackingParams(enabled=tracking)))
+    built = build_diagram(sc)
+    for group in (built.blocks, built.blocks.generator):
+        for field in dataclasses.fields(group):
+            block = getattr(group, field.name)
+            if block is not None and field.name != "generator":
+                assert block.get_name() == field.name
+    names = [s.get_name() for s in built.diagram.GetSystems()]
+    assert len(names) == len(set(names))
+    assert {b.get_name() for b in built.blocks.all()} <= set(names)
+
+
+# ------------------------------------------------------------------ the toy through simulate and compare
+
+
+@pytest.mark.parametrize("tracking", [False, True])
+def test_a_generator_registered_outside_the_package_runs_through_simulate(
+    toy: generators.GeneratorSpec, tracking: bool
+) -> None:
+    from etg_drake.simulate import outcome_metrics, run
+
+    enabled = str(tracking).lower()
+    text = f"generator: tg_half\nduration: 0.3\ncontroller: {{tracking: {{enabled: {enabled}}}}}\n"
+    sc = load_scenario(data=text)
+    assert isinstance(sc.generator_config, HalfSpeedConfig)
+    outcome = run(sc)
+    assert outcome.status == "ok", outcome.detail
+    np.testing.assert_array_equal(outcome.log["u"], HALF)
+    assert str(outcome.log["generator"]) == "tg_half"
+    assert outcome_metrics(outcome)["generator"] == "tg_half"
+    assert isinstance(outcome.built.blocks.generator, HalfSpeedBlocks)
+    assert ("reference" in outcome.log) == tracking
+    # u = 1/2 halves the TG's first-order terms: the tip starts slower than under the TG itself
+    tg = run(dataclasses.replace(sc, generator="tg"))
+    speed = [float(np.linalg.norm(o.log["qdot"][-1, :2])) for o in (outcome, tg)]
+    assert 0.0 < speed[0] < speed[1]
+
+
+def test_a_generator_registered_outside_the_package_runs_through_compare(
+    toy: generators.GeneratorSpec, tmp_path: Path
+) -> None:
+    from etg_drake.compare.experiment import run_compare
+
+    sc = paper_scenario("etg", duration=0.3)
+    result = run_compare(
+        sc, tmp_path, only=["tg_half"], modes=[(13.44, 0.1)], jobs=2, replay=False, log=lambda s: None
+    )
+    assert [r["generator"] for r in result.rows] == ["tg_half"]
+    row = json.loads((tmp_path / "compare.json").read_text())[0]
+    assert row["generator"] == "tg_half" and row["status"] == "not_reached"
+    metrics = json.loads((tmp_path / "tg_half" / "metrics.json").read_text())
+    assert metrics["generator"] == "tg_half" and metrics["u_min"] == HALF
