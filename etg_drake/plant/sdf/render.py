@@ -58,7 +58,7 @@ PLATFORM_BODY = "platform"
 TIP_BODY = "link4"
 TIP_FRAME = "tip"
 
-DEFAULT_SDF_PATH = Path(__file__).resolve().parents[2] / "models" / "youbot.sdf"
+DEFAULT_SDF_PATH = Path(__file__).resolve().parents[3] / "models" / "youbot.sdf"
 
 Q0_ARM = (0.0, -math.pi / 8.0, math.pi / 8.0, 0.0)
 """Arm pose of q₀ (Section 5.2), at which the compliance is tuned."""
@@ -443,7 +443,3 @@ def write_default_sdf(path: Path = DEFAULT_SDF_PATH) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(render_sdf())
     return path
-
-
-if __name__ == "__main__":  # python -m etg_drake.plant.sdf regenerates models/youbot.sdf
-    print(write_default_sdf())
