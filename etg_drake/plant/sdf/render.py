@@ -88,11 +88,6 @@ def _cylinder_z(m: float, radius: float, h: float, com: tuple[float, float, floa
     return Inertial(m, com, (side, side, 0.5 * m * radius * radius))
 
 
-def _sphere(m: float, radius: float) -> Inertial:
-    i = 0.4 * m * radius * radius
-    return Inertial(m, (0.0, 0.0, 0.0), (i, i, i))
-
-
 def platform_inertial(robot: RobotParams, plant: PlantParams) -> Inertial:
     """The platform box; its mass is m_p (times ``platform_mass_scale``)."""
     m = robot.m_p * plant.platform_mass_scale
