@@ -1,0 +1,68 @@
+"""The joints' dynamics in the model: elastic joints' springs, arm motors' rotors, wheels' damping.
+
+The spring stiffness and damping of each elastic joint follow from its (f, ζ) at q₀ and the
+outboard inertia of the primitive shapes (:mod:`~etg_drake.plant.sdf.bodies`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from etg_drake.coordinates import GRAVITY
+from etg_drake.params import RobotParams
+from etg_drake.plant.params import PlantParams
+from etg_drake.plant.sdf.bodies import arm_inertials, arm_link_poses, inertia_about_axis
+from etg_drake.plant.sdf.layout import ARM_AXES, Q0_ARM, SPRING_JOINTS
+
+
+@dataclasses.dataclass(frozen=True)
+class SpringGains:
+    """Stiffness (N·m/rad) and damping (N·m·s/rad) of one elastic joint, with the inertia used."""
+
+    stiffness: float
+    damping: float
+    inertia: float
+    """Inertia of the links outboard of the joint about its axis at q₀, kg·m²."""
+    gravity_stiffness: float
+
+
+def compliance_gains(robot: RobotParams, plant: PlantParams) -> dict[str, SpringGains]:
+    """k and c of each enabled elastic joint (keyed by its ``qi_spring`` name) from (f, ζ) at q₀.
+
+    See :class:`~etg_drake.plant.params.CompliantJointParams`.  The outboard
+    inertia is computed here from the primitive shapes; the tests check the
+    resulting frequency against the plant's own mass matrix.
+    """
+    poses = arm_link_poses(robot, Q0_ARM)
+    arm = [(inr, r, p) for inr, (r, p) in zip(arm_inertials(robot), poses, strict=True)]
+    gains: dict[str, SpringGains] = {}
+    for i, cfg in enumerate(plant.elastic.joints()):
+        if not cfg.enabled:
+            continue
+        rot, point = poses[i]
+        axis = rot @ np.array(ARM_AXES[i])
+        inertia, mass, com = inertia_about_axis(arm[i:], point, axis)
+        # Potential energy m g z(α); for a horizontal axis d²z/dα² = −h (height of the CoM above it).
+        k_g = -mass * GRAVITY * (com[2] - point[2]) if abs(axis[2]) < 0.5 else 0.0
+        omega = 2.0 * math.pi * cfg.frequency_hz
+        gains[SPRING_JOINTS[i]] = SpringGains(
+            stiffness=inertia * omega**2 - k_g,
+            damping=2.0 * cfg.damping_ratio * omega * inertia,
+            inertia=inertia,
+            gravity_stiffness=k_g,
+        )
+    return gains
+
+
+def reflected_inertia(plant: PlantParams) -> tuple[float, float, float, float]:
+    """J_m n² of the four arm motors, kg·m² (what the motor side adds to the mass matrix)."""
+    j, n = plant.rotor_inertia, plant.gear_ratio
+    return (j[0] * n[0] ** 2, j[1] * n[1] ** 2, j[2] * n[2] ** 2, j[3] * n[3] ** 2)
+
+
+def wheel_damping(robot: RobotParams, plant: PlantParams) -> float:
+    """Viscous part of Eq. (26) as a wheel-joint damping, r²·μ_v (N·m·s/rad)."""
+    return robot.r**2 * robot.mu_v * plant.friction_scale
