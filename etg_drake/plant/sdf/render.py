@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from etg_drake.io import write_text_atomic
 from etg_drake.params import RobotParams
 from etg_drake.plant.params import PlantParams
 from etg_drake.plant.sdf.bodies import (
@@ -249,7 +250,5 @@ def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = Non
 
 
 def write_default_sdf(path: Path = DEFAULT_SDF_PATH) -> Path:
-    """Write :func:`render_sdf` of the defaults to ``models/youbot.sdf``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(render_sdf())
-    return path
+    """Write :func:`render_sdf` of the defaults to ``models/youbot.sdf`` (atomically)."""
+    return write_text_atomic(path, render_sdf())
