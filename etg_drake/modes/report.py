@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import io as _io
 from pathlib import Path
 
+from etg_drake.io import write_bytes_atomic
 from etg_drake.modes.experiment import AXES, PULSE_N, PULSE_S, ModesResult
 
 
 def plot_modes(result: ModesResult, path: Path) -> Path:
-    """Decay per axis with the dominant fitted mode, and the predicted modes' frequencies."""
+    """Decay per axis with the dominant fitted mode, and the predicted modes' frequencies (written
+    atomically, :func:`etg_drake.io.write_bytes_atomic`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -37,10 +40,10 @@ def plot_modes(result: ModesResult, path: Path) -> Path:
         f"closed-loop free decay after a {PULSE_N:g} N × {PULSE_S * 1e3:g} ms tip pulse ({result.generator})"
     )
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    buf = _io.BytesIO()
+    fig.savefig(buf, format=path.suffix[1:] or "png", dpi=110)
     plt.close(fig)
-    return path
+    return write_bytes_atomic(path, buf.getvalue())
 
 
 def format_table(result: ModesResult) -> str:
