@@ -10,28 +10,6 @@ import numpy as np
 
 from etg_drake.compare.planning import Planned
 
-ROW_KEYS = (
-    "generator",
-    "status",
-    "task_time_s",
-    "task_time_ratio",
-    "planned_duration_s",
-    "planned_task_time_s",
-    "tau_peak_wheels",
-    "tau_limit_excess",
-    "tau_margin_excess",
-    "tip_accel_band_10_20hz",
-    "residual_vibration",
-    "residual_tip_deflection_rms_m",
-    "tau_rate_peak",
-    "tau_rate_rms",
-    "model_margin_usage",
-    "controller_step_s",
-    "planning_time_s",
-    "wall_time_s",
-)
-"""The columns of compare.json's rows, in order (``params`` and ``status_detail`` follow)."""
-
 
 def make_row(name: str, metrics: dict[str, Any], plan: Planned | None, t_ref: float | None) -> dict[str, Any]:
     """One row of compare.json from a run's metrics (and its plan, for an offline generator).
