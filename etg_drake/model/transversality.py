@@ -32,9 +32,6 @@ FloatArray = NDArray[np.float64]
 N_GENERATED = 39
 """Length of the generated ``tg_terms_into`` output (k, J's θ, q₁…q₄ columns, D²k, T, ∂T/∂q, D²T)."""
 
-DEFAULT_FREE = (PHI1, PHI2, Q4)
-"""F of the default split: the columns of 𝒥 left out of 𝒥_R."""
-
 SINGULAR_COND = 1.0e12
 """𝒥_R with a larger condition number is treated as singular."""
 
