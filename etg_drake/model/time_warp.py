@@ -46,15 +46,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from etg_drake._jit import kernel, kernel_calling
-from etg_drake.coordinates import N_CONSTRAINTS, N_Q
+from etg_drake.coordinates import N_Q
 from etg_drake.model import dynamic_parameters, trajectory_scaling
 from etg_drake.model.error_block import ErrorTerms
 from etg_drake.model.trajectory_generator import solve_into
 
 FloatArray = NDArray[np.float64]
 
-N_TASK_ROWS = N_Q - N_CONSTRAINTS
-"""Rows of e_I (task and transversality): the rows Λ_V and Λ_P act on."""
 N_DIRECTIONS = 3 * N_Q
 """[E⁻¹(v₁ + v_II); E⁻¹v_V; E⁻¹v_P]."""
 N_COEF_ROWS = 4
