@@ -1,0 +1,254 @@
+"""The SDFormat 1.9 text of the model: its XML elements and :func:`render_sdf`, which assembles them.
+
+The platform with its casters, the wheels, the arm links at q = 0 and the elastic joints (see
+:mod:`etg_drake.plant.sdf` for the frames and signs); :func:`write_default_sdf` writes
+``models/youbot.sdf``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from etg_drake.io import write_text_atomic
+from etg_drake.params import RobotParams
+from etg_drake.plant.params import PlantParams
+from etg_drake.plant.sdf.bodies import (
+    Inertial,
+    arm_inertials,
+    arm_link_poses,
+    platform_inertial,
+    wheel_inertial,
+)
+from etg_drake.plant.sdf.joints import compliance_gains, wheel_damping
+from etg_drake.plant.sdf.layout import (
+    ARM_AXES,
+    ARM_JOINTS,
+    ARM_LINK_WIDTH,
+    MODEL_NAME,
+    PLATFORM_BODY,
+    PLATFORM_HEIGHT,
+    ROTOR_BODIES,
+    SPRING_JOINTS,
+    TIP_BODY,
+    TIP_FRAME,
+    WHEEL_JOINTS,
+    WHEEL_LINKS,
+    WHEEL_WIDTH,
+    platform_width,
+)
+
+DEFAULT_SDF_PATH = Path(__file__).resolve().parents[3] / "models" / "youbot.sdf"
+
+
+def _f(x: float) -> str:
+    return repr(float(x))
+
+
+def _v(*xs: float) -> str:
+    return " ".join(_f(x) for x in xs)
+
+
+def _inertial_xml(inr: Inertial) -> str:
+    ixx, iyy, izz = inr.inertia
+    return (
+        f"      <inertial>\n        <pose>{_v(*inr.com, 0, 0, 0)}</pose>\n"
+        f"        <mass>{_f(inr.mass)}</mass>\n"
+        f"        <inertia><ixx>{_f(ixx)}</ixx><ixy>0</ixy><ixz>0</ixz>"
+        f"<iyy>{_f(iyy)}</iyy><iyz>0</iyz><izz>{_f(izz)}</izz></inertia>\n      </inertial>\n"
+    )
+
+
+def _visual(name: str, geometry: str, pose: tuple[float, ...], rgba: str) -> str:
+    return (
+        f'      <visual name="{name}">\n        <pose>{_v(*pose)}</pose>\n'
+        f"        <geometry>{geometry}</geometry>\n"
+        f"        <material><diffuse>{rgba}</diffuse></material>\n      </visual>\n"
+    )
+
+
+def _collision_sphere(name: str, radius: float, mu: float, plant: PlantParams) -> str:
+    return (
+        f'      <collision name="{name}">\n        <pose>0 0 0 0 0 0</pose>\n'
+        f"        <geometry><sphere><radius>{_f(radius)}</radius></sphere></geometry>\n"
+        "        <drake:proximity_properties>\n"
+        f"          <drake:point_contact_stiffness>{_f(plant.contact_stiffness)}"
+        "</drake:point_contact_stiffness>\n"
+        f"          <drake:relaxation_time>{_f(plant.contact_relaxation_time)}</drake:relaxation_time>\n"
+        f"          <drake:mu_dynamic>{_f(mu)}</drake:mu_dynamic>\n"
+        f"          <drake:mu_static>{_f(mu)}</drake:mu_static>\n"
+        "        </drake:proximity_properties>\n      </collision>\n"
+    )
+
+
+def _link(name: str, pose: tuple[float, ...], inr: Inertial, body: str) -> str:
+    head = f'    <link name="{name}">\n      <pose>{_v(*pose)}</pose>\n'
+    return f"{head}{_inertial_xml(inr)}{body}    </link>\n"
+
+
+def _joint(
+    name: str,
+    parent: str,
+    child: str,
+    axis: tuple[float, float, float] | None,
+    *,
+    lower: float = -1e16,
+    upper: float = 1e16,
+    effort: float | None = None,
+    damping: float = 0.0,
+    stiffness: float | None = None,
+    rotor: tuple[float, float] | None = None,
+) -> str:
+    if axis is None:
+        return (
+            f'    <joint name="{name}" type="fixed">\n'
+            f"      <parent>{parent}</parent><child>{child}</child>\n    </joint>\n"
+        )
+    lim = f"<lower>{_f(lower)}</lower><upper>{_f(upper)}</upper>"
+    if effort is not None:
+        lim += f"<effort>{_f(effort)}</effort>"
+    dyn = f"<damping>{_f(damping)}</damping>"
+    if stiffness is not None:
+        dyn += f"<spring_reference>0.0</spring_reference><spring_stiffness>{_f(stiffness)}</spring_stiffness>"
+    drive = ""
+    if rotor is not None:  # Drake's JointActuator reflected inertia ρ n² (enters the mass matrix)
+        drive = f"      <drake:rotor_inertia>{_f(rotor[0])}</drake:rotor_inertia>\n"
+        drive += f"      <drake:gear_ratio>{_f(rotor[1])}</drake:gear_ratio>\n"
+    return (
+        f'    <joint name="{name}" type="revolute">\n      <parent>{parent}</parent><child>{child}</child>\n'
+        f"{drive}      <axis>\n        <xyz>{_v(*axis)}</xyz>\n        <limit>{lim}</limit>\n"
+        f"        <dynamics>{dyn}</dynamics>\n      </axis>\n    </joint>\n"
+    )
+
+
+def render_sdf(robot: RobotParams | None = None, plant: PlantParams | None = None) -> str:
+    """SDFormat 1.9 text of the robot (one model named ``youbot``)."""
+    robot = robot if robot is not None else RobotParams()
+    plant = plant if plant is not None else PlantParams()
+    robot.validate()
+    plant.validate()
+    r, d = robot.r, robot.d
+    zc = robot.z_c
+    rc = plant.caster_radius
+    gains = compliance_gains(robot, plant.nominal())
+    grey, dark, orange = "0.6 0.6 0.6 1", "0.15 0.15 0.15 1", "0.95 0.55 0.1 1"
+    out = [
+        '<?xml version="1.0"?>\n',
+        "<!-- Generated by etg_drake.plant.sdf.render_sdf; do not edit by hand. -->\n",
+        '<sdf version="1.9" xmlns:drake="http://drake.mit.edu">\n',
+        f'  <model name="{MODEL_NAME}">\n',
+    ]
+    # Platform (model frame = platform frame O_p) with two frictionless casters.
+    width = platform_width(robot)
+    caster_x = max(robot.d1 - rc, rc)
+    body = _visual(
+        "box",
+        f"<box><size>{_v(2 * robot.d1, width, PLATFORM_HEIGHT)}</size></box>",
+        (0, 0, -PLATFORM_HEIGHT / 2, 0, 0, 0),
+        grey,
+    )
+    for tag, x, gap in (("front", caster_x, 0.0), ("back", -caster_x, plant.back_caster_clearance)):
+        pose = (x, 0.0, rc - zc + gap, 0, 0, 0)
+        body += _visual(f"caster_{tag}", f"<sphere><radius>{_f(rc)}</radius></sphere>", pose, dark)
+        body += _collision_sphere(f"caster_{tag}", rc, 0.0, plant).replace(
+            "<pose>0 0 0 0 0 0</pose>", f"<pose>{_v(*pose)}</pose>", 1
+        )
+    out.append(_link(PLATFORM_BODY, (0, 0, 0, 0, 0, 0), platform_inertial(robot, plant), body))
+    # Driving wheels: sphere collision (point contact under the axle), cylinder visual.
+    for name, y in ((WHEEL_LINKS[0], -d), (WHEEL_LINKS[1], d)):
+        vis = _visual(
+            "tyre",
+            f"<cylinder><radius>{_f(r)}</radius><length>{_f(WHEEL_WIDTH)}</length></cylinder>",
+            (0, 0, 0, math.pi / 2, 0, 0),
+            dark,
+        )
+        out.append(
+            _link(
+                name,
+                (0, y, r - zc, 0, 0, 0),
+                wheel_inertial(robot),
+                vis + _collision_sphere("contact", r, plant.wheel_mu, plant),
+            )
+        )
+    wd = wheel_damping(robot, plant)
+    for name, link in zip(WHEEL_JOINTS, WHEEL_LINKS, strict=True):
+        out.append(_joint(name, PLATFORM_BODY, link, (0, 1, 0), damping=wd))
+    # Arm links at q = 0.
+    links = arm_inertials(robot, plant.arm_mass_scale, plant.tip_payload_mass)
+    poses = arm_link_poses(robot, (0.0, 0.0, 0.0, 0.0))
+    lengths = robot.lengths
+    for i in range(4):
+        p = poses[i][1]
+        w = ARM_LINK_WIDTH[i]
+        if i == 0:
+            vis = _visual(
+                "column",
+                f"<cylinder><radius>{_f(w / 2)}</radius><length>{_f(robot.z_r)}</length></cylinder>",
+                (0, 0, robot.z_r / 2, 0, 0, 0),
+                orange,
+            )
+            vis += _visual(
+                "offset",
+                f"<box><size>{_v(robot.l1 + w, w, w)}</size></box>",
+                (robot.l1 / 2, 0, robot.z_r, 0, 0, 0),
+                orange,
+            )
+        else:
+            vis = _visual(
+                "bar",
+                f"<box><size>{_v(lengths[i], w, w)}</size></box>",
+                (lengths[i] / 2, 0, 0, 0, 0, 0),
+                orange if i % 2 else grey,
+            )
+        out.append(_link(f"link{i + 1}", (p[0], p[1], p[2], 0, 0, 0), links[i], vis))
+    # Elastic joints: parent -> qi (motor, encoder, rotor inertia) -> rotori -> qi_spring -> linki.
+    parents = (PLATFORM_BODY, "link1", "link2", "link3")
+    reflected = plant.rotor_inertia, plant.gear_ratio
+    for i, name in enumerate(ARM_JOINTS):
+        p = poses[i][1]
+        out.append(
+            _link(
+                ROTOR_BODIES[i],
+                (p[0], p[1], p[2], 0, 0, 0),
+                Inertial(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+                "",
+            )
+        )
+        out.append(
+            _joint(
+                name,
+                parents[i],
+                ROTOR_BODIES[i],
+                ARM_AXES[i],
+                lower=robot.q_arm_lower[i],
+                upper=robot.q_arm_upper[i],
+                rotor=(reflected[0][i], reflected[1][i]),
+            )
+        )
+        spring = SPRING_JOINTS[i]
+        if plant.rigid_arm or spring not in gains:
+            out.append(_joint(spring, ROTOR_BODIES[i], f"link{i + 1}", None))
+        else:
+            g = gains[spring]
+            out.append(
+                _joint(
+                    spring,
+                    ROTOR_BODIES[i],
+                    f"link{i + 1}",
+                    ARM_AXES[i],
+                    effort=0.0,
+                    damping=g.damping,
+                    stiffness=g.stiffness,
+                )
+            )
+    out.append(
+        f'    <frame name="{TIP_FRAME}" attached_to="{TIP_BODY}">\n'
+        f'      <pose relative_to="{TIP_BODY}">{_v(robot.l4, 0, 0, 0, 0, 0)}</pose>\n    </frame>\n'
+    )
+    out.append("  </model>\n</sdf>\n")
+    return "".join(out)
+
+
+def write_default_sdf(path: Path = DEFAULT_SDF_PATH) -> Path:
+    """Write :func:`render_sdf` of the defaults to ``models/youbot.sdf`` (atomically)."""
+    return write_text_atomic(path, render_sdf())
