@@ -141,7 +141,7 @@ def identify_modes(scenario: Any) -> ModesResult:
     t, accel = t_all[keep] - t_fit0, a_all[keep] - a_rest
     identified = [fit_axis(t, accel[:, a]) for a in range(3)] if t.size > 50 else [[], [], []]
     return ModesResult(
-        scenario.generator,
+        scenario.generator_name,
         is_tracking(scenario.reference_source),
         t,
         accel,
