@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from etg_drake.analysis import DEFAULT_TOLERANCE_M, task_time
+from etg_drake.metrics import DEFAULT_TOLERANCE_M, task_time
 from etg_drake.model.ideal import simulate_ideal
 from etg_drake.params import ControllerParams, RobotParams
 

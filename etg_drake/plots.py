@@ -6,7 +6,7 @@ PNG is written atomically (:func:`etg_drake.io.write_bytes_atomic`).
 
 The logs are the dicts the simulator writes as ``log.npz`` (see
 ``docs/analysis.md``).  The tip acceleration is shown with gravity removed
-as :func:`etg_drake.analysis.gravity_removed` does it for the metrics.
+as :func:`etg_drake.metrics.gravity_removed` does it for the metrics.
 """
 
 from __future__ import annotations
@@ -21,9 +21,17 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from etg_drake.analysis import VIBRATION_BAND_HZ, amplitude_spectrum, gravity_removed, safety_margins
 from etg_drake.io import write_bytes_atomic
-from etg_drake.metrics import limited_controls, link4_pitch, signal, tip_positions
+from etg_drake.metrics import (
+    VIBRATION_BAND_HZ,
+    amplitude_spectrum,
+    gravity_removed,
+    limited_controls,
+    link4_pitch,
+    safety_margins,
+    signal,
+    tip_positions,
+)
 from etg_drake.params import RobotParams
 
 Log = Mapping[str, Any]

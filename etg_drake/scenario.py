@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from etg_drake.analysis import DEFAULT_TOLERANCE_M
 from etg_drake.coordinates import N_Q, N_TASK, Q_NAMES
 from etg_drake.errors import ConfigError, SingularConfigurationError
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
+from etg_drake.metrics import DEFAULT_TOLERANCE_M
 from etg_drake.params import (
     GENERATORS,
     ControllerParams,

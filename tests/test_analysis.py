@@ -1,4 +1,4 @@
-"""Tests of etg_drake.analysis, etg_drake.metrics and etg_drake.io on signals with known answers."""
+"""Tests of etg_drake.metrics and etg_drake.io on signals with known answers."""
 
 from __future__ import annotations
 
@@ -12,10 +12,12 @@ import pytest
 from synthetic_log import Q0, crossing_time, make_synthetic_log
 
 from etg_drake import io as etg_io
-from etg_drake.analysis import (
+from etg_drake.metrics import (
     DEFAULT_TOLERANCE_M,
+    METRIC_KEYS,
     amplitude_spectrum,
     band_rms,
+    compute_metrics,
     first_reach_time,
     gravity_in_sensor,
     gravity_removed,
@@ -26,7 +28,6 @@ from etg_drake.analysis import (
     tip_accel_figures,
     uniform_samples,
 )
-from etg_drake.metrics import METRIC_KEYS, compute_metrics
 from etg_drake.model.kinematics import manipulability
 from etg_drake.params import RobotParams
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from etg_drake.analysis import task_time
+from etg_drake.metrics import task_time
 from etg_drake.model import end_effector_position
 from etg_drake.model.ideal import simulate_ideal
 from etg_drake.paper import PaperResult

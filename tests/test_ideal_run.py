@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from etg_drake.analysis import task_time
+from etg_drake.metrics import task_time
 from etg_drake.model.ideal import IdealRun, closed_form_error_profile, simulate_ideal
 from etg_drake.model.transversality import transversality
 from etg_drake.params import ControllerParams, RobotParams

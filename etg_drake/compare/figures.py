@@ -12,9 +12,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from etg_drake.analysis import safety_margins
 from etg_drake.io import write_bytes_atomic, write_text_atomic
-from etg_drake.metrics import limited_controls, signal
+from etg_drake.metrics import limited_controls, safety_margins, signal
 from etg_drake.scenario import Scenario
 
 ROBOT_SPACING_M = 1.2

@@ -84,14 +84,13 @@ def tip_band(log: dict[str, Any]) -> tuple[FloatArray, FloatArray]:
     """(t, a_band): the 10–20 Hz band (X, Y, Z) of the gravity-removed tip acceleration by a
     4th-order Butterworth band-pass run forwards and backwards (zero phase) over the whole record.
 
-    Not the FFT mask of :func:`etg_drake.analysis.band_pass` (the metrics' band RMS): that one is
+    Not the FFT mask of :func:`etg_drake.metrics.band_pass` (the metrics' band RMS): that one is
     exact for an RMS over a whole record, but its brick-wall response rings like 1/t, so a large
     transient (the TG's start, 1.2 m/s² in the band) leaks seconds away into a 1 s window after the
     task time; the Butterworth's impulse response dies out within ≈ 0.3 s (docs/compare.md)."""
     from scipy.signal import butter, sosfiltfilt
 
-    from etg_drake.analysis import VIBRATION_BAND_HZ, gravity_removed, uniform_samples
-    from etg_drake.metrics import link4_pitch, signal
+    from etg_drake.metrics import VIBRATION_BAND_HZ, gravity_removed, link4_pitch, signal, uniform_samples
 
     ta, acc = signal(log, "accel", 3)
     if ta.size < 64:

@@ -14,16 +14,14 @@ One piece per module, all re-exported here:
 * :mod:`~etg_drake.paper.experiment` — the four runs and what they write (:func:`run_paper`);
 * :mod:`~etg_drake.paper.tables` — the paper's figures, the summary, the elastic/welded comparison
   and the Markdown tables of ``summary.md``;
-* :mod:`~etg_drake.paper.measures` — the figures the paper's qualitative claims are checked on
-  (early/late RMS, band ratios, path gap, spectral peaks, u̇ by headroom);
+* :mod:`~etg_drake.metrics.claims` (re-exported here too) — the figures the paper's qualitative
+  claims are checked on (early/late RMS, band ratios, path gap, spectral peaks, u̇ by headroom);
 * :mod:`~etg_drake.paper.comparison` — the paper against the runs, each claim with its verdict;
 * :mod:`~etg_drake.paper.replay` — ``replay.html``, both runs in one Meshcat recording;
 * :mod:`~etg_drake.paper.variants` — the paper's open readings (``etg-drake paper --variants``).
 """
 
-from etg_drake.paper.comparison import PAPER_TIME_BAND, paper_comparison
-from etg_drake.paper.experiment import RUNS, PaperResult, paper_scenarios, run_paper
-from etg_drake.paper.measures import (
+from etg_drake.metrics import (
     CLAIM_BANDS_HZ,
     EARLY_PHASE_S,
     band_ratios,
@@ -32,6 +30,8 @@ from etg_drake.paper.measures import (
     spectrum_peaks,
     u_rate_by_headroom,
 )
+from etg_drake.paper.comparison import PAPER_TIME_BAND, paper_comparison
+from etg_drake.paper.experiment import RUNS, PaperResult, paper_scenarios, run_paper
 from etg_drake.paper.replay import ETG_OFFSET_Y, write_replay
 from etg_drake.paper.tables import (
     PAPER_FIGURES,

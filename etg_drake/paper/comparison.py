@@ -1,7 +1,7 @@
 """The paper against the runs: what Section 5.3 reports beside what the runs show, with a verdict each.
 
 :func:`paper_comparison` decides every verdict ("reproduced", "differs, because …", "not comparable,
-because …") from the measured figures (``metrics.json`` and :mod:`~etg_drake.paper.measures`);
+because …") from the measured figures (``metrics.json`` and :mod:`~etg_drake.metrics.claims`);
 the rule is in each row's text.
 """
 
@@ -13,13 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from etg_drake.analysis import DEFAULT_TOLERANCE_M
-from etg_drake.metrics import signal
-from etg_drake.paper.measures import (
+from etg_drake.metrics import (
+    DEFAULT_TOLERANCE_M,
     EARLY_PHASE_S,
     band_ratios,
     early_late_rms,
     path_gap,
+    signal,
     spectrum_peaks,
     u_rate_by_headroom,
 )

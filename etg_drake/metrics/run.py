@@ -15,7 +15,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from etg_drake.analysis import (
+from etg_drake.coordinates import ARM, DRIVEN, N_CONTROLS, Q2, Q4
+from etg_drake.io import to_jsonable
+from etg_drake.metrics.spectra import (
     DEFAULT_TOLERANCE_M,
     VIBRATION_BAND_HZ,
     band_pass,
@@ -26,8 +28,6 @@ from etg_drake.analysis import (
     task_time,
     tip_accel_figures,
 )
-from etg_drake.coordinates import ARM, DRIVEN, N_CONTROLS, Q2, Q4
-from etg_drake.io import to_jsonable
 from etg_drake.model.constraints import pfaffian
 from etg_drake.model.kinematics import end_effector_position, manipulability
 from etg_drake.model.objective import joint_limit_distances
