@@ -1,10 +1,15 @@
-"""The figures of merit of logged runs, one concern per module, every public name re-exported here.
+"""The figures of merit of logged runs, one concern per module; every public name is re-exported here.
 
-* :mod:`~etg_drake.metrics.spectra` — the task-time rule, spectra, band RMS, gravity removal, limits;
+* :mod:`~etg_drake.metrics.signals` — reading a log: signals, the limited controls, k(q), the link-4 pitch;
+* :mod:`~etg_drake.metrics.task` — the task-time rules, the task figures on the link-side tip;
+* :mod:`~etg_drake.metrics.limits` — Eq. (19)'s safety margins, the excess over limits and margins;
+* :mod:`~etg_drake.metrics.spectra` — uniform resampling, amplitude spectrum, band RMS, band pass, RMS;
+* :mod:`~etg_drake.metrics.vibration` — the gravity-removed tip acceleration and its figures, the
+  deflection and residual vibration of the elastic arm;
 * :mod:`~etg_drake.metrics.run` — :func:`compute_metrics`, the ``metrics.json`` of one run;
-* :mod:`~etg_drake.metrics.claims` — the figures the paper's claims are checked on.
+* :mod:`~etg_drake.metrics.claims` — the figures the paper's claims (Section 5.3) are checked on.
 
-Pure numpy (no pydrake, no matplotlib).  The definitions, and the reasons for them, are in
+numpy only (no pydrake, no matplotlib).  The definitions, and the reasons for them, are in
 ``docs/analysis.md``.
 """
 
@@ -17,35 +22,19 @@ from etg_drake.metrics.claims import (
     spectrum_peaks,
     u_rate_by_headroom,
 )
-from etg_drake.metrics.run import (
-    METRIC_KEYS,
+from etg_drake.metrics.limits import LIMIT_EXCESS_ATOL, limit_excess, safety_margins
+from etg_drake.metrics.run import METRIC_KEYS, compute_metrics
+from etg_drake.metrics.signals import generator_name, limited_controls, link4_pitch, signal, tip_positions
+from etg_drake.metrics.spectra import amplitude_spectrum, band_pass, band_rms, rms, uniform_samples
+from etg_drake.metrics.task import DEFAULT_TOLERANCE_M, first_reach_time, task_time, true_tip_task
+from etg_drake.metrics.vibration import (
     RESIDUAL_WINDOW_S,
-    compute_metrics,
-    generator_name,
-    limited_controls,
-    link4_pitch,
-    residual_vibration,
-    signal,
-    tip_positions,
-    true_tip_task,
-)
-from etg_drake.metrics.spectra import (
-    DEFAULT_TOLERANCE_M,
-    LIMIT_EXCESS_ATOL,
     VIBRATION_BAND_HZ,
     TipAccelFigures,
-    amplitude_spectrum,
-    band_pass,
-    band_rms,
-    first_reach_time,
     gravity_in_sensor,
     gravity_removed,
-    limit_excess,
-    rms,
-    safety_margins,
-    task_time,
+    residual_vibration,
     tip_accel_figures,
-    uniform_samples,
 )
 
 __all__ = [

@@ -12,8 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from etg_drake.metrics.run import signal, tip_positions
-from etg_drake.metrics.spectra import band_rms, rms
+from etg_drake.metrics.limits import safety_margins
+from etg_drake.metrics.signals import limited_controls, signal, tip_positions
+from etg_drake.metrics.spectra import amplitude_spectrum, band_rms, rms
 from etg_drake.params import RobotParams
 
 CLAIM_BANDS_HZ = ((1.0, 10.0), (10.0, 20.0), (20.0, 50.0))
@@ -57,8 +58,6 @@ def path_gap(log_a: Mapping[str, Any], log_b: Mapping[str, Any], robot: RobotPar
 
 def spectrum_peaks(log: Mapping[str, Any], f_lo: float, f_hi: float) -> list[float]:
     """Frequency of the largest amplitude-spectrum line (Fig. 9) in [f_lo, f_hi] Hz per axis X, Y, Z."""
-    from etg_drake.metrics.spectra import amplitude_spectrum
-
     t, a = _tip_accel(log)
     freqs, amp = amplitude_spectrum(t, a, pad_s=float(t[-1] - t[0]))
     inside = (freqs >= f_lo) & (freqs <= f_hi)
@@ -68,9 +67,6 @@ def spectrum_peaks(log: Mapping[str, Any], f_lo: float, f_hi: float) -> list[flo
 def u_rate_by_headroom(log: Mapping[str, Any]) -> tuple[float, float]:
     """Mean u̇ while u < 1 with the wheel torques far from the safety margins (headroom > 50 %) and
     near them (headroom < 10 %), 1/s; headroom = 1 − max |τ_φ| / margin (Eq. 19's margin)."""
-    from etg_drake.metrics.run import limited_controls
-    from etg_drake.metrics.spectra import safety_margins
-
     t, u = signal(log, "u", 1)
     _, tau = signal(log, "tau", 6)
     index, lo, hi, eps = limited_controls(log)

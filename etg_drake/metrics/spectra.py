@@ -1,91 +1,16 @@
-"""Analysis of logged runs: the task-time rule, spectra, band RMS, gravity removal, safety margins.
+"""Spectra of sampled signals: uniform resampling, the amplitude spectrum, band RMS and band pass, RMS.
 
-Pure numpy; used by :mod:`etg_drake.metrics`, :mod:`etg_drake.plots`, the
-examples, the CLI and the tests alike.  The definitions, and the reasons
-for them, are in ``docs/analysis.md``.
+Pure numpy.  The definitions, and the reasons for them, are in ``docs/analysis.md``.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from etg_drake.coordinates import GRAVITY
-from etg_drake.model.virtual_control import safety_margins
-
-__all__ = [
-    "DEFAULT_TOLERANCE_M",
-    "TipAccelFigures",
-    "amplitude_spectrum",
-    "band_pass",
-    "band_rms",
-    "first_reach_time",
-    "gravity_in_sensor",
-    "gravity_removed",
-    "limit_excess",
-    "rms",
-    "safety_margins",
-    "task_time",
-    "tip_accel_figures",
-    "uniform_samples",
-]
+__all__ = ["amplitude_spectrum", "band_pass", "band_rms", "rms", "uniform_samples"]
 
 FloatArray = NDArray[np.float64]
-
-DEFAULT_TOLERANCE_M = 0.0037
-"""Default task-completion tolerance on ‖k(q) − p_f‖, m.
-
-The paper reports task times (7.13 s with TG, 7.34 s with ETG) without the
-tolerance that defines them (paper-notes 11).  On the ideal model the TG's
-task error decays exactly as ë + Λ_V ė + Λ_P e = 0, so its task time depends
-only on the tolerance, and 3.7 mm is the value that reproduces 7.13 s for
-the paper's q₀ and p_f (see docs/paper-notes.md).  We adopt it so that our
-times are comparable with the paper's.
-"""
-
-"""Gravity used by the plant and by :func:`gravity_in_sensor`, m/s²."""
-
-VIBRATION_BAND_HZ = (10.0, 20.0)
-"""The band in which the paper sees the arm's vibration (Section 5.3, Fig. 9)."""
-
-LIMIT_EXCESS_ATOL = 1e-12
-"""Excesses below this (N·m) are floating-point rounding of a control held on its bound, reported as 0."""
-
-
-# ---------------------------------------------------------------- task time
-
-
-def task_time(t: FloatArray, distance: FloatArray, tolerance: float = DEFAULT_TOLERANCE_M) -> float:
-    """First sample time after which ``distance`` stays below ``tolerance`` to the end; NaN if never.
-
-    "Stays below" (not "first reaches") is the rule, because under the ETG's
-    scaling the approach may overshoot (paper-notes 15).
-    """
-    t = np.asarray(t, dtype=float)
-    distance = np.asarray(distance, dtype=float)
-    above = np.nonzero(distance >= tolerance)[0]
-    if above.size == 0:
-        return float(t[0])
-    last = int(above[-1])
-    if last == distance.size - 1:
-        return float("nan")
-    return float(t[last + 1])
-
-
-def first_reach_time(t: FloatArray, distance: FloatArray, tolerance: float = DEFAULT_TOLERANCE_M) -> float:
-    """First sample time at which ``distance`` is below ``tolerance``; NaN if never.
-
-    The other reading of the paper's task time (paper-notes 15), reported
-    alongside :func:`task_time` so the two can be compared.
-    """
-    t = np.asarray(t, dtype=float)
-    below = np.nonzero(np.asarray(distance, dtype=float) < tolerance)[0]
-    return float(t[below[0]]) if below.size else float("nan")
-
-
-# ---------------------------------------------------------------- sampling
 
 
 def uniform_samples(t: ArrayLike, x: ArrayLike, rtol: float = 1e-3) -> tuple[FloatArray, FloatArray, float]:
@@ -118,9 +43,6 @@ def uniform_samples(t: ArrayLike, x: ArrayLike, rtol: float = 1e-3) -> tuple[Flo
         return grid, np.interp(grid, tt, xx), dt
     cols = [np.interp(grid, tt, xx[:, j]) for j in range(xx.shape[1])]
     return grid, np.stack(cols, axis=1), dt
-
-
-# ---------------------------------------------------------------- spectra
 
 
 def amplitude_spectrum(t: ArrayLike, x: ArrayLike, *, pad_s: float = 0.0) -> tuple[FloatArray, FloatArray]:
@@ -213,111 +135,3 @@ def rms(x: ArrayLike, axis: int = 0) -> FloatArray | float:
     xx = np.asarray(x, dtype=float)
     value = np.sqrt(np.mean(xx**2, axis=axis))
     return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
-
-
-# ---------------------------------------------------------------- accelerometer
-
-
-def gravity_in_sensor(pitch: ArrayLike, g: float = GRAVITY) -> FloatArray:
-    """The at-rest accelerometer reading (N, 3) for link-4 pitch β = q₂ + q₃ + q₄: (−g sin β, 0, g cos β).
-
-    The sensor rotates with link 4 (X along the link, Y left, Z up at q₀).
-    Platform yaw θ and arm yaw q₁ turn it about the vertical and so leave
-    gravity's components unchanged; only the pitch of link 4 matters.
-    Checked against the plant's Accelerometer (tests/test_analysis.py).
-    """
-    beta = np.asarray(pitch, dtype=float).reshape(-1)
-    return np.stack([-g * np.sin(beta), np.zeros_like(beta), g * np.cos(beta)], axis=1)
-
-
-def gravity_removed(
-    accel: ArrayLike,
-    t: ArrayLike | None = None,
-    *,
-    pitch: ArrayLike | None = None,
-    bias: ArrayLike | None = None,
-) -> FloatArray:
-    """The accelerometer reading (N, 3) with gravity taken out: ``accel − gravity_in_sensor(β) − bias``.
-
-    * ``pitch`` (link-4 pitch β per sample, rad): the sensor rotates with
-      the arm, and the generator reconfigures the arm by tenths of a radian
-      on the way (paper-notes 13), which moves up to g·sin β of gravity from
-      Z into X; a constant offset cannot remove that.  Without ``pitch``,
-      β = 0 (link 4 horizontal, as at q₀): the static +g along Z is
-      subtracted.
-    * ``bias`` (3,): a sensor offset measured at rest *before* the run (a
-      real sensor's calibration); none by default — the simulated sensor
-      has none.
-
-    The mean of the first part of the run is *not* used as the static
-    reading: both generators accelerate from t = 0 (the TG's controls are
-    largest then), so the robot is not at rest in any initial window.  ``t``
-    is accepted for symmetry with the other functions and not used.
-    What is left is the dynamic acceleration: platform and arm motion plus
-    vibration.
-    """
-    del t
-    a = np.asarray(accel, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise ValueError(f"accel must have shape (N, 3), got {a.shape}")
-    beta = np.zeros(a.shape[0]) if pitch is None else np.asarray(pitch, dtype=float).reshape(-1)
-    if beta.size != a.shape[0]:
-        raise ValueError(f"pitch has {beta.size} samples but accel has {a.shape[0]}")
-    out = a - gravity_in_sensor(beta)
-    if bias is not None:
-        out = out - np.asarray(bias, dtype=float).reshape(1, 3)
-    return np.asarray(out, dtype=float)
-
-
-class TipAccelFigures(NamedTuple):
-    """Per-axis figures of the tip acceleration, m/s², [X, Y, Z]."""
-
-    rms: FloatArray
-    """RMS of the gravity-removed acceleration."""
-    band_rms: FloatArray
-    """RMS of its 10–20 Hz band (:func:`band_rms`)."""
-    peak: FloatArray
-    """Largest absolute gravity-removed acceleration."""
-
-
-def tip_accel_figures(
-    accel_t: ArrayLike,
-    accel: ArrayLike,
-    *,
-    pitch: ArrayLike | None = None,
-    band: tuple[float, float] = VIBRATION_BAND_HZ,
-) -> TipAccelFigures:
-    """RMS, 10–20 Hz band RMS and peak of the tip acceleration per axis, after :func:`gravity_removed`."""
-    t = np.asarray(accel_t, dtype=float).reshape(-1)
-    a = gravity_removed(accel, pitch=pitch)
-    if a.shape[0] < 2:
-        nan = np.full(3, np.nan)
-        return TipAccelFigures(nan, nan.copy(), nan.copy())
-    return TipAccelFigures(
-        np.asarray(rms(a, axis=0), dtype=float),
-        np.asarray(band_rms(t, a, band[0], band[1]), dtype=float),
-        np.max(np.abs(a), axis=0),
-    )
-
-
-# ---------------------------------------------------------------- control limits
-# safety_margins (Eq. 19) is the controller's own, from etg_drake.model.virtual_control,
-# re-exported here so that the analysis measures against exactly the margins the VCC enforces.
-
-
-def limit_excess(values: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> float:
-    """Largest amount by which any column of ``values`` (N, k) left its [lower, upper]; 0 if never.
-
-    ``max over samples and columns of max(lower − v, v − upper, 0)``; values
-    below :data:`LIMIT_EXCESS_ATOL` count as 0 (the VCC puts a control
-    exactly on its margin, and a_i u + b_i can land 1e-16 past it).
-    """
-    v = np.asarray(values, dtype=float)
-    if v.ndim == 1:
-        v = v[:, None]
-    if v.size == 0:
-        return 0.0
-    lo = np.asarray(lower, dtype=float).reshape(1, -1)
-    hi = np.asarray(upper, dtype=float).reshape(1, -1)
-    excess = float(np.max(np.maximum(np.maximum(lo - v, v - hi), 0.0)))
-    return excess if excess > LIMIT_EXCESS_ATOL else 0.0
