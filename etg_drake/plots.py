@@ -25,11 +25,10 @@ from etg_drake.io import write_bytes_atomic
 from etg_drake.metrics import (
     VIBRATION_BAND_HZ,
     amplitude_spectrum,
-    gravity_removed,
     limited_controls,
-    link4_pitch,
     safety_margins,
     signal,
+    tip_acceleration,
     tip_positions,
 )
 from etg_drake.params import RobotParams
@@ -189,14 +188,6 @@ def fig7_virtual_control(log_etg: Log, out_dir: str | Path, log_tg: Log | None =
 
 
 # ---------------------------------------------------------------- Figs. 8, 9
-
-
-def tip_acceleration(log: Log) -> tuple[np.ndarray, np.ndarray]:
-    """``(t, a)``: the log's tip acceleration (N, 3) with gravity removed as for the metrics."""
-    t, a = signal(log, "accel")
-    if a.shape[0] < 2:
-        return t, a
-    return t, gravity_removed(a, pitch=link4_pitch(log, t))
 
 
 def _shared_limits(values: list[np.ndarray], pad: float = 0.05, floor: float = 1e-9) -> tuple[float, float]:

@@ -9,12 +9,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from etg_drake.metrics import VIBRATION_BAND_HZ, amplitude_spectrum, band_pass, band_rms, compute_metrics
+from etg_drake.metrics import (
+    VIBRATION_BAND_HZ,
+    amplitude_spectrum,
+    band_pass,
+    band_rms,
+    compute_metrics,
+    tip_acceleration,
+)
 from etg_drake.model.kinematics import end_effector_position
 from etg_drake.modes import ModesResult, dominant_mode, identify_modes, matrix_pencil
 from etg_drake.paper import PaperResult
 from etg_drake.params import RobotParams
-from etg_drake.plots import tip_acceleration
 from etg_drake.scenario import paper_scenario
 
 

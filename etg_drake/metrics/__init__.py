@@ -35,6 +35,7 @@ from etg_drake.metrics.vibration import (
     gravity_removed,
     residual_vibration,
     tip_accel_figures,
+    tip_acceleration,
 )
 
 __all__ = [
@@ -67,6 +68,7 @@ __all__ = [
     "spectrum_peaks",
     "task_time",
     "tip_accel_figures",
+    "tip_acceleration",
     "tip_positions",
     "true_tip_task",
     "u_rate_by_headroom",

@@ -15,6 +15,7 @@ import numpy as np
 from etg_drake.metrics.limits import safety_margins
 from etg_drake.metrics.signals import limited_controls, signal, tip_positions
 from etg_drake.metrics.spectra import amplitude_spectrum, band_rms, rms
+from etg_drake.metrics.vibration import tip_acceleration
 from etg_drake.params import RobotParams
 
 CLAIM_BANDS_HZ = ((1.0, 10.0), (10.0, 20.0), (20.0, 50.0))
@@ -24,15 +25,9 @@ EARLY_PHASE_S = 4.0
 """The TG's "first stage of the movement" (about 4 s, Section 5.3)."""
 
 
-def _tip_accel(log: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    from etg_drake.plots import tip_acceleration
-
-    return tip_acceleration(log)
-
-
 def early_late_rms(log: Mapping[str, Any], t_split: float, t_end: float) -> tuple[float, float]:
     """RMS of the gravity-removed tip acceleration's magnitude over [0, t_split) and [t_split, t_end]."""
-    t, a = _tip_accel(log)
+    t, a = tip_acceleration(log)
     mag = np.linalg.norm(a, axis=1)
     early, late = mag[t < t_split], mag[(t >= t_split) & (t <= t_end)]
     return float(rms(early)), float(rms(late)) if late.size else float("nan")
@@ -40,7 +35,7 @@ def early_late_rms(log: Mapping[str, Any], t_split: float, t_end: float) -> tupl
 
 def band_ratios(log_tg: Mapping[str, Any], log_etg: Mapping[str, Any]) -> dict[str, list[float]]:
     """ETG/TG band RMS of the tip acceleration per band of :data:`CLAIM_BANDS_HZ`, per axis X, Y, Z."""
-    (t1, a1), (t2, a2) = _tip_accel(log_tg), _tip_accel(log_etg)
+    (t1, a1), (t2, a2) = tip_acceleration(log_tg), tip_acceleration(log_etg)
     out = {}
     for lo, hi in CLAIM_BANDS_HZ:
         tg, etg = np.asarray(band_rms(t1, a1, lo, hi)), np.asarray(band_rms(t2, a2, lo, hi))
@@ -58,7 +53,7 @@ def path_gap(log_a: Mapping[str, Any], log_b: Mapping[str, Any], robot: RobotPar
 
 def spectrum_peaks(log: Mapping[str, Any], f_lo: float, f_hi: float) -> list[float]:
     """Frequency of the largest amplitude-spectrum line (Fig. 9) in [f_lo, f_hi] Hz per axis X, Y, Z."""
-    t, a = _tip_accel(log)
+    t, a = tip_acceleration(log)
     freqs, amp = amplitude_spectrum(t, a, pad_s=float(t[-1] - t[0]))
     inside = (freqs >= f_lo) & (freqs <= f_hi)
     return [float(freqs[inside][np.argmax(amp[inside, i])]) for i in range(3)]

@@ -26,6 +26,7 @@ __all__ = [
     "gravity_removed",
     "residual_vibration",
     "tip_accel_figures",
+    "tip_acceleration",
 ]
 
 VIBRATION_BAND_HZ = (10.0, 20.0)
@@ -84,6 +85,14 @@ def gravity_removed(
     if bias is not None:
         out = out - np.asarray(bias, dtype=float).reshape(1, 3)
     return np.asarray(out, dtype=float)
+
+
+def tip_acceleration(log: Mapping[str, Any]) -> tuple[FloatArray, FloatArray]:
+    """``(t, a)``: the log's tip acceleration (N, 3) with gravity removed as for the metrics."""
+    t, a = signal(log, "accel")
+    if a.shape[0] < 2:
+        return t, a
+    return t, gravity_removed(a, pitch=link4_pitch(log, t))
 
 
 class TipAccelFigures(NamedTuple):
