@@ -95,39 +95,41 @@ def band_rms(t: ArrayLike, x: ArrayLike, f_lo: float, f_hi: float) -> FloatArray
     inside the band gives A/√2.  Returns a float for (N,) input and an
     array of k values for (N, k).
     """
-    if not f_hi >= f_lo:
-        raise ValueError(f"band_rms: f_hi ({f_hi}) must be >= f_lo ({f_lo})")
-    _, xu, dt = uniform_samples(t, x)
-    n = xu.shape[0]
-    xu = xu - xu.mean(axis=0)
-    spec = np.fft.rfft(xu, axis=0)
-    freqs = np.fft.rfftfreq(n, dt)
-    weight = np.full(freqs.size, 2.0)
+    tu, spec, mask = _band_spectrum(t, x, f_lo, f_hi, "band_rms")
+    n = tu.size
+    weight = np.full(mask.size, 2.0)
     weight[0] = 1.0
     if n % 2 == 0:
         weight[-1] = 1.0
-    slack = 1e-6 * float(freqs[1]) if freqs.size > 1 else 0.0  # band edges on a bin count despite rounding
-    mask = (freqs >= f_lo - slack) & (freqs <= f_hi + slack)
     w = weight * mask
-    if xu.ndim == 2:
+    if spec.ndim == 2:
         w = w[:, None]
     value = np.sqrt(np.sum(w * np.abs(spec) ** 2, axis=0)) / n
-    return float(value) if xu.ndim == 1 else np.asarray(value, dtype=float)
+    return float(value) if spec.ndim == 1 else np.asarray(value, dtype=float)
 
 
 def band_pass(t: ArrayLike, x: ArrayLike, f_lo: float, f_hi: float) -> tuple[FloatArray, FloatArray]:
     """``(t_u, x_band)``: the part of ``x(t)`` in [f_lo, f_hi] Hz on the uniform grid, by the same FFT
     band mask as :func:`band_rms` (so ``rms(x_band)`` equals ``band_rms``)."""
+    tu, spec, mask = _band_spectrum(t, x, f_lo, f_hi, "band_pass")
+    spec = spec * (mask[:, None] if spec.ndim == 2 else mask)
+    return tu, np.asarray(np.fft.irfft(spec, n=tu.size, axis=0), dtype=float)
+
+
+def _band_spectrum(
+    t: ArrayLike, x: ArrayLike, f_lo: float, f_hi: float, caller: str
+) -> tuple[FloatArray, NDArray[np.complex128], NDArray[np.bool_]]:
+    """``(t_u, X, mask)``: the real FFT X of the mean-removed ``x`` on the uniform grid t_u
+    (:func:`uniform_samples`), and which of its bins lie in [f_lo, f_hi] Hz (both ends included)."""
     if not f_hi >= f_lo:
-        raise ValueError(f"band_pass: f_hi ({f_hi}) must be >= f_lo ({f_lo})")
+        raise ValueError(f"{caller}: f_hi ({f_hi}) must be >= f_lo ({f_lo})")
     tu, xu, dt = uniform_samples(t, x)
     n = xu.shape[0]
     spec = np.fft.rfft(xu - xu.mean(axis=0), axis=0)
     freqs = np.fft.rfftfreq(n, dt)
-    slack = 1e-6 * float(freqs[1]) if freqs.size > 1 else 0.0
+    slack = 1e-6 * float(freqs[1]) if freqs.size > 1 else 0.0  # band edges on a bin count despite rounding
     mask = (freqs >= f_lo - slack) & (freqs <= f_hi + slack)
-    spec = spec * (mask[:, None] if xu.ndim == 2 else mask)
-    return tu, np.asarray(np.fft.irfft(spec, n=n, axis=0), dtype=float)
+    return tu, spec, mask
 
 
 def rms(x: ArrayLike, axis: int = 0) -> FloatArray | float:

@@ -162,13 +162,12 @@ def residual_vibration(log: Mapping[str, Any], robot: RobotParams, t_task: float
     mean = dev[win].mean(axis=0)
     swing = np.linalg.norm(dev[win] - mean, axis=1)
     out["tip_deflection_static_m"] = float(np.linalg.norm(mean))
-    out["residual_tip_deflection_rms_m"] = float(np.sqrt(np.mean(swing**2)))
+    out["residual_tip_deflection_rms_m"] = float(rms(swing))
     out["residual_tip_deflection_peak_m"] = float(np.max(swing))
-    a_t, accel = signal(log, "accel", 3)
+    a_t, accel = tip_acceleration(log)
     aw = (a_t >= t_task - 1e-12) & (a_t <= t_task + RESIDUAL_WINDOW_S + 1e-12)
     if np.count_nonzero(aw) >= 16:
-        pitch = link4_pitch(log, a_t[aw])
-        _, band = band_pass(a_t[aw], gravity_removed(accel[aw], a_t[aw], pitch=pitch), *VIBRATION_BAND_HZ)
-        out["residual_band_accel_rms"] = np.sqrt(np.mean(band**2, axis=0)).tolist()
+        _, band = band_pass(a_t[aw], accel[aw], *VIBRATION_BAND_HZ)
+        out["residual_band_accel_rms"] = np.asarray(rms(band, axis=0)).tolist()
         out["residual_band_accel_peak"] = np.max(np.abs(band), axis=0).tolist()
     return out
