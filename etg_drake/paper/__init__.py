@@ -14,22 +14,12 @@ One piece per module, all re-exported here:
 * :mod:`~etg_drake.paper.experiment` — the four runs and what they write (:func:`run_paper`);
 * :mod:`~etg_drake.paper.tables` — the paper's figures, the summary, the elastic/welded comparison
   and the Markdown tables of ``summary.md``;
-* :mod:`~etg_drake.metrics.claims` (re-exported here too) — the figures the paper's qualitative
-  claims are checked on (early/late RMS, band ratios, path gap, spectral peaks, u̇ by headroom);
-* :mod:`~etg_drake.paper.comparison` — the paper against the runs, each claim with its verdict;
+* :mod:`~etg_drake.paper.comparison` — the paper against the runs, each claim with its verdict (on
+  the figures of :mod:`~etg_drake.metrics.claims`);
 * :mod:`~etg_drake.paper.replay` — ``replay.html``, both runs in one Meshcat recording;
 * :mod:`~etg_drake.paper.variants` — the paper's open readings (``etg-drake paper --variants``).
 """
 
-from etg_drake.metrics import (
-    CLAIM_BANDS_HZ,
-    EARLY_PHASE_S,
-    band_ratios,
-    early_late_rms,
-    path_gap,
-    spectrum_peaks,
-    u_rate_by_headroom,
-)
 from etg_drake.paper.comparison import PAPER_TIME_BAND, paper_comparison
 from etg_drake.paper.experiment import RUNS, PaperResult, paper_scenarios, run_paper
 from etg_drake.paper.replay import ETG_OFFSET_Y, write_replay
@@ -49,8 +39,6 @@ from etg_drake.paper.tables import (
 from etg_drake.paper.variants import VARIANTS, Variant, run_variants, variants_table
 
 __all__ = [
-    "CLAIM_BANDS_HZ",
-    "EARLY_PHASE_S",
     "ETG_OFFSET_Y",
     "PAPER_FIGURES",
     "PAPER_TASK_TIME_S",
@@ -62,21 +50,16 @@ __all__ = [
     "VARIANTS",
     "PaperResult",
     "Variant",
-    "band_ratios",
     "comparison_table",
-    "early_late_rms",
     "paper_comparison",
     "paper_scenarios",
-    "path_gap",
     "plants_table",
     "run_paper",
     "run_variants",
-    "spectrum_peaks",
     "summarise",
     "summarise_plants",
     "summary_markdown",
     "summary_table",
-    "u_rate_by_headroom",
     "variants_table",
     "write_replay",
 ]
