@@ -6,7 +6,7 @@ PNG is written atomically (:func:`etg_drake.io.write_bytes_atomic`).
 
 The logs are the dicts the simulator writes as ``log.npz`` (see
 ``docs/analysis.md``).  The tip acceleration is shown with gravity removed
-as :func:`etg_drake.analysis.gravity_removed` does it for the metrics.
+as :func:`etg_drake.metrics.gravity_removed` does it for the metrics.
 """
 
 from __future__ import annotations
@@ -22,9 +22,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from etg_drake import generators
-from etg_drake.analysis import VIBRATION_BAND_HZ, amplitude_spectrum, gravity_removed, safety_margins
 from etg_drake.io import write_bytes_atomic
-from etg_drake.metrics import limited_controls, link4_pitch, signal, tip_positions
+from etg_drake.metrics import (
+    VIBRATION_BAND_HZ,
+    amplitude_spectrum,
+    limited_controls,
+    safety_margins,
+    signal,
+    tip_acceleration,
+    tip_positions,
+)
 from etg_drake.params import RobotParams
 
 Log = Mapping[str, Any]
@@ -183,14 +190,6 @@ def fig7_virtual_control(log_etg: Log, out_dir: str | Path, log_tg: Log | None =
 
 
 # ---------------------------------------------------------------- Figs. 8, 9
-
-
-def tip_acceleration(log: Log) -> tuple[np.ndarray, np.ndarray]:
-    """``(t, a)``: the log's tip acceleration (N, 3) with gravity removed as for the metrics."""
-    t, a = signal(log, "accel")
-    if a.shape[0] < 2:
-        return t, a
-    return t, gravity_removed(a, pitch=link4_pitch(log, t))
 
 
 def _shared_limits(values: list[np.ndarray], pad: float = 0.05, floor: float = 1e-9) -> tuple[float, float]:
