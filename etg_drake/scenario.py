@@ -16,6 +16,7 @@ key is optional and defaults to the paper's experiment (Section 5.2).
 import dataclasses
 import typing
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -164,6 +165,38 @@ class Scenario:
     @property
     def target_array(self) -> np.ndarray:
         return np.asarray(self.target, dtype=float)
+
+
+VARIANT_FIELDS = ("generator", "reference")
+"""The scenario's fields whose value may be a tagged variant (a generator's config, a reference)."""
+
+
+def scenario_tree(scenario: Scenario) -> dict[str, Any]:
+    """The scenario as plain data, in the form of Drake's ``yaml_load_data``: a variant's mapping
+    carries its YAML tag as ``"_tag"`` (``{"_tag": "!EtgTimewarpConfig", "sigma_max": 3.0, ...}``),
+    so that :func:`scenario_from_tree` reads back the same scenario."""
+    tree = dataclasses.asdict(scenario)
+    for name in VARIANT_FIELDS:
+        value = getattr(scenario, name)
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            tree[name] = {"_tag": f"!{type(value).__name__}", **tree[name]}
+    return tree
+
+
+def scenario_from_tree(tree: dict[str, Any]) -> Scenario:
+    """The scenario of a :func:`scenario_tree` (changed or not), loaded and validated as YAML is."""
+    from pydrake.common.yaml import yaml_dump
+
+    return load_scenario(data=yaml_dump(tree))
+
+
+def generator_name_in(tree: dict[str, Any]) -> str:
+    """The registry name of the generator in a :func:`scenario_tree` ("" if it names none)."""
+    value = tree.get("generator", "")
+    if isinstance(value, str):
+        return value
+    tag = str(value.get("_tag", "")).lstrip("!") if isinstance(value, dict) else ""
+    return next((getattr(c, "name", "") for c in generators.config_types() if c.__name__ == tag), "")
 
 
 def load_scenario(filename: str | Path | None = None, data: str | None = None) -> Scenario:
