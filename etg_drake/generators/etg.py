@@ -25,13 +25,8 @@ from etg_drake.generators.paper_blocks import (
     add_virtual_control,
     shift_by_tracking,
 )
-from etg_drake.systems import (
-    DynamicParameters,
-    ErrorBlock,
-    TrajectoryGenerator,
-    TrajectoryScaling,
-    VirtualControlCalculator,
-)
+from etg_drake.generators.tg import TgBlocks
+from etg_drake.systems import DynamicParameters, TrajectoryScaling, VirtualControlCalculator
 from etg_drake.systems.virtual_control import VccState
 
 
@@ -48,11 +43,9 @@ Config = EtgConfig
 
 
 @dataclasses.dataclass(frozen=True)
-class EtgBlocks:
-    """The ETG's blocks, by their names in the diagram."""
+class EtgBlocks(TgBlocks):
+    """The ETG's blocks, by their names in the diagram: the TG's, then DP, VCC and TS."""
 
-    error_e: ErrorBlock
-    TG: TrajectoryGenerator
     DP: DynamicParameters
     VCC: VirtualControlCalculator
     TS: TrajectoryScaling
