@@ -1,8 +1,8 @@
 """Throughput of `etg-drake sweep`: the same 8 paper-length runs serially and on a 2-worker LocalCluster.
 
 The runs are the paper's scenario (Section 5.2, 12 s simulated) with both generators and four safety
-margins ε_τ (2 × 4).  Serially, each run is :func:`etg_drake.sweep.run_task` called in this process after
-one :func:`warm_up` (what a worker does, without Dask).  On the cluster, the runs are one sweep on a
+margins ε_τ (2 × 4).  Serially, each run is :func:`etg_drake.sweep.worker.run_task` called in this process
+after one :func:`warm_up` (what a worker does, without Dask).  On the cluster, the runs are one sweep on a
 LocalCluster of 2 single-threaded worker processes that is already started and warm; the one-time costs
 (starting the cluster, importing pydrake in the workers, loading the compiled kernels) are printed
 apart, and so is the per-task overhead:
@@ -34,8 +34,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _reference import reference_ns
 
 from etg_drake.scenario import Scenario
-from etg_drake.sweep import WarmUpPlugin, local_cluster, run_sweep, run_task, warm_up
-from etg_drake.sweep_spec import Axis, SweepSpec, expand_runs
+from etg_drake.sweep import (
+    Axis,
+    SweepSpec,
+    WarmUpPlugin,
+    expand_runs,
+    local_cluster,
+    run_sweep,
+    run_task,
+    warm_up,
+)
 
 
 def main() -> None:

@@ -9,7 +9,7 @@
 read back from its scenario in ``sweep.json`` (the draw's index, heading, distance, bearing), its
 figures from its ``metrics.json``; runs not finished (no metrics, or ``interrupted``) are left out.
 
-Tasks from :func:`etg_drake.random_tasks.draw_random_tasks` (heading, target 0.8–2.8 m away in any
+Tasks from :func:`etg_drake.sweep.tasks.draw_random_tasks` (heading, target 0.8–2.8 m away in any
 direction, the paper's arm pose, 15 s).  Each finished run appends one line to ``runs.jsonl`` in
 ``--out`` (a rerun skips the runs already there, so an interrupted suite resumes); ``--table``
 only prints the table of what is there.  ≈ 10 s of CPU per run on a quiet machine.
@@ -57,7 +57,7 @@ def run_one(task: Any, generator: str) -> dict[str, Any]:
 
 def sweep_rows(dirs: list[Path], seed: int, n: int) -> list[dict[str, Any]]:
     """The finished runs of sweep directories as this script's rows (task matched to the draw)."""
-    from etg_drake.random_tasks import draw_random_tasks
+    from etg_drake.sweep import draw_random_tasks
 
     tasks = draw_random_tasks(seed, n)
     rows = []
@@ -161,7 +161,7 @@ def main() -> None:
         print(text)
         print(f"wrote {out / 'table.md'}")
         return
-    from etg_drake.random_tasks import draw_random_tasks
+    from etg_drake.sweep import draw_random_tasks
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

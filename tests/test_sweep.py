@@ -30,16 +30,14 @@ from etg_drake.simulate import StopRequest, outcome_metrics, run
 from etg_drake.sweep import (
     SweepDirError,
     WarmUpPlugin,
-    local_cluster,
-    run_is_complete,
-    run_sweep,
-    run_task,
-)
-from etg_drake.sweep_spec import (
     draw_tasks,
     expand_runs,
     load_sweep,
+    local_cluster,
     random_suite,
+    run_is_complete,
+    run_sweep,
+    run_task,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -147,7 +145,7 @@ def test_the_random_suite_is_reproducible_and_follows_its_distribution() -> None
 
 
 def _uniform() -> Any:
-    from etg_drake.sweep_spec import UniformDraw
+    from etg_drake.sweep import UniformDraw
 
     return UniformDraw(low=0.5, high=2.0)
 

@@ -186,12 +186,11 @@ def test_the_paper_etg_with_tracking_breaks_the_limits_from_the_same_start() -> 
 
 def test_the_random_suite_files_are_the_issue_tasks_for_both_generators() -> None:
     """examples/sweeps/timewarp_random*.yaml: 30 tasks of seed 0 (the draw of
-    etg_drake.random_tasks), 15 s, the experiment's controller; the same tasks in both files."""
+    etg_drake.sweep.tasks), 15 s, the experiment's controller; the same tasks in both files."""
     from pathlib import Path
 
-    from etg_drake.random_tasks import draw_random_tasks
     from etg_drake.scenario import load_scenario
-    from etg_drake.sweep_spec import expand_runs, load_sweep
+    from etg_drake.sweep import draw_random_tasks, expand_runs, load_sweep
 
     root = Path(__file__).resolve().parents[1] / "examples" / "sweeps"
     tasks = draw_random_tasks(0, 30)

@@ -55,8 +55,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from etg_drake.simulate import StopRequest, stop_on_signals
-    from etg_drake.sweep import MissingExtraError, SweepDirError, require_distributed, run_sweep
-    from etg_drake.sweep_spec import expand_runs, load_sweep, random_suite
+    from etg_drake.sweep import (
+        MissingExtraError,
+        SweepDirError,
+        expand_runs,
+        load_sweep,
+        random_suite,
+        require_distributed,
+        run_sweep,
+    )
 
     try:
         require_distributed()

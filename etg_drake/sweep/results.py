@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from etg_drake.io import write_json_atomic, write_text_atomic
-from etg_drake.sweep_spec import RunSpec
+from etg_drake.sweep.spec import RunSpec
 
 DIVERGED = ("diverged", "ill_conditioned")
 FAILED = ("error", "worker_lost", "interrupted", "missing")

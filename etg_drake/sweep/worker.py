@@ -5,7 +5,7 @@
 code path of ``etg-drake simulate``) and writes ``runs/<id>/``; a stop event of the
 sweep (a Dask ``Event``) ends it as ``interrupted``.  :class:`WarmUpPlugin` loads
 the compiled numba kernels once per worker process.  The client side is
-:mod:`etg_drake.sweep`.
+:mod:`etg_drake.sweep.run`.
 """
 
 from __future__ import annotations

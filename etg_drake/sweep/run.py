@@ -1,6 +1,6 @@
 """Run a sweep's scenarios in parallel on Dask: a LocalCluster on loopback, or a cluster by address.
 
-Each run is one Dask task (:func:`etg_drake.sweep_worker.run_task`): the worker loads the scenario
+Each run is one Dask task (:func:`etg_drake.sweep.worker.run_task`): the worker loads the scenario
 from its JSON text, builds its own diagram, runs it with
 :func:`etg_drake.simulate.run` and writes ``runs/<id>/metrics.json`` (and
 ``log.npz`` when asked) with :func:`etg_drake.simulate.write_outputs`, the
@@ -33,8 +33,8 @@ from typing import Any
 
 from etg_drake.io import write_json_atomic
 from etg_drake.simulate import StopRequest
-from etg_drake.sweep_spec import RunSpec
-from etg_drake.sweep_worker import WarmUpPlugin, run_task, warm_up
+from etg_drake.sweep.spec import RunSpec
+from etg_drake.sweep.worker import WarmUpPlugin, run_task, warm_up
 
 EXTRA_HINT = "etg-drake sweep needs the 'sweep' extra (dask[distributed]): pip install 'etg-drake[sweep]'"
 
@@ -340,7 +340,7 @@ def run_sweep(
     Writes ``sweep.json`` first, each run's files as it finishes, and then ``results.csv``,
     ``summary.json``, ``summary.md`` and the figures (also when stopped).
     """
-    from etg_drake.sweep_results import write_results
+    from etg_drake.sweep.results import write_results
 
     require_distributed()
     from distributed import Client

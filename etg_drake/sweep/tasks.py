@@ -1,6 +1,6 @@
 """Random point-to-point tasks: the distribution of issue 14's suite (and of ``etg-drake sweep --random``).
 
-The draw is :func:`etg_drake.sweep_spec.draw_tasks` with its default ranges: per task, from a
+The draw is :func:`etg_drake.sweep.spec.draw_tasks` with its default ranges: per task, from a
 seed-fixed ``numpy`` Generator, the heading θ₀ uniform in [−π, π), the target's distance ρ uniform
 in [0.8, 2.8] m and its direction α uniform in [0, 2π); the start is the paper's q₀ (Section 5.2)
 with x = y = 0 and θ = θ₀, the target (ρ cos α, ρ sin α, 0.3 m), the duration 15 s.
@@ -14,7 +14,7 @@ import math
 from etg_drake.coordinates import THETA, X_C, Y_C
 from etg_drake.ideal_report import PAPER_Q0
 from etg_drake.scenario import Scenario
-from etg_drake.sweep_spec import draw_tasks
+from etg_drake.sweep.spec import draw_tasks
 
 RANDOM_TASK_DURATION_S = 15.0
 

@@ -1,0 +1,87 @@
+"""``etg-drake sweep``: many scenarios, run in parallel on Dask, tabulated.
+
+:mod:`~etg_drake.sweep.spec` is the sweep file and its expansion into runs,
+:mod:`~etg_drake.sweep.tasks` the random point-to-point tasks,
+:mod:`~etg_drake.sweep.run` the client (cluster, submission, stop, resume),
+:mod:`~etg_drake.sweep.worker` what runs on a worker and
+:mod:`~etg_drake.sweep.results` the tables and figures.  docs/sweep.md
+describes the whole.
+"""
+
+from etg_drake.sweep.results import (
+    collect_rows,
+    csv_text,
+    summarize,
+    summary_markdown,
+    write_figures,
+    write_results,
+)
+from etg_drake.sweep.run import (
+    COMPLETE_STATUSES,
+    MissingExtraError,
+    SweepDirError,
+    SweepReport,
+    ensure_warm_up,
+    execute,
+    local_cluster,
+    prepare_out_dir,
+    require_distributed,
+    run_is_complete,
+    run_sweep,
+)
+from etg_drake.sweep.spec import (
+    Axis,
+    Grid,
+    RandomSpec,
+    RunSpec,
+    SweepSpec,
+    TaskDraw,
+    UniformDraw,
+    draw_tasks,
+    expand_runs,
+    get_path,
+    load_sweep,
+    random_suite,
+    set_path,
+)
+from etg_drake.sweep.tasks import RANDOM_TASK_DURATION_S, RandomTask, draw_random_tasks
+from etg_drake.sweep.worker import WarmUpPlugin, run_task, warm_up
+
+__all__ = [
+    "COMPLETE_STATUSES",
+    "RANDOM_TASK_DURATION_S",
+    "Axis",
+    "Grid",
+    "MissingExtraError",
+    "RandomSpec",
+    "RandomTask",
+    "RunSpec",
+    "SweepDirError",
+    "SweepReport",
+    "SweepSpec",
+    "TaskDraw",
+    "UniformDraw",
+    "WarmUpPlugin",
+    "collect_rows",
+    "csv_text",
+    "draw_random_tasks",
+    "draw_tasks",
+    "ensure_warm_up",
+    "execute",
+    "expand_runs",
+    "get_path",
+    "load_sweep",
+    "local_cluster",
+    "prepare_out_dir",
+    "random_suite",
+    "require_distributed",
+    "run_is_complete",
+    "run_sweep",
+    "run_task",
+    "set_path",
+    "summarize",
+    "summary_markdown",
+    "warm_up",
+    "write_figures",
+    "write_results",
+]
