@@ -1,6 +1,7 @@
 """``etg-drake sweep``: many scenarios, run in parallel on Dask, tabulated.
 
-:mod:`~etg_drake.sweep.spec` is the sweep file and its expansion into runs,
+:mod:`~etg_drake.sweep.spec` is the sweep file, :mod:`~etg_drake.sweep.expand`
+its expansion into runs (fields named by :mod:`~etg_drake.sweep.paths`),
 :mod:`~etg_drake.sweep.tasks` the random point-to-point tasks,
 :mod:`~etg_drake.sweep.run` the client (cluster, submission, stop, resume),
 :mod:`~etg_drake.sweep.worker` what runs on a worker and
@@ -8,6 +9,8 @@
 describes the whole.
 """
 
+from etg_drake.sweep.expand import expand_runs
+from etg_drake.sweep.paths import get_path, set_path
 from etg_drake.sweep.results import (
     collect_rows,
     csv_text,
@@ -35,16 +38,18 @@ from etg_drake.sweep.spec import (
     RandomSpec,
     RunSpec,
     SweepSpec,
-    TaskDraw,
     UniformDraw,
-    draw_tasks,
-    expand_runs,
-    get_path,
     load_sweep,
     random_suite,
-    set_path,
 )
-from etg_drake.sweep.tasks import RANDOM_TASK_DURATION_S, RandomTask, draw_random_tasks
+from etg_drake.sweep.tasks import (
+    RANDOM_TASK_DURATION_S,
+    RandomTask,
+    TaskDraw,
+    draw_random_tasks,
+    draw_tasks,
+    task_target,
+)
 from etg_drake.sweep.worker import WarmUpPlugin, run_task, warm_up
 
 __all__ = [
@@ -81,6 +86,7 @@ __all__ = [
     "set_path",
     "summarize",
     "summary_markdown",
+    "task_target",
     "warm_up",
     "write_figures",
     "write_results",
