@@ -3,13 +3,17 @@
 :mod:`~etg_drake.sweep.spec` is the sweep file, :mod:`~etg_drake.sweep.expand`
 its expansion into runs (fields named by :mod:`~etg_drake.sweep.paths`),
 :mod:`~etg_drake.sweep.tasks` the random point-to-point tasks,
-:mod:`~etg_drake.sweep.run` the client (cluster, submission, stop, resume),
+:mod:`~etg_drake.sweep.run` the client (submission, stop, progress) on the cluster of
+:mod:`~etg_drake.sweep.cluster`, into the directory of :mod:`~etg_drake.sweep.outdir`
+(``sweep.json``, resume),
 :mod:`~etg_drake.sweep.worker` what runs on a worker and
 :mod:`~etg_drake.sweep.results` the tables and figures.  docs/sweep.md
 describes the whole.
 """
 
+from etg_drake.sweep.cluster import MissingExtraError, ensure_warm_up, local_cluster, require_distributed
 from etg_drake.sweep.expand import expand_runs
+from etg_drake.sweep.outdir import COMPLETE_STATUSES, SweepDirError, prepare_out_dir, run_is_complete
 from etg_drake.sweep.paths import get_path, set_path
 from etg_drake.sweep.results import (
     collect_rows,
@@ -19,19 +23,7 @@ from etg_drake.sweep.results import (
     write_figures,
     write_results,
 )
-from etg_drake.sweep.run import (
-    COMPLETE_STATUSES,
-    MissingExtraError,
-    SweepDirError,
-    SweepReport,
-    ensure_warm_up,
-    execute,
-    local_cluster,
-    prepare_out_dir,
-    require_distributed,
-    run_is_complete,
-    run_sweep,
-)
+from etg_drake.sweep.run import SweepReport, execute, run_sweep
 from etg_drake.sweep.spec import (
     Axis,
     Grid,

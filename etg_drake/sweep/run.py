@@ -5,7 +5,7 @@ from its JSON text, builds its own diagram, runs it with
 :func:`etg_drake.simulate.run` and writes ``runs/<id>/metrics.json`` (and
 ``log.npz`` when asked) with :func:`etg_drake.simulate.write_outputs`, the
 code path of ``etg-drake simulate``.  Every worker loads the compiled numba
-kernels once, when it starts (:class:`WarmUpPlugin`).
+kernels once, when it starts (:class:`~etg_drake.sweep.worker.WarmUpPlugin`).
 
 Nothing is lost, nothing repeated: a run's files are written (atomically) as
 it finishes; ``resume`` skips the runs whose metrics are complete; a stop
@@ -20,155 +20,23 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import logging
 import math
-import signal
 import sys
 import time
 import uuid
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from etg_drake.io import write_json_atomic
 from etg_drake.simulate import StopRequest
+from etg_drake.sweep.cluster import dashboard_link, ensure_warm_up, local_cluster, require_distributed
+from etg_drake.sweep.outdir import prepare_out_dir
 from etg_drake.sweep.spec import RunSpec
-from etg_drake.sweep.worker import WarmUpPlugin, run_task, warm_up
-
-EXTRA_HINT = "etg-drake sweep needs the 'sweep' extra (dask[distributed]): pip install 'etg-drake[sweep]'"
-
-COMPLETE_STATUSES = ("ok", "not_reached", "diverged", "ill_conditioned")
-"""A run whose metrics.json has one of these is done: ``--resume`` skips it.  ``interrupted``, ``error``
-and ``worker_lost`` runs are run again."""
-
-ALLOWED_FAILURES = 1
-"""Times a task may be on a worker that dies and still be retried (the scheduler's allowed-failures)."""
+from etg_drake.sweep.worker import run_task
 
 STOP_GRACE_S = 60.0
 """How long a stopped sweep waits for its running tasks to write their ``interrupted`` files."""
-
-
-class MissingExtraError(RuntimeError):
-    """dask[distributed] is not installed."""
-
-
-def require_distributed() -> None:
-    try:
-        import distributed  # noqa: F401
-    except ImportError:
-        raise MissingExtraError(EXTRA_HINT) from None
-
-
-def ensure_warm_up(client: Any) -> None:
-    """Register :class:`WarmUpPlugin` unless the scheduler already has it (registering again re-runs it)."""
-    try:
-        names = client.run_on_scheduler(lambda dask_scheduler: list(dask_scheduler.worker_plugins))
-    except Exception:
-        names = []
-    if WarmUpPlugin.name not in names:
-        client.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
-
-
-# ---------------------------------------------------------------- on the client
-
-
-def run_is_complete(run_dir: Path) -> bool:
-    """True if ``run_dir/metrics.json`` is readable and its status is one of :data:`COMPLETE_STATUSES`."""
-    try:
-        metrics = json.loads((run_dir / "metrics.json").read_text())
-    except (OSError, ValueError):
-        return False
-    return isinstance(metrics, dict) and metrics.get("status") in COMPLETE_STATUSES
-
-
-def manifest(runs: list[RunSpec]) -> dict[str, Any]:
-    """What ``DIR/sweep.json`` holds: every run's id, label, axis values and scenario."""
-    return {
-        "runs": [
-            {"id": r.id, "label": r.label, "values": r.values, "scenario": json.loads(r.scenario_json)}
-            for r in runs
-        ]
-    }
-
-
-class SweepDirError(ValueError):
-    """The output directory holds another sweep (or files) and cannot be used as asked."""
-
-
-def prepare_out_dir(out: Path, runs: list[RunSpec], resume: bool) -> list[RunSpec]:
-    """Check or create ``out`` and write ``sweep.json``; return the runs still to do."""
-    wanted = json.loads(json.dumps(manifest(runs)))
-    existing = out / "sweep.json"
-    if resume and existing.exists():
-        try:
-            old = json.loads(existing.read_text())
-        except ValueError:
-            old = None
-        if old != wanted:
-            raise SweepDirError(
-                f"--resume: {existing} lists other runs than this sweep (another SWEEP.yaml, seed or N); "
-                "resume with the same file, or choose another --out"
-            )
-    elif out.exists() and any(out.iterdir()):
-        hint = "pass --resume to finish it" if existing.exists() else "choose another directory"
-        raise SweepDirError(f"--out: {out} already holds files; {hint}")
-    out.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(existing, wanted)
-    return [r for r in runs if not run_is_complete(out / "runs" / r.id)]
-
-
-@contextmanager
-def _sigint_ignored() -> Iterator[None]:
-    """Worker processes started here inherit SIG_IGN for SIGINT: Ctrl-C reaches only this process."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
-
-
-def local_cluster(workers: int) -> Any:
-    """A LocalCluster of ``workers`` single-threaded worker processes, on 127.0.0.1 only.
-
-    The scheduler's HTTP server (its dashboard when bokeh is installed, else only /health and
-    metrics) listens on a free loopback port, so that two sweeps on one machine do not collide.
-    """
-    require_distributed()
-    import dask
-    from distributed import LocalCluster
-
-    with (
-        dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}),
-        _sigint_ignored(),
-    ):
-        return LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address="127.0.0.1:0",
-            silence_logs=logging.ERROR,
-        )
-
-
-def dashboard_link(client: Any, local: bool) -> str:
-    """The cluster's dashboard URL, or "" when it has none (a local one needs bokeh, not a dependency)."""
-    if local:
-        try:
-            import bokeh  # noqa: F401
-        except ImportError:
-            return ""
-    try:
-        services = client.scheduler_info().get("services", {})
-    except Exception:
-        return ""
-    return str(client.dashboard_link) if "dashboard" in services else ""
 
 
 @dataclasses.dataclass
@@ -388,18 +256,4 @@ def run_sweep(
     )
 
 
-__all__ = [
-    "COMPLETE_STATUSES",
-    "MissingExtraError",
-    "SweepReport",
-    "WarmUpPlugin",
-    "ensure_warm_up",
-    "execute",
-    "local_cluster",
-    "prepare_out_dir",
-    "require_distributed",
-    "run_is_complete",
-    "run_sweep",
-    "run_task",
-    "warm_up",
-]
+__all__ = ["Progress", "SweepReport", "execute", "run_sweep"]
