@@ -221,6 +221,60 @@ def test_a_run_that_raises_is_recorded_with_its_message(tmp_path: Path) -> None:
     assert not run_is_complete(tmp_path / "runs" / "00000")  # --resume runs it again
 
 
+class _Unreachable:
+    """A client (or Dask Event) whose every call to the scheduler raises."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.plugins: list[str] = []
+
+    def _fail(self, *args: Any, **kwargs: Any) -> Any:
+        raise RuntimeError("scheduler unreachable")
+
+    run_on_scheduler = scheduler_info = nthreads = processing = is_set = _fail
+
+    def register_plugin(self, plugin: Any, name: str) -> None:
+        self.plugins.append(name)
+
+
+def _logged(caplog: pytest.LogCaptureFixture) -> str:
+    """The sweep's log records, formatted with their tracebacks."""
+    import logging
+
+    fmt = logging.Formatter("%(levelname)s %(name)s %(message)s")
+    return "\n".join(fmt.format(r) for r in caplog.records if r.name.startswith("etg_drake.sweep"))
+
+
+def test_a_failing_scheduler_call_of_the_client_is_logged_with_its_traceback(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    from etg_drake.sweep.cluster import dashboard_link, ensure_warm_up
+    from etg_drake.sweep.run import _running
+
+    client = _Unreachable()
+    ensure_warm_up(client)
+    assert client.plugins == [WarmUpPlugin.name]  # registered all the same
+    assert dashboard_link(client, local=False) == ""
+    assert _running(client, set()) == 0
+    text = _logged(caplog)
+    assert text.count("Traceback") == 3 and text.count("RuntimeError: scheduler unreachable") == 3, text
+    for what in ("worker plugins", "dashboard", "running tasks"):
+        assert what in text
+
+
+def test_a_failing_look_at_the_stop_event_is_kept_in_the_runs_task_json(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import distributed
+
+    monkeypatch.setattr(distributed, "Event", _Unreachable)
+    row = run_task("00000", '{"duration": -1.0}', str(tmp_path), False, "etg-drake-stop-test")
+    task = json.loads((tmp_path / "runs" / "00000" / "task.json").read_text())
+    assert task["stop_event_error"] == row["stop_event_error"]
+    assert "Traceback" in task["stop_event_error"]
+    assert "RuntimeError: scheduler unreachable" in task["stop_event_error"]
+    assert row["status"] == "error"  # the run went on (here into its own error) as before
+
+
 @pytest.mark.parametrize(
     ("yaml_text", "words"),
     [

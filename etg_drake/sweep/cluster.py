@@ -16,6 +16,8 @@ from typing import Any
 
 from etg_drake.sweep.worker import WarmUpPlugin
 
+_log = logging.getLogger(__name__)
+
 EXTRA_HINT = "etg-drake sweep needs the 'sweep' extra (dask[distributed]): pip install 'etg-drake[sweep]'"
 
 ALLOWED_FAILURES = 1
@@ -38,6 +40,9 @@ def ensure_warm_up(client: Any) -> None:
     try:
         names = client.run_on_scheduler(lambda dask_scheduler: list(dask_scheduler.worker_plugins))
     except Exception:
+        _log.warning(
+            "sweep: could not list the scheduler's worker plugins; registering the warm-up", exc_info=True
+        )
         names = []
     if WarmUpPlugin.name not in names:
         client.register_plugin(WarmUpPlugin(), name=WarmUpPlugin.name)
@@ -92,6 +97,7 @@ def dashboard_link(client: Any, local: bool) -> str:
     try:
         services = client.scheduler_info().get("services", {})
     except Exception:
+        _log.warning("sweep: could not ask the scheduler for its dashboard; none is shown", exc_info=True)
         return ""
     return str(client.dashboard_link) if "dashboard" in services else ""
 

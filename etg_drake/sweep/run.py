@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import math
 import sys
 import time
@@ -34,6 +35,8 @@ from etg_drake.sweep.cluster import dashboard_link, ensure_warm_up, local_cluste
 from etg_drake.sweep.outdir import prepare_out_dir
 from etg_drake.sweep.spec import RunSpec
 from etg_drake.sweep.worker import run_task
+
+_log = logging.getLogger(__name__)
 
 STOP_GRACE_S = 60.0
 """How long a stopped sweep waits for its running tasks to write their ``interrupted`` files."""
@@ -187,6 +190,7 @@ def _running(client: Any, pending: set[Any]) -> int:
         busy = client.processing().items()
         return sum(min(len(keys.intersection(ks)), threads.get(w, 1)) for w, ks in busy)
     except Exception:
+        _log.warning("sweep: could not count the running tasks; shown as 0", exc_info=True)
         return 0
 
 

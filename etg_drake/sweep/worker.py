@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import time
+import traceback
 from pathlib import Path
 from typing import Any
 
@@ -23,10 +24,15 @@ STOP_POLL_S = 0.5
 
 
 class _EventStop(StopRequest):
-    """A :class:`StopRequest` that also looks, at most every :data:`STOP_POLL_S`, at a Dask Event."""
+    """A :class:`StopRequest` that also looks, at most every :data:`STOP_POLL_S`, at a Dask Event.
+
+    If a look fails (the client went away), the run goes on without the event and
+    :attr:`event_error` keeps the exception's traceback for the run's ``task.json``.
+    """
 
     def __init__(self, event_name: str | None) -> None:
         self._event = None
+        self.event_error = ""
         self._flag = False
         self._next_poll = 0.0
         if event_name:
@@ -45,6 +51,7 @@ class _EventStop(StopRequest):
                     self.signal_name = "the sweep's stop request"
             except Exception:  # the client went away: keep running, the files are written at the end
                 self._event = None
+                self.event_error = traceback.format_exc()
         return self._flag
 
     @requested.setter
@@ -116,6 +123,8 @@ def run_task(
     except Exception as err:  # the run's record must not be lost
         metrics = {"status": "error", "status_detail": f"{type(err).__name__}: {err}", "generator": ""}
         write_json_atomic(run_dir / "metrics.json", metrics)
+    if stop.event_error:
+        info["stop_event_error"] = stop.event_error
     info["task_wall_s"] = time.perf_counter() - start
     info["task_cpu_s"] = time.thread_time() - cpu  # this thread's CPU: what a loaded machine does not inflate
     write_json_atomic(run_dir / "task.json", info)
