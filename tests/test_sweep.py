@@ -275,6 +275,43 @@ def test_a_failing_look_at_the_stop_event_is_kept_in_the_runs_task_json(
     assert row["status"] == "error"  # the run went on (here into its own error) as before
 
 
+def test_a_figure_that_fails_mid_write_leaves_the_earlier_one_whole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from matplotlib.figure import Figure
+
+    from etg_drake.io import TEMP_SUFFIX
+    from etg_drake.sweep import write_figures
+
+    rows = [
+        {
+            "generator": g,
+            "reached": True,
+            "task_time_s": t,
+            "final_position_error_m": e,
+            "task_radius_m": r,
+            "task_bearing_rad": 0.0,
+        }
+        for g, t, e, r in (("tg", 5.0, 0.01, 1.0), ("etg", 6.0, 0.02, 2.0))
+    ]
+    paths = write_figures(tmp_path, rows, [])
+    assert [p.name for p in paths] == ["task_time.png", "axes_outcome.png"]
+    before = {p: p.read_bytes() for p in paths}
+
+    def savefig_failing_mid_write(self: Figure, fname: Any, **kwargs: Any) -> None:
+        if hasattr(fname, "write"):
+            fname.write(b"partial")
+        else:
+            Path(fname).write_bytes(b"partial")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(Figure, "savefig", savefig_failing_mid_write)
+    with pytest.raises(OSError, match="disk full"):
+        write_figures(tmp_path, rows, [])
+    assert {p: p.read_bytes() for p in paths} == before
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(TEMP_SUFFIX)]
+
+
 @pytest.mark.parametrize(
     ("yaml_text", "words"),
     [

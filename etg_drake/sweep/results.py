@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from etg_drake.io import write_json_atomic, write_text_atomic
+from etg_drake.io import write_bytes_atomic, write_json_atomic, write_text_atomic
 from etg_drake.sweep.spec import RunSpec
 
 DIVERGED = ("diverged", "ill_conditioned")
@@ -211,6 +211,13 @@ def axis_columns(runs: Sequence[RunSpec]) -> list[str]:
     return list(columns)
 
 
+def _save_png(fig: Any, path: Path) -> Path:
+    """``fig`` as PNG at ``path``, written atomically (:func:`etg_drake.io.write_bytes_atomic`)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    return write_bytes_atomic(path, buf.getvalue())
+
+
 def write_figures(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str]) -> list[Path]:
     """``task_time.png`` (distribution per generator), ``axes_outcome.png`` (each numeric axis vs outcome)."""
     import matplotlib
@@ -235,8 +242,7 @@ def write_figures(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str]
     ax.set_title("Task time of the runs that reached the target")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    paths.append(out / "task_time.png")
-    fig.savefig(paths[-1], dpi=110)
+    paths.append(_save_png(fig, out / "task_time.png"))
     plt.close(fig)
 
     numeric = [c for c in axes if _numbers(rows, c).size == len(rows) and np.ptp(_numbers(rows, c)) > 0]
@@ -261,8 +267,7 @@ def write_figures(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str]
         axs[1, 0].set_ylabel("final error [m] (x: not reached)")
         axs[0, 0].legend(fontsize=8)
         fig.tight_layout()
-        paths.append(out / "axes_outcome.png")
-        fig.savefig(paths[-1], dpi=110)
+        paths.append(_save_png(fig, out / "axes_outcome.png"))
         plt.close(fig)
     return paths
 
