@@ -30,16 +30,14 @@ from etg_drake.simulate import StopRequest, outcome_metrics, run
 from etg_drake.sweep import (
     SweepDirError,
     WarmUpPlugin,
-    local_cluster,
-    run_is_complete,
-    run_sweep,
-    run_task,
-)
-from etg_drake.sweep_spec import (
     draw_tasks,
     expand_runs,
     load_sweep,
+    local_cluster,
     random_suite,
+    run_is_complete,
+    run_sweep,
+    run_task,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -147,7 +145,7 @@ def test_the_random_suite_is_reproducible_and_follows_its_distribution() -> None
 
 
 def _uniform() -> Any:
-    from etg_drake.sweep_spec import UniformDraw
+    from etg_drake.sweep import UniformDraw
 
     return UniformDraw(low=0.5, high=2.0)
 
@@ -221,6 +219,97 @@ def test_a_run_that_raises_is_recorded_with_its_message(tmp_path: Path) -> None:
     assert row["status"] == "error" and "duration" in row["metrics"]["status_detail"]
     assert _metrics(tmp_path, "00000")["status"] == "error"
     assert not run_is_complete(tmp_path / "runs" / "00000")  # --resume runs it again
+
+
+class _Unreachable:
+    """A client (or Dask Event) whose every call to the scheduler raises."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.plugins: list[str] = []
+
+    def _fail(self, *args: Any, **kwargs: Any) -> Any:
+        raise RuntimeError("scheduler unreachable")
+
+    run_on_scheduler = scheduler_info = nthreads = processing = is_set = _fail
+
+    def register_plugin(self, plugin: Any, name: str) -> None:
+        self.plugins.append(name)
+
+
+def _logged(caplog: pytest.LogCaptureFixture) -> str:
+    """The sweep's log records, formatted with their tracebacks."""
+    import logging
+
+    fmt = logging.Formatter("%(levelname)s %(name)s %(message)s")
+    return "\n".join(fmt.format(r) for r in caplog.records if r.name.startswith("etg_drake.sweep"))
+
+
+def test_a_failing_scheduler_call_of_the_client_is_logged_with_its_traceback(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    from etg_drake.sweep.cluster import dashboard_link, ensure_warm_up
+    from etg_drake.sweep.run import _running
+
+    client = _Unreachable()
+    ensure_warm_up(client)
+    assert client.plugins == [WarmUpPlugin.name]  # registered all the same
+    assert dashboard_link(client, local=False) == ""
+    assert _running(client, set()) == 0
+    text = _logged(caplog)
+    assert text.count("Traceback") == 3 and text.count("RuntimeError: scheduler unreachable") == 3, text
+    for what in ("worker plugins", "dashboard", "running tasks"):
+        assert what in text
+
+
+def test_a_failing_look_at_the_stop_event_is_kept_in_the_runs_task_json(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import distributed
+
+    monkeypatch.setattr(distributed, "Event", _Unreachable)
+    row = run_task("00000", '{"duration": -1.0}', str(tmp_path), False, "etg-drake-stop-test")
+    task = json.loads((tmp_path / "runs" / "00000" / "task.json").read_text())
+    assert task["stop_event_error"] == row["stop_event_error"]
+    assert "Traceback" in task["stop_event_error"]
+    assert "RuntimeError: scheduler unreachable" in task["stop_event_error"]
+    assert row["status"] == "error"  # the run went on (here into its own error) as before
+
+
+def test_a_figure_that_fails_mid_write_leaves_the_earlier_one_whole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from matplotlib.figure import Figure
+
+    from etg_drake.io import TEMP_SUFFIX
+    from etg_drake.sweep import write_figures
+
+    rows = [
+        {
+            "generator": g,
+            "reached": True,
+            "task_time_s": t,
+            "final_position_error_m": e,
+            "task_radius_m": r,
+            "task_bearing_rad": 0.0,
+        }
+        for g, t, e, r in (("tg", 5.0, 0.01, 1.0), ("etg", 6.0, 0.02, 2.0))
+    ]
+    paths = write_figures(tmp_path, rows, [])
+    assert [p.name for p in paths] == ["task_time.png", "axes_outcome.png"]
+    before = {p: p.read_bytes() for p in paths}
+
+    def savefig_failing_mid_write(self: Figure, fname: Any, **kwargs: Any) -> None:
+        if hasattr(fname, "write"):
+            fname.write(b"partial")
+        else:
+            Path(fname).write_bytes(b"partial")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(Figure, "savefig", savefig_failing_mid_write)
+    with pytest.raises(OSError, match="disk full"):
+        write_figures(tmp_path, rows, [])
+    assert {p: p.read_bytes() for p in paths} == before
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(TEMP_SUFFIX)]
 
 
 @pytest.mark.parametrize(
