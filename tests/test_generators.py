@@ -196,3 +196,25 @@ def test_a_generator_registered_outside_the_package_runs_through_compare(
     assert row["generator"] == "tg_half" and row["status"] == "not_reached"
     metrics = json.loads((tmp_path / "tg_half" / "metrics.json").read_text())
     assert metrics["generator"] == "tg_half" and metrics["u_min"] == HALF
+
+
+def test_a_sweep_varies_a_generator_configs_field_and_keeps_its_tag() -> None:
+    from etg_drake.scenario import generator_name_in, scenario_from_tree
+    from etg_drake.sweep import expand_runs, load_sweep
+
+    spec = load_sweep(
+        data="base: {generator: !EtgTimewarpConfig {brake_time_s: 0.5}, duration: 1.0}\n"
+        "axes:\n  - field: generator.sigma_max\n    values: [1.5, 2.5]\n"
+    )
+    runs = expand_runs(spec)
+    scenarios = [scenario_from_tree(json.loads(r.scenario_json)) for r in runs]
+    assert [s.generator_config.sigma_max for s in scenarios] == [1.5, 2.5]  # type: ignore[attr-defined]
+    assert {s.generator_config.brake_time_s for s in scenarios} == {0.5}  # type: ignore[attr-defined]
+    assert {generator_name_in(json.loads(r.scenario_json)) for r in runs} == {"etg_timewarp"}
+    with pytest.raises(ConfigError, match="sigma_max"):
+        expand_runs(
+            load_sweep(
+                data="base: {generator: !EtgTimewarpConfig {}}\naxes:\n  - field: generator.sigma_max\n"
+                "    values: [5.0]\n"
+            )
+        )

@@ -1,14 +1,14 @@
 """A sweep file expanded into its runs: the axes' points, their combination, the random draws.
 
-Each run's scenario is the base (as a dict) with the axis values set, loaded
-again through :func:`etg_drake.scenario.load_scenario`, so every run is a
+Each run's scenario is the base (as plain data, :func:`etg_drake.scenario.scenario_tree`: a
+generator's config keeps its YAML tag) with the axis values set, loaded again through
+:func:`etg_drake.scenario.scenario_from_tree`, so every run is a
 valid scenario before anything starts; a bad axis, draw or combination
 raises :class:`ConfigError` naming the field of the sweep file.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import json
 from typing import Any
@@ -17,7 +17,7 @@ import numpy as np
 
 from etg_drake.errors import ConfigError
 from etg_drake.params import check_finite, check_positive
-from etg_drake.scenario import load_scenario
+from etg_drake.scenario import scenario_from_tree, scenario_tree
 from etg_drake.sweep.paths import check_value_type, get_path, set_path
 from etg_drake.sweep.spec import COMBINES, Axis, RandomSpec, RunSpec, SweepSpec
 from etg_drake.sweep.tasks import draw_tasks, task_target
@@ -67,7 +67,7 @@ def _axis_points(i: int, axis: Axis, base: dict[str, Any]) -> list[Any]:
         tree = json.loads(json.dumps(base))
         set_path(tree, axis.field, value)
         try:
-            load_scenario(data=json.dumps(tree))
+            scenario_from_tree(tree)
         except ConfigError as err:
             raise ConfigError(f"{where}.values[{j}]", f"{axis.field} = {json.dumps(value)}: {err}") from None
     if axis.labels and len(axis.labels) != len(values):
@@ -118,7 +118,7 @@ def expand_runs(spec: SweepSpec) -> list[RunSpec]:
         raise ConfigError(f"base.{err.field}", str(err)[len(err.field) + 2 :]) from None
     if spec.combine not in COMBINES:
         raise ConfigError("combine", f"must be one of {', '.join(COMBINES)}, got {spec.combine!r}")
-    base = dataclasses.asdict(spec.base)
+    base = scenario_tree(spec.base)
     groups = _groups(spec, base)
     if spec.combine == "zip" and len({len(g) for g in groups}) > 1:
         raise ConfigError("combine", f"zip needs axis groups of equal length, got {[len(g) for g in groups]}")
@@ -143,7 +143,7 @@ def expand_runs(spec: SweepSpec) -> list[RunSpec]:
             text = json.dumps(tree)
             k = len(runs)
             try:
-                load_scenario(data=text)
+                scenario_from_tree(tree)
             except ConfigError as err:
                 shown = ", ".join(f"{f} = {json.dumps(v)}" for f, v in values.items())
                 raise ConfigError(f"run {k} ({shown}): {err.field}", str(err)[len(err.field) + 2 :]) from None

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from etg_drake.io import write_bytes_atomic, write_json_atomic, write_text_atomic
+from etg_drake.scenario import generator_name_in
 from etg_drake.sweep.spec import RunSpec
 
 DIVERGED = ("diverged", "ill_conditioned")
@@ -78,7 +79,7 @@ def collect_rows(out: Path, runs: Sequence[RunSpec]) -> list[dict[str, Any]]:
         row["worker"] = task.get("worker", "")
         row["status_detail"] = metrics.get("status_detail", "")
         if not row.get("generator"):
-            row["generator"] = json.loads(run.scenario_json).get("generator", "")
+            row["generator"] = generator_name_in(json.loads(run.scenario_json))
         rows.append(row)
     return rows
 

@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from etg_drake.io import write_json_atomic
+from etg_drake.scenario import generator_name_in
 from etg_drake.simulate import StopRequest
 from etg_drake.sweep.cluster import dashboard_link, ensure_warm_up, local_cluster, require_distributed
 from etg_drake.sweep.outdir import prepare_out_dir
@@ -103,7 +104,7 @@ def _record_failure(out: Path, run: RunSpec, exc: BaseException) -> dict[str, An
     metrics = {
         "status": status,
         "status_detail": f"{type(exc).__name__}: {exc}",
-        "generator": json.loads(run.scenario_json).get("generator", ""),
+        "generator": generator_name_in(json.loads(run.scenario_json)),
     }
     write_json_atomic(out / "runs" / run.id / "metrics.json", metrics)
     return {"id": run.id, "status": status, "metrics": metrics}

@@ -10,6 +10,7 @@ the compiled numba kernels once per worker process.  The client side is
 
 from __future__ import annotations
 
+import json
 import os
 import time
 import traceback
@@ -114,10 +115,10 @@ def run_task(
     if stop.requested:
         return {**info, "status": "skipped"}
     try:
-        from etg_drake.scenario import load_scenario
+        from etg_drake.scenario import scenario_from_tree
         from etg_drake.simulate import run, write_outputs
 
-        scenario = load_scenario(data=scenario_json)
+        scenario = scenario_from_tree(json.loads(scenario_json))
         outcome = run(scenario, stop=stop)
         metrics = write_outputs(outcome, run_dir, save_log=save_log)
     except Exception as err:  # the run's record must not be lost
