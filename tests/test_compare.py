@@ -1,4 +1,5 @@
-"""``etg-drake compare`` on the paper's scenario: every generator runs to ok, and the README's figures.
+"""``etg-drake compare`` on the paper's scenario: every generator runs to ok, and the figures of
+docs/compare.md (the whole table) and of the README (some of its rows, and its headline).
 
 One module-scoped compare run (without the jerk sweep, with the modes of docs/plant.md given, so
 that the test does not identify them again: tests/test_modes.py does) is shared by the tests.
@@ -10,7 +11,7 @@ import json
 from pathlib import Path
 
 import pytest
-from readme_tables import masked, number_problems
+from readme_tables import between, masked, number_problems
 
 from etg_drake.cli import main
 from etg_drake.compare.experiment import OFFLINE, ONLINE
@@ -62,7 +63,8 @@ def test_offline_generators_keep_the_model_inside_the_margins(compared) -> None:
 
 
 def test_the_readme_figures(compared) -> None:  # type: ignore[no-untyped-def]
-    """The README's comparison (section "Comparison with other motion generators"), within bands."""
+    """The comparison's headline (the README's "Comparison with other motion generators", and
+    docs/compare.md's reading of the results), within bands."""
     _, _, rows = compared
     to = rows["time_optimal"]
     assert to["task_time_s"] == pytest.approx(5.46, abs=0.05)
@@ -88,7 +90,11 @@ def test_the_readme_figures(compared) -> None:  # type: ignore[no-untyped-def]
         assert rows["etg"]["tau_rate_peak"] < rows[name]["tau_rate_peak"], name
 
 
-README_BEGIN, README_END = "<!-- etg-drake compare: compare.md -->", "<!-- end of compare.md -->"
+BEGIN, END = "<!-- etg-drake compare: compare.md -->", "<!-- end of compare.md -->"
+"""Around the whole ``compare.md`` table in docs/compare.md."""
+EXCERPT_BEGIN = "<!-- etg-drake compare: compare.md, some rows -->"
+EXCERPT_END = "<!-- end of compare.md, some rows -->"
+"""Around the README's rows of it (the header and some rows, copied)."""
 TIME_COLUMNS = (1, 2, 3)
 """Cells (after the generator's name) held to ±2 %: task time, its ratio, the planned duration;
 the others (torques, RMS figures, rates) to ±5 %, never tighter than the last printed digit."""
@@ -96,41 +102,60 @@ UNCHECKED_COLUMNS = (10,)
 """The controller's µs per step: a wall-clock figure of the machine, not of the method."""
 
 
+def table_header(md: str) -> str:
+    return next(line for line in md.strip().splitlines() if line.startswith("| "))
+
+
 def table_rows(md: str) -> dict[str, list[str]]:
     rows = [line for line in md.strip().splitlines() if line.startswith("| ")][1:]
     return {row.split("|")[1].strip(): [c.strip() for c in row.split("|")[2:-1]] for row in rows}
 
 
-def table_problems(readme: str, run: str) -> list[str]:
-    """Every difference between the README's comparison table and the run's ``compare.md``."""
+def table_problems(copy: str, run: str, *, every_row: bool = True) -> list[str]:
+    """Every difference between a copy of the comparison table and the run's ``compare.md``: each
+    of the run's rows (``every_row``) or each of the copy's rows (otherwise, an excerpt) must be in
+    both, every cell within its band, under the same header."""
     problems = []
-    mine, theirs = table_rows(readme), table_rows(run)
-    for name, cells in theirs.items():
+    mine, theirs = table_rows(copy), table_rows(run)
+    if table_header(copy) != table_header(run):
+        problems.append(f"header: copy {table_header(copy)!r}, run {table_header(run)!r}")
+    for name in theirs if every_row else mine:
         if name not in mine:
-            problems.append(f"README lacks the row {name}")
+            problems.append(f"the copy lacks the row {name}")
             continue
-        for i, (a, b) in enumerate(zip(mine[name], cells, strict=True)):
+        if name not in theirs:
+            problems.append(f"the run has no row {name}")
+            continue
+        for i, (a, b) in enumerate(zip(mine[name], theirs[name], strict=True)):
             if i in UNCHECKED_COLUMNS:
                 continue
             if masked(a) != masked(b):
-                problems.append(f"{name}, column {i}: README {a!r}, run {b!r}")
+                problems.append(f"{name}, column {i}: copy {a!r}, run {b!r}")
                 continue
             tol = 0.02 if i in TIME_COLUMNS else 0.05
             problems += number_problems(a, b, tol, f"{name}, column {i}")
     return problems
 
 
-def test_the_readme_table_is_compare_md_within_bands(compared) -> None:  # type: ignore[no-untyped-def]
-    """Every row the run writes is in the README's table (copied from compare.md) within its band;
-    the README's jerk-sweep rows come from the full command (the test skips the sweep's runs)."""
+def test_the_docs_table_is_compare_md_within_bands(compared) -> None:  # type: ignore[no-untyped-def]
+    """Every row the run writes is in docs/compare.md's table (copied from compare.md) within its
+    band; its jerk-sweep rows come from the full command (the test skips the sweep's runs)."""
     out, _, _ = compared
-    text = (ROOT / "README.md").read_text()
-    assert README_BEGIN in text and README_END in text, "README lost the compare.md markers"
-    readme = text.split(README_BEGIN, 1)[1].split(README_END, 1)[0]
+    docs = between((ROOT / "docs" / "compare.md").read_text(), BEGIN, END, "docs/compare.md")
     run_md = (out / "compare.md").read_text()
-    problems = table_problems(readme, run_md)
+    problems = table_problems(docs, run_md)
     assert not problems, "\n".join(problems) + "\n\nthe run's compare.md:\n" + run_md
-    assert set(table_rows(readme)) - set(table_rows(run_md)) == {f"jerk_sweep_{ms}ms" for ms in (10, 30, 300)}
+    assert set(table_rows(docs)) - set(table_rows(run_md)) == {f"jerk_sweep_{ms}ms" for ms in (10, 30, 300)}
+
+
+def test_the_readme_rows_are_compare_md_within_bands(compared) -> None:  # type: ignore[no-untyped-def]
+    """The README's rows of the comparison (copied from compare.md) are the run's within their bands."""
+    out, _, _ = compared
+    readme = between((ROOT / "README.md").read_text(), EXCERPT_BEGIN, EXCERPT_END, "README.md")
+    run_md = (out / "compare.md").read_text()
+    assert {"tg", "etg", "time_optimal", "shaped"} <= set(table_rows(readme))
+    problems = table_problems(readme, run_md, every_row=False)
+    assert not problems, "\n".join(problems) + "\n\nthe run's compare.md:\n" + run_md
 
 
 def test_the_table_check_can_fail() -> None:
@@ -141,6 +166,13 @@ def test_the_table_check_can_fail() -> None:
     assert table_problems(base, base.replace("0.0074", "0.0079"))  # +6.8 % on an RMS
     assert not table_problems(base, base.replace("920", "300"))  # the µs column is not checked
     assert table_problems(base, base.replace("| ok |", "| failed |"))
+    two = base + "\n| tg | ok | 7.273 | 0.0348 | 0.2 | 0.2 | 0.2 | 0.2 | 0.2 | 0.2 | 0.2 | 447 |"
+    assert table_problems(base, two)  # the copy lacks a row of the run
+    assert table_problems(base, two, every_row=False) == []  # an excerpt may
+    assert table_problems(two, base, every_row=False)  # but not hold a row the run lacks
+    assert table_problems(base, two.replace("7.273", "7.500"), every_row=False) == []  # tg not copied
+    assert table_problems(two, two.replace("7.273", "7.500"), every_row=False)  # +3 % on a copied row
+    assert table_problems(base, base.replace("| b |", "| c |"))  # another header
 
 
 def test_shaping_modes_merges_close_frequencies() -> None:

@@ -1,5 +1,6 @@
-"""The paper's experiment to the end (`etg-drake paper`'s code path): the README's tables are the
-command's ``summary.md``, and every number in them holds within its band.
+"""The paper's experiment to the end (`etg-drake paper`'s code path): docs/paper.md's tables are the
+command's ``summary.md``, the README's results table is its first table, and every number in them
+holds within its band.
 
 Bands: ±2 % for times, torques and u; ±5 % for everything else (RMS figures, their ratios, errors
 in mm, percentages); never tighter than one unit of the last printed digit.  The text around the
@@ -13,34 +14,42 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from readme_tables import masked, number_problems
+from readme_tables import between, first_table, masked, number_problems
 
 from etg_drake.paper import RUNS, PaperResult, summary_markdown
 
 ROOT = Path(__file__).resolve().parents[1]
 BEGIN, END = "<!-- etg-drake paper: summary.md -->", "<!-- end of summary.md -->"
+"""Around the whole ``summary.md`` (its three tables) in docs/paper.md."""
+FIRST_BEGIN = "<!-- etg-drake paper: summary.md, first table -->"
+FIRST_END = "<!-- end of summary.md, first table -->"
+"""Around ``summary.md``'s first table (the results) in the README."""
 TIGHT = ("time", "τ", "u(0)", "u_min")
 
 
+def docs_summary() -> str:
+    """The copy of ``summary.md`` in docs/paper.md."""
+    return between((ROOT / "docs" / "paper.md").read_text(), BEGIN, END, "docs/paper.md")
+
+
 def readme_summary() -> str:
-    text = (ROOT / "README.md").read_text()
-    assert BEGIN in text and END in text, "README lost the summary.md markers"
-    return text.split(BEGIN, 1)[1].split(END, 1)[0].strip() + "\n"
+    """The copy of ``summary.md``'s first table in the README."""
+    return between((ROOT / "README.md").read_text(), FIRST_BEGIN, FIRST_END, "README.md")
 
 
 def band(row_label: str) -> float:
     return 0.02 if any(word in row_label for word in TIGHT) else 0.05
 
 
-def compare(readme: str, run: str) -> list[str]:
-    """Every difference between the README's tables and the run's, beyond the bands."""
+def compare(copy: str, run: str) -> list[str]:
+    """Every difference between a copy of the run's tables and the run's, beyond the bands."""
     problems = []
-    a, b = readme.strip().splitlines(), run.strip().splitlines()
+    a, b = copy.strip().splitlines(), run.strip().splitlines()
     if len(a) != len(b):
-        return [f"README has {len(a)} lines, the run's summary.md {len(b)}"]
+        return [f"the copy has {len(a)} lines, the run's summary.md {len(b)}"]
     for line_a, line_b in zip(a, b, strict=True):
         if masked(line_a) != masked(line_b):
-            problems.append(f"text differs:\n  README: {line_a}\n  run:    {line_b}")
+            problems.append(f"text differs:\n  copy: {line_a}\n  run:  {line_b}")
             continue
         label = line_a.split("|")[1] if line_a.startswith("|") else line_a
         problems += number_problems(line_a, line_b, band(label), label.strip())
@@ -64,10 +73,18 @@ def test_summary_md_is_what_the_command_writes(paper_run: PaperResult) -> None:
         )
 
 
-def test_the_readme_tables_are_the_commands_within_their_bands(paper_run: PaperResult) -> None:
+def test_the_docs_tables_are_the_commands_within_their_bands(paper_run: PaperResult) -> None:
+    """docs/paper.md holds the whole ``summary.md``: the results, elastic against welded, the paper."""
     run_md = (paper_run.files[0].parents[1] / "summary.md").read_text()
-    problems = compare(readme_summary(), run_md)
+    problems = compare(docs_summary(), run_md)
     assert not problems, "\n".join(problems) + "\n\nthe run's summary.md:\n" + run_md
+
+
+def test_the_readme_table_is_the_commands_first_within_its_bands(paper_run: PaperResult) -> None:
+    """The README holds ``summary.md``'s first table (the results), checked the same way."""
+    run_md = (paper_run.files[0].parents[1] / "summary.md").read_text()
+    problems = compare(readme_summary(), first_table(run_md))
+    assert not problems, "\n".join(problems) + "\n\nthe run's first table:\n" + first_table(run_md)
 
 
 def test_compare_catches_a_drifted_figure() -> None:

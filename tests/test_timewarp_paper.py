@@ -1,7 +1,7 @@
-"""etg_timewarp on the paper's scenario (12 s): the README's figures, within bands.
+"""etg_timewarp on the paper's scenario (12 s): the figures of docs/timewarp.md, within bands.
 
 On the elastic arm with the experiment's controller (the tracking loop), through the code path of
-``benchmarks/timewarp_paper.py``, which writes the README's table; the ``etg (paper)`` row's
+``benchmarks/timewarp_paper.py``, which writes docs/timewarp.md's table; the ``etg (paper)`` row's
 figures are the table's (its run is the paper command's ETG, checked by tests/test_paper.py).
 """
 
@@ -17,7 +17,7 @@ import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "timewarp_paper.py"
 ETG_TASK_TIME_S = 7.553
-"""The paper ETG's task time (README, the ``etg (paper)`` row of the time-warp table)."""
+"""The paper ETG's task time (docs/timewarp.md, the ``etg (paper)`` row of the paper-scenario table)."""
 ETG_BAND = (0.0022, 0.0074, 0.0018)
 """The paper ETG's 10–20 Hz band X / Y / Z, m/s² (the same row)."""
 
@@ -55,10 +55,10 @@ def test_the_run_is_run_variants_scenario(compare_run) -> None:  # type: ignore[
     assert ours == theirs
 
 
-def test_the_readme_row_is_the_table_of_this_run(warp: dict[str, Any]) -> None:
+def test_the_docs_row_is_the_table_of_this_run(warp: dict[str, Any]) -> None:
     row = _bench().table({"etg_timewarp": warp}).splitlines()[-1]
-    readme = (BENCH.parents[1] / "README.md").read_text()
-    assert row in readme, row
+    docs = (BENCH.parents[1] / "docs" / "timewarp.md").read_text()
+    assert row in docs.splitlines(), row
 
 
 def test_limits_held_and_every_step_feasible(warp: dict[str, Any]) -> None:
@@ -74,14 +74,14 @@ def test_the_tip_does_not_leave_the_ball_after_its_first_entry(warp: dict[str, A
 
 
 def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any]) -> None:
-    assert warp["task_time_s"] == pytest.approx(7.934, abs=0.1)  # README table
+    assert warp["task_time_s"] == pytest.approx(7.934, abs=0.1)  # docs/timewarp.md's table
     assert warp["task_time_s"] <= 1.1 * ETG_TASK_TIME_S
 
 
 def test_vibration_no_worse_than_the_paper_etg(warp: dict[str, Any]) -> None:
-    """The 10–20 Hz band within 5 % of the paper ETG's on each axis (README table: 0.0022 / 0.0073 /
-    0.0018 against 0.0022 / 0.0074 / 0.0018), and the residual band (the second after the task
-    time) below 1 mm/s² (README: 0.00019 / 0.00001 / 0.00012 m/s²)."""
+    """The 10–20 Hz band within 5 % of the paper ETG's on each axis (docs/timewarp.md's table:
+    0.0022 / 0.0073 / 0.0018 against 0.0022 / 0.0074 / 0.0018), and the residual band (the second
+    after the task time) below 1 mm/s² (there: 0.00019 / 0.00001 / 0.00012 m/s²)."""
     for ours, etg in zip(warp["tip_accel_band_10_20hz"], ETG_BAND, strict=True):
         assert ours <= 1.05 * etg
     assert max(warp["residual_band_accel_rms"]) < 1e-3
