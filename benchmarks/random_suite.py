@@ -1,10 +1,10 @@
-"""The random suite of issue 14: the paper's ETG and ``etg_timewarp`` on random point-to-point tasks.
+"""The time-warp random suite: the paper's ETG and ``etg_timewarp`` on random point-to-point tasks.
 
     python benchmarks/random_suite.py [--n 30] [--seed 0] [--generators etg etg_timewarp]
                                       [--out out/random_suite]
     python benchmarks/random_suite.py --sweep DIR [DIR ...] [--out out/random_suite]
 
-``--sweep`` tabulates the runs of ``etg-drake sweep`` directories instead (issue 14's suite:
+``--sweep`` tabulates the runs of ``etg-drake sweep`` directories instead (the suite of docs/timewarp.md:
 ``examples/sweeps/timewarp_random.yaml`` and ``timewarp_random_etg.yaml``): each run's task is
 read back from its scenario in ``sweep.json`` (the draw's index, heading, distance, bearing), its
 figures from its ``metrics.json``; runs not finished (no metrics, or ``interrupted``) are left out.

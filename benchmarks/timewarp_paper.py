@@ -1,4 +1,4 @@
-"""The paper's scenario (Section 5.2) with the paper's ETG and with ``etg_timewarp`` (issue 14).
+"""The paper's scenario (Section 5.2) with the paper's ETG and with ``etg_timewarp`` (docs/timewarp.md).
 
     python benchmarks/timewarp_paper.py [--duration 12] [--ablations] [--out out/timewarp_paper]
 
@@ -8,7 +8,7 @@ per run: task time, first entry into the 3.7 mm ball, the largest tip error afte
 the tip left the ball), peak wheel torques, the excess over the limits, the infeasible VCC steps,
 the tip acceleration's 10–20 Hz band, the residual vibration (the 10–20 Hz band over the second
 after the task time) and u (σ) at t = 0.  ``--ablations`` adds ``etg_timewarp`` with each of its
-pieces switched off in turn (docs/controller.md).
+pieces switched off in turn (docs/timewarp.md, "Ablations").
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ def paper_run(tmp_path_factory: pytest.TempPathFactory) -> PaperResult:
 @pytest.fixture(scope="session")
 def compare_run(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
     """`etg-drake compare`'s code path on the paper scenario, every generator but the jerk sweep
-    (the README's sweep rows come from the full command): (out dir, CompareResult, rows by name).
+    (docs/compare.md's sweep rows come from the full command): (out dir, CompareResult, rows by name).
     ``tests/test_timewarp_paper.py`` reads its ``etg_timewarp`` run too."""
     from etg_drake.compare.experiment import GENERATORS, run_compare
     from etg_drake.scenario import paper_scenario

@@ -1,7 +1,7 @@
 """The whole diagram against the pure model on the paper's scenario (Section 5.2), on the shared run.
 
-The run is `etg-drake paper`'s (tests/conftest.py::paper_run); the ETG's limits and the README's
-figures are checked in tests/test_paper_full.py.
+The run is `etg-drake paper`'s (tests/conftest.py::paper_run); the ETG's limits and the figures of
+docs/paper.md (and the README's table) are checked in tests/test_paper_full.py.
 """
 
 from __future__ import annotations

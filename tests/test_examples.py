@@ -21,7 +21,7 @@ def number(pattern: str, text: str) -> list[float]:
 
 
 def check_ideal(out: str) -> None:
-    # the ideal model's figures (README "Other commands", `etg-drake ideal`)
+    # the ideal model's figures (docs/commands.md, "`etg-drake ideal`")
     assert number(r"task time \(tol 3\.7 mm\)\s+= ([\d.]+) s", out)[0] == pytest.approx(7.130, abs=0.002)
     assert number(r"final error at t = 12 s\s+= ([\d.e+-]+) m", out)[0] < 1e-4
     m0, m1 = number(r"manipulability start / end = ([\d.]+) / ([\d.]+)", out)

@@ -224,7 +224,7 @@ def test_another_model_uses_the_plant_not_the_generated_code() -> None:
 
 
 def test_the_rigid_model_carries_the_reflected_rotor_inertia(model: RigidModel) -> None:
-    """M(q) − M(q) without rotors is J_m n² on q₁…q₄'s diagonal and zero elsewhere (issue 10)."""
+    """M(q) − M(q) without rotors is J_m n² on q₁…q₄'s diagonal and zero elsewhere (the arm's motors)."""
     from etg_drake.plant.sdf import reflected_inertia
 
     bare = RigidModel(plant_params=PlantParams(rotor_inertia=[0.0] * 4))

@@ -123,7 +123,7 @@ def test_variant_left_out_follows_the_tracking_switch_and_an_explicit_one_wins()
     explicit = load_scenario(data="reference: !StateFeedback {}")
     assert isinstance(explicit.reference_source, StateFeedback)
     assert "reference" not in build_diagram(explicit).blocks
-    for variant in ("StateFeedback", "OnlineReference"):  # etg_timewarp closes on either (issue 14)
+    for variant in ("StateFeedback", "OnlineReference"):  # etg_timewarp closes on either (docs/timewarp.md)
         assert (
             load_scenario(data=f"generator: etg_timewarp\nreference: !{variant} {{}}").generator
             == "etg_timewarp"

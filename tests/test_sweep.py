@@ -283,8 +283,8 @@ def test_example_sweep_files_load() -> None:
 def test_the_mismatch_study_file_runs_the_scenarios_of_the_former_script() -> None:
     """examples/sweeps/mismatch_study.yaml = `paper_scenario("etg", plant=case, duration=12)` per case:
     the cases of examples/mismatch_study.py (until 6c06c4a), on the experiment's controller (tracking
-    on, arm at 1 Hz since issue 10; the script had 3 Hz on the plant of its day); the sweep = one by
-    one is tested above."""
+    on, arm at 1 Hz since the arm's joints are elastic; the script had 3 Hz on the plant of its day);
+    the sweep = one by one is tested above."""
     from etg_drake.plant.params import PlantParams
     from etg_drake.scenario import paper_scenario
 

@@ -1,4 +1,4 @@
-"""The time-warped ETG (``etg_timewarp``, issue 14) piece by piece against its math."""
+"""The time-warped ETG (``etg_timewarp``, not in the paper) piece by piece against its math."""
 
 from __future__ import annotations
 
@@ -238,7 +238,7 @@ def test_time_warp_parameters_load_and_are_validated_by_field() -> None:
         with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
             load_scenario(data="generator: etg_timewarp\ncontroller:\n  time_warp:\n    " + text)
     tracked = load_scenario(data="generator: etg_timewarp\ncontroller: {tracking: {enabled: true}}\n")
-    assert tracked.controller.tracking.enabled  # the tracking loop is accepted (issue 14)
+    assert tracked.controller.tracking.enabled  # accepted: the warp closes on the reference model
     with pytest.raises(ConfigError, match="generator"):
         load_scenario(data="generator: warp\n")
 

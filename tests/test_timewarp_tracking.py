@@ -1,4 +1,4 @@
-"""etg_timewarp on the online reference (the tracking loop, the experiment's controller; issue 14).
+"""etg_timewarp on the online reference (the tracking loop, the experiment's controller).
 
 The warp blocks close on the reference model's x_r, JointTracking's N ν̈_fb enters the unscaled
 directions (so that VCC limits the torque with the feedback), the reference model integrates the

@@ -135,8 +135,8 @@ def test_default_gains_are_stable_for_the_mismatch_inertia_ratios(ratio: float) 
 
 def test_an_unfiltered_velocity_gain_holds_on_the_elastic_arm() -> None:
     """Why velocity_filter_s existed: the arm torques reacted on the compliant mount's light (1 kg)
-    bodies, and on that plant the raw velocity gain diverged at once (0.02 s).  Issue 10 replaced the
-    mount by elastic arm joints, whose motors carry the reflected rotor inertia J_m n² (0.05–0.23 kg·m²):
+    bodies, and on that plant the raw velocity gain diverged at once (0.02 s).  The elastic arm joints
+    replaced the mount, whose motors carry the reflected rotor inertia J_m n² (0.05–0.23 kg·m²):
     the raw gain now holds (the filter stays, as a default of the controller)."""
     raw = TrackingParams(enabled=True, velocity_filter_s=0.0)
     outcome = run(paper_scenario("etg", duration=0.2, controller=ControllerParams(tracking=raw)))

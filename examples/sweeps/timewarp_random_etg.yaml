@@ -1,8 +1,8 @@
-# The paper's ETG on the tasks of examples/sweeps/timewarp_random.yaml (same draw, seed 0): issue 14's
-# random suite, the comparison.  On the elastic arm with the experiment's controller, 15 s.
+# The paper's ETG on the tasks of examples/sweeps/timewarp_random.yaml (same draw, seed 0): the time-warp
+# random suite's comparison.  On the elastic arm with the experiment's controller, 15 s.
 #   nice -n 10 etg-drake sweep examples/sweeps/timewarp_random.yaml --workers 2 --out out/tw_random
 #   nice -n 10 etg-drake sweep examples/sweeps/timewarp_random_etg.yaml --workers 2 --out out/tw_random_etg
-#   python benchmarks/random_suite.py --sweep out/tw_random out/tw_random_etg   # docs/controller.md's tables
+#   python benchmarks/random_suite.py --sweep out/tw_random out/tw_random_etg   # docs/timewarp.md's tables
 base:
   generator: etg
   duration: 15.0
