@@ -240,9 +240,9 @@ def test_error_of_eq10_is_the_same_on_both_paths(ctrl: ControllerParams) -> None
 def test_v2_parts_are_eq12s_stabilizing_terms_and_sum_to_v2(ctrl: ControllerParams) -> None:
     """v₂ = v_V + v_P + v_II with v_V = [Λ_V ė_I; 0], v_P = [Λ_P e_I; 0], v_II = [0; Λ_II A q̇] (ė_I from
     the dense E), on both the per-step path and the dense one: what the time-warped generator reads."""
-    from etg_drake.model.trajectory_generator import ErrorModel
+    from etg_drake.model.trajectory_generator import ErrorTermsEvaluator
 
-    model = ErrorModel(TARGET, ROBOT, ctrl)
+    model = ErrorTermsEvaluator(TARGET, ROBOT, ctrl)
     lp, lv, lii = ctrl.lambda_p, ctrl.lambda_v, ctrl.lambda_ii
     for q, qd in random_states(4, seed=5):
         dense = generator_terms(q, qd, TARGET, ROBOT, ctrl)
@@ -263,9 +263,9 @@ def test_v2_parts_are_eq12s_stabilizing_terms_and_sum_to_v2(ctrl: ControllerPara
 def test_error_model_terms_equal_the_dense_assembly_of_eqs10_to_12(ctrl: ControllerParams) -> None:
     """The error block's per-step path (constants prepared once, tg_terms_into, the compiled
     assembly) gives the e, v₁ and v₂ that generator_terms assembles densely."""
-    from etg_drake.model.trajectory_generator import ErrorModel
+    from etg_drake.model.trajectory_generator import ErrorTermsEvaluator
 
-    model = ErrorModel(TARGET, ROBOT, ctrl)
+    model = ErrorTermsEvaluator(TARGET, ROBOT, ctrl)
     for q, qd in random_states(6, seed=11):
         fast = model(np.concatenate([q, qd]))
         dense = generator_terms(q, qd, TARGET, ROBOT, ctrl)
@@ -286,11 +286,11 @@ def test_error_model_terms_equal_the_dense_assembly_of_eqs10_to_12(ctrl: Control
 
 
 def test_error_model_reports_a_singular_configuration() -> None:
-    from etg_drake.model.trajectory_generator import ErrorModel
+    from etg_drake.model.trajectory_generator import ErrorTermsEvaluator
 
     stretched = Q0.copy()
     stretched[Q3] = stretched[Q4] = 0.0  # elbow straight: a division by zero in the generated terms
-    model = ErrorModel(TARGET, ROBOT, CTRL)
+    model = ErrorTermsEvaluator(TARGET, ROBOT, CTRL)
     with pytest.raises(SingularConfigurationError, match="singular"):
         model(np.concatenate([stretched, np.zeros(N_Q)]))
 

@@ -22,7 +22,7 @@ from etg_drake.model.time_warp import (
     warped_acceleration,
 )
 from etg_drake.model.tracking import reference_step
-from etg_drake.model.trajectory_generator import ErrorModel
+from etg_drake.model.trajectory_generator import ErrorTermsEvaluator
 from etg_drake.reference import OnlineReference
 from etg_drake.scenario import paper_scenario
 from etg_drake.simulate import RunOutcome, run
@@ -103,7 +103,7 @@ def test_the_warp_closes_on_the_reference_model_and_the_feedback_is_in_the_torqu
     x_meas = out(b.state_projection, "state")
     assert not np.allclose(x_meas, x_r)
     tgt, robot, ctrl = sc.target_array, sc.robot, sc.controller
-    raw = warp_directions(ErrorModel(tgt, robot, ctrl)(x_r))
+    raw = warp_directions(ErrorTermsEvaluator(tgt, robot, ctrl)(x_r))
     np.testing.assert_allclose(out(g.warp_directions, "directions"), raw, rtol=1e-9, atol=1e-12)
     dyn: RigidModelTerms = b.rigid_model.GetOutputPort("dynamics").Eval(
         b.rigid_model.GetMyContextFromRoot(ctx)

@@ -103,7 +103,8 @@ class ErrorTerms(NamedTuple):
     For the default split ``raw`` holds the generated scalars (an array) and ``platform`` the
     (r/2 cos θ, r/2 sin θ, r/2d) from which :func:`~etg_drake.model.trajectory_generator.block_solve`
     uses E's block structure; for other splits ``dense`` holds the assembled
-    :class:`GeneratorTerms` (E itself).  Which one is decided once, by the split, in :class:`ErrorModel`.
+    :class:`GeneratorTerms` (E itself).  Which one is decided once, by the split, in
+    :class:`ErrorTermsEvaluator`.
     """
 
     error: FloatArray
@@ -123,10 +124,10 @@ def error_terms(
 ) -> ErrorTerms:
     """e(q, q̇) of Eq. (10) with everything TG needs to solve Eq. (12) at (q, q̇)."""
     x = np.concatenate([np.asarray(q, dtype=float), np.asarray(qdot, dtype=float)])
-    return ErrorModel(target, robot, controller)(x)
+    return ErrorTermsEvaluator(target, robot, controller)(x)
 
 
-class ErrorModel:
+class ErrorTermsEvaluator:
     """:func:`error_terms` with its constants prepared once (what the error block calls every step).
 
     Reads the state x = [q; q̇] (18) as it comes from the projection; for the default split the

@@ -1,7 +1,7 @@
 """The trajectory generator TG (Eq. 12): q̈ = −E⁻¹(v₁ + v₂), and the directions E⁻¹v₁, E⁻¹v₂.
 
 The error block (:mod:`etg_drake.model.error_block`) gives e, E's pieces and [v₁; v₂]; TG solves
-E x = b for them.  **One solve path**, chosen once by the column split (:class:`ErrorModel`):
+E x = b for them.  **One solve path**, chosen once by the column split (:class:`ErrorTermsEvaluator`):
 
 * the default split: :func:`block_solve`, which uses E's block structure (a 4×4 arm system, then a
   2×2 platform system).  It fails exactly where E is singular, since det E = ±(r/2d) · det₄ · det₂
@@ -23,8 +23,8 @@ from etg_drake._jit import kernel
 from etg_drake.coordinates import N_Q
 from etg_drake.errors import SingularConfigurationError
 from etg_drake.model.error_block import (
-    ErrorModel,
     ErrorTerms,
+    ErrorTermsEvaluator,
     GeneratorTerms,
     error,
     error_terms,
@@ -33,10 +33,10 @@ from etg_drake.model.error_block import (
 from etg_drake.model.trajectory_scaling import scaled_acceleration, scaled_acceleration_into
 from etg_drake.params import ControllerParams, RobotParams
 
-# ErrorModel, …, scaled_acceleration_into are re-exported: the blocks import them from here
+# ErrorTermsEvaluator, …, scaled_acceleration_into are re-exported: the blocks import them from here
 __all__ = [
-    "ErrorModel",
     "ErrorTerms",
+    "ErrorTermsEvaluator",
     "GeneratorTerms",
     "block_solve",
     "directions_from_terms",
@@ -145,7 +145,7 @@ def solve_into(terms: ErrorTerms, rhs: FloatArray, out: FloatArray) -> None:
         if not block_solve(terms.raw, c, s, w, rhs, out):
             raise _singular(terms.q)
         return
-    assert terms.dense is not None  # ErrorModel assembles E for every other split
+    assert terms.dense is not None  # ErrorTermsEvaluator assembles E for every other split
     try:
         x = np.linalg.solve(terms.dense.E, rhs.T)
     except np.linalg.LinAlgError:

@@ -13,7 +13,7 @@ The packed vectors the blocks pass (directions, ab, the tracking feedback) are n
 block (paper)              file                         function
 =========================  ===========================  ====================================================
 state → (q, q̇)             ``state_projection.py``      plant ``StateMap.paper_state_into``
-error e, k/HC/AC (Eq. 10)  ``error_block.py``           ``model.error_block.ErrorModel``
+error e, k/HC/AC (Eq. 10)  ``error_block.py``           ``model.error_block.ErrorTermsEvaluator``
 TG (Eq. 12)                ``trajectory_generator.py``  ``model.trajectory_generator.directions_into``
 M(q), c(q, q̇) (Eq. 13)     ``rigid_model.py``           plant ``RigidModel.controller_terms``
 DP (Eq. 18)                ``dynamic_parameters.py``    ``model.dynamic_parameters.affine_controls_into``

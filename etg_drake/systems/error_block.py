@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from etg_drake.coordinates import N_Q
-from etg_drake.model.trajectory_generator import ErrorModel, ErrorTerms
+from etg_drake.model.trajectory_generator import ErrorTerms, ErrorTermsEvaluator
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.systems._ports import set_vector, value, vector
 
@@ -24,7 +24,7 @@ class ErrorBlock(LeafSystem):
 
     def __init__(self, target: np.ndarray, robot: RobotParams, controller: ControllerParams) -> None:
         super().__init__()
-        self._model = ErrorModel(target, robot, controller)  # the constants, prepared once
+        self._model = ErrorTermsEvaluator(target, robot, controller)  # the constants, prepared once
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         model = self._model(np.concatenate([np.full(N_Q, 0.1), np.zeros(N_Q)]))
         self._terms = self.DeclareAbstractOutputPort(

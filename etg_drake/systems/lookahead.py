@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, EventStatus, LeafSystem
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
-from etg_drake.model.error_block import ErrorModel
+from etg_drake.model.error_block import ErrorTermsEvaluator
 from etg_drake.model.lookahead import braking_rate, speed_bound
 from etg_drake.model.time_warp import (
     N_COEF_ROWS,
@@ -51,7 +51,7 @@ class LookAhead(LeafSystem):
         rigid: RigidModel,
     ) -> None:
         super().__init__()
-        self._model = ErrorModel(target, robot, controller)
+        self._model = ErrorTermsEvaluator(target, robot, controller)
         self._rigid, self._lim = rigid, _Limits(controller)
         self._k_max, self._h, self._paper = tw.lookahead_steps(), tw.lookahead_step_s, tw.paper_damping
         self._fraction, self._brake_time, self._x_max = (
