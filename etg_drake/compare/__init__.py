@@ -1,4 +1,4 @@
-"""``etg-drake compare``: the ETG against the motion generators a user would pick instead (issue 13).
+"""``etg-drake compare``: the ETG against the motion generators a user would pick instead.
 
 Offline math, one piece per file (pure, typed numpy; docs/compare.md):
 

@@ -1,4 +1,4 @@
-"""The time-warped extended generator (``generator: etg_timewarp``; not in the paper, issue 14).
+"""The time-warped extended generator (``generator: etg_timewarp``; not in the paper).
 
 The paper's TS (Eq. 17) scales v₂ by u and nothing else:  q̈ = −E⁻¹(v₁ + u v₂).  This has two
 consequences measured on the landed code (docs/controller.md, "The time-warped generator"):

@@ -57,7 +57,7 @@ def _fmt(x: Any, spec: str = ".3f") -> str:
 
 
 def summary_table(summary: dict[str, Any]) -> str:
-    """The summary as a Markdown table (printed by the CLI and shown in the README)."""
+    """The summary as a Markdown table (printed by the CLI; the README and docs/paper.md show it)."""
     s = summary
     lines = [
         "| figure | TG | ETG | ETG / TG | paper (TG, ETG) |",
@@ -125,7 +125,7 @@ def summarise_plants(metrics: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]
 
 
 def plants_table(plants: Mapping[str, Any]) -> str:
-    """The elastic/welded comparison as a Markdown table (in ``summary.md`` and the README)."""
+    """The elastic/welded comparison as a Markdown table (in ``summary.md`` and docs/paper.md)."""
     cols = [(name, label) for name, label in PLANT_COLUMNS if name in plants["runs"]]
     runs = plants["runs"]
 
@@ -170,7 +170,7 @@ def plants_table(plants: Mapping[str, Any]) -> str:
 
 
 def comparison_table(rows: Sequence[Mapping[str, str]]) -> str:
-    """The paper-vs-measured rows as a Markdown table (in ``summary.md`` and the README)."""
+    """The paper-vs-measured rows as a Markdown table (in ``summary.md`` and docs/paper.md)."""
     head = ["| the paper (Section 5.3) | paper | measured here | verdict |", "|---|---|---|---|"]
     return "\n".join(
         head + [f"| {r['claim']} | {r['paper']} | {r['measured']} | {r['verdict']} |" for r in rows]
