@@ -1,8 +1,9 @@
 """Checking a table copied into the README or a docs page against the one a command wrote: the same
-text around the numbers, every number within its band but never tighter than one unit of its last
-printed digit.  Used by tests/test_paper_full.py (``summary.md``: docs/paper.md, and its first table in
-the README) and tests/test_compare.py (``compare.md``: docs/compare.md, and some of its rows in the
-README)."""
+text around the numbers, every number within its band but never tighter than half a unit of its
+last printed digit (so a number that rounds to another printed value differs).  Used by
+tests/test_paper_full.py (``summary.md``: docs/paper.md, and its first table in the README),
+tests/test_compare.py (``compare.md``: docs/compare.md, and some of its rows in the README) and
+tests/test_modes.py (the modes table in docs/plant.md)."""
 
 from __future__ import annotations
 
@@ -31,12 +32,13 @@ def masked(text: str) -> str:
 
 def number_problems(readme: str, run: str, tol: float, where: str) -> list[str]:
     """The numbers of ``readme`` (the copy) that differ from ``run``'s (same masked text) by more than
-    the relative ``tol`` and one unit of the copy's last printed digit."""
+    the relative ``tol`` and half a unit of the copy's last printed digit (``tol`` = 0: the copy prints
+    the run's numbers, digit for digit)."""
     problems = []
     for x, y in zip(NUMBER.findall(readme), NUMBER.findall(run), strict=True):
         digits = len(x.split(".")[1].split("e")[0]) if "." in x else 0
         unit = 10.0**-digits if "e" not in x else 0.0
         fx, fy = float(x), float(y)
-        if abs(fx - fy) > max(tol * abs(fy), unit * 1.0001):
+        if abs(fx - fy) > max(tol * abs(fy), 0.5 * unit * 1.0001):
             problems.append(f"{where}: copy {x}, run {y} (band {tol:.0%})")
     return problems

@@ -59,7 +59,7 @@ def test_every_generator_runs_to_ok(compared) -> None:  # type: ignore[no-untype
 def test_offline_generators_keep_the_model_inside_the_margins(compared) -> None:  # type: ignore[no-untyped-def]
     _, _, rows = compared
     for name in OFFLINE:
-        assert rows[name]["model_margin_usage"] <= 1.01, name
+        assert rows[name]["model_margin_usage"] <= 1.00005, name  # printed: ≤ 1.0000
         assert rows[name]["planned_duration_s"] > 0
     assert rows["tg"]["planned_duration_s"] is None
 
@@ -99,7 +99,10 @@ EXCERPT_END = "<!-- end of compare.md, some rows -->"
 """Around the README's rows of it (the header and some rows, copied)."""
 TIME_COLUMNS = (1, 2, 3)
 """Cells (after the generator's name) held to ±2 %: task time, its ratio, the planned duration;
-the others (torques, RMS figures, rates) to ±5 %, never tighter than the last printed digit."""
+the others (torques, RMS figures, rates) to ±5 %, never tighter than half a unit of the last printed
+digit."""
+MARGIN_COLUMN = 9
+"""The offline plan's largest τ / margin on the model: held to its printed digits (≤ 1.0000 is the claim)."""
 UNCHECKED_COLUMNS = (10,)
 """The controller's µs per step: a wall-clock figure of the machine, not of the method."""
 
@@ -134,7 +137,7 @@ def table_problems(copy: str, run: str, *, every_row: bool = True) -> list[str]:
             if masked(a) != masked(b):
                 problems.append(f"{name}, column {i}: copy {a!r}, run {b!r}")
                 continue
-            tol = 0.02 if i in TIME_COLUMNS else 0.05
+            tol = 0.0 if i == MARGIN_COLUMN else 0.02 if i in TIME_COLUMNS else 0.05
             problems += number_problems(a, b, tol, f"{name}, column {i}")
     return problems
 

@@ -21,11 +21,12 @@ def number(pattern: str, text: str) -> list[float]:
 
 
 def check_ideal(out: str) -> None:
-    # the ideal model's figures (docs/commands.md, "`etg-drake ideal`")
-    assert number(r"task time \(tol 3\.7 mm\)\s+= ([\d.]+) s", out)[0] == pytest.approx(7.130, abs=0.002)
-    assert number(r"final error at t = 12 s\s+= ([\d.e+-]+) m", out)[0] < 1e-4
+    # the ideal model's figures as docs/commands.md ("`etg-drake ideal`") prints them, to its last digit
+    assert number(r"task time \(tol 3\.7 mm\)\s+= ([\d.]+) s", out)[0] == pytest.approx(7.130, abs=5e-4)
+    assert number(r"final error at t = 12 s\s+= ([\d.e+-]+) m", out)[0] == pytest.approx(3.3e-5, abs=0.05e-5)
+    assert number(r"max \|A\(q\) qdot\|\s+= ([\d.e+-]+)", out)[0] < 1e-12
     m0, m1 = number(r"manipulability start / end = ([\d.]+) / ([\d.]+)", out)
-    assert m0 == pytest.approx(0.01001, abs=2e-5) and m1 == pytest.approx(0.02459, abs=2e-5)
+    assert m0 == pytest.approx(0.01001, abs=5e-6) and m1 == pytest.approx(0.02459, abs=5e-6)
 
 
 def check_by_hand(out: str) -> None:

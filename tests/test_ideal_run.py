@@ -28,7 +28,7 @@ def test_reaches_target_within_1mm_by_12s(run: IdealRun) -> None:
 
 
 def test_nonholonomic_constraints_hold_throughout(run: IdealRun) -> None:
-    assert run.nonholonomic_residual.max() <= 1e-8
+    assert run.nonholonomic_residual.max() <= 1e-12  # docs/commands.md: below 10⁻¹² (rounding only)
 
 
 def test_task_error_follows_closed_form_of_eq11(run: IdealRun) -> None:

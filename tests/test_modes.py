@@ -110,6 +110,41 @@ def test_the_closed_loop_modes_are_real(modes_tg: ModesResult) -> None:
         print(axis, [(round(r["frequency_hz"], 2), round(r["damping_ratio"], 3)) for r in good])
 
 
+MODES_HEADER = "| axis | identified f, Hz | ζ | amplitude, m/s² | predicted f, Hz | predicted ζ | f error |"
+
+
+def test_the_docs_modes_table_is_the_commands_to_its_last_digit(modes_tg: ModesResult) -> None:
+    """docs/plant.md's table (``etg-drake modes examples/paper_scenario.yaml --generator tg``, copied)
+    is this run's, every number to its printed digits: the frequencies, their errors against the
+    linearised loop (the 10–20 Hz ones within 1.3 %) and the damping ratios the shapers use."""
+    from readme_tables import masked, number_problems
+
+    from etg_drake.modes import format_table
+
+    def table(text: str) -> str:
+        lines = text.splitlines()
+        start = lines.index(MODES_HEADER)
+        end = next((i for i in range(start, len(lines)) if not lines[i].startswith("|")), len(lines))
+        return "\n".join(lines[start:end]) + "\n"
+
+    docs = table((Path(__file__).resolve().parents[1] / "docs" / "plant.md").read_text())
+    run = table(format_table(modes_tg))
+    assert masked(docs) == masked(run), f"docs/plant.md's table is not the command's:\n{run}"
+    problems = number_problems(docs, run, 0.0, "docs/plant.md modes table")
+    assert not problems, "\n".join(problems) + f"\n\nthe command's table:\n{run}"
+
+
+def test_compare_shapes_with_the_modes_the_command_identifies(modes_tg: ModesResult) -> None:
+    """The modes the test session's ``compare`` run shapes with (given, to skip identifying them) are
+    the ones ``compare`` identifies itself, at the precision they are written with."""
+    from conftest import COMPARE_MODES
+
+    from etg_drake.compare.planning import shaping_modes
+
+    identified = [(round(f, 2), round(z, 3)) for f, z in shaping_modes(modes_tg.table())]
+    assert identified == COMPARE_MODES
+
+
 @pytest.fixture(scope="module")
 def paper_tg_runs(paper_run: PaperResult) -> dict[str, Mapping[str, np.ndarray]]:
     """The full 12 s paper TG run with the elastic gears and with them welded (``rigid_arm``): the

@@ -79,3 +79,14 @@ def test_the_readme_comparison_rows_are_docs_compares() -> None:
     assert mine[:2] == theirs[:2], "the same header"
     assert len(mine) > 2 and all(line in theirs[2:] for line in mine[2:]), "rows of docs/compare.md"
     assert mine[2:] == [line for line in theirs[2:] if line in mine[2:]], "in docs/compare.md's order"
+
+
+def test_the_table_check_floor_is_half_a_unit_of_the_last_digit() -> None:
+    """A copied number that rounds to another printed value than the run's fails, whatever its band."""
+    from readme_tables import number_problems
+
+    assert number_problems("| 0.0 |", "| 0.1 |", 0.05, "t")  # one unit of "0.0" differs
+    assert number_problems("| 0.000 |", "| 0.001 |", 0.05, "t")
+    assert not number_problems("| 0.000 |", "| 0.000 |", 0.05, "t")
+    assert not number_problems("| 7.553 |", "| 7.600 |", 0.02, "t")  # inside the 2 % band
+    assert number_problems("| 1.0000 |", "| 1.0001 |", 0.0, "t")  # tol 0: digit for digit
