@@ -20,6 +20,15 @@ def between(text: str, begin: str, end: str, where: str) -> str:
     return inner.strip() + "\n"
 
 
+def table_after(text: str, header: str) -> str:
+    """The Markdown table of ``text`` whose header line starts with ``header``: that line and the
+    ``|`` lines after it, with one final newline."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(header))
+    end = next((i for i in range(start, len(lines)) if not lines[i].startswith("|")), len(lines))
+    return "\n".join(lines[start:end]) + "\n"
+
+
 def first_table(md: str) -> str:
     """The first paragraph of ``md`` (up to its first blank line): a command's first table."""
     return md.strip().split("\n\n", 1)[0] + "\n"

@@ -117,18 +117,12 @@ def test_the_docs_modes_table_is_the_commands_to_its_last_digit(modes_tg: ModesR
     """docs/plant.md's table (``etg-drake modes examples/paper_scenario.yaml --generator tg``, copied)
     is this run's, every number to its printed digits: the frequencies, their errors against the
     linearised loop (the 10–20 Hz ones within 1.3 %) and the damping ratios the shapers use."""
-    from readme_tables import masked, number_problems
+    from readme_tables import masked, number_problems, table_after
 
     from etg_drake.modes import format_table
 
-    def table(text: str) -> str:
-        lines = text.splitlines()
-        start = lines.index(MODES_HEADER)
-        end = next((i for i in range(start, len(lines)) if not lines[i].startswith("|")), len(lines))
-        return "\n".join(lines[start:end]) + "\n"
-
-    docs = table((Path(__file__).resolve().parents[1] / "docs" / "plant.md").read_text())
-    run = table(format_table(modes_tg))
+    docs = table_after((Path(__file__).resolve().parents[1] / "docs" / "plant.md").read_text(), MODES_HEADER)
+    run = table_after(format_table(modes_tg), MODES_HEADER)
     assert masked(docs) == masked(run), f"docs/plant.md's table is not the command's:\n{run}"
     problems = number_problems(docs, run, 0.0, "docs/plant.md modes table")
     assert not problems, "\n".join(problems) + f"\n\nthe command's table:\n{run}"

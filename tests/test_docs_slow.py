@@ -1,0 +1,112 @@
+"""The docs' figures whose commands take minutes: each test runs the command and checks the docs'
+copy, as the session tests do for the paper's and compare's tables.
+
+These are marked ``slow`` and left out of the default run (and CI's, which keeps to ~10 minutes);
+run them with ``python -m pytest -m slow`` (about an hour on 2 cores, most of it the two random
+suites).  Each prints the command's table when it fails, to be copied into the docs.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from readme_tables import masked, number_problems, table_after
+
+from etg_drake.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+
+pytestmark = pytest.mark.slow
+
+
+def _same_table(copy: str, run: str, tol: float, where: str) -> None:
+    assert masked(copy) == masked(run), f"{where} is not the command's table; the command wrote:\n{run}"
+    problems = number_problems(copy, run, tol, where)
+    assert not problems, "\n".join(problems) + f"\n\nthe command wrote:\n{run}"
+
+
+def test_the_paper_loop_drifts_as_the_docs_say() -> None:
+    """docs/paper.md and docs/plant.md: on the paper's loop the gears' sag drifts the motors off the
+    target, TG ‖k(q) − p_f‖ 9.6 mm at 7 s and 14.5 mm at 12 s, ETG 14.1 mm at 12 s."""
+    from etg_drake.model.kinematics import end_effector_position
+    from etg_drake.params import ControllerParams
+    from etg_drake.scenario import paper_scenario
+    from etg_drake.simulate import run
+
+    def error_mm(gen: str, times: tuple[float, ...]) -> list[float]:
+        sc = paper_scenario(gen, controller=ControllerParams(), duration=12.0)  # tracking off
+        log = run(sc).log
+        k = np.array([end_effector_position(q, sc.robot) for q in log["q"]])
+        e = np.linalg.norm(k - sc.target_array, axis=1)
+        return [1e3 * float(e[np.argmin(np.abs(log["q_t"] - t))]) for t in times]
+
+    tg_7, tg_12 = error_mm("tg", (7.0, 12.0))
+    (etg_12,) = error_mm("etg", (12.0,))
+    printed = {"TG at 7 s": (tg_7, 9.6), "TG at 12 s": (tg_12, 14.5), "ETG at 12 s": (etg_12, 14.1)}
+    for what, (value, copy) in printed.items():
+        assert value == pytest.approx(copy, abs=0.05), f"{what}: {value:.2f} mm, the docs print {copy}"
+    assert text_has("paper.md", "9.6 mm at 7 s") and text_has("paper.md", "ETG 14.1 mm")
+
+
+def text_has(page: str, words: str) -> bool:
+    return words in " ".join((DOCS / page).read_text().split())
+
+
+def test_the_mismatch_study_table_is_the_sweeps(tmp_path: Path) -> None:
+    """docs/sweep.md's table is ``etg-drake sweep examples/sweeps/mismatch_study.yaml``'s summary.md."""
+    out = tmp_path / "mismatch"
+    code = main(
+        ["sweep", str(ROOT / "examples/sweeps/mismatch_study.yaml"), "--out", str(out), "--workers", "2"]
+    )
+    assert code == 0
+    header = "| id | label | plant.tip_payload_mass"
+    copy = table_after((DOCS / "sweep.md").read_text(), header)
+    run = table_after((out / "summary.md").read_text(), header)
+    _same_table(copy, run, 0.02, "docs/sweep.md, the mismatch study")
+
+
+def test_the_variants_table_is_the_commands(tmp_path: Path) -> None:
+    """docs/paper.md's ``--variants`` table is :func:`etg_drake.paper.run_variants`' (what
+    ``etg-drake paper --variants`` prints)."""
+    from etg_drake.paper import run_variants, variants_table
+
+    rows = run_variants(tmp_path / "variants")
+    run = variants_table(rows) + "\n"
+    copy = table_after((DOCS / "paper.md").read_text(), "| reading | TG time, s")
+    _same_table(copy, run, 0.02, "docs/paper.md, the --variants table")
+
+
+@pytest.mark.parametrize(
+    ("sweeps", "seed", "heading"),
+    [
+        (("timewarp_random.yaml", "timewarp_random_etg.yaml"), 0, "tuned"),
+        (("timewarp_random_validation.yaml",), 1, "validated"),
+    ],
+)
+def test_the_random_suite_tables_are_the_sweeps(
+    tmp_path: Path, sweeps: tuple[str, ...], seed: int, heading: str
+) -> None:
+    """docs/timewarp.md's random-suite tables: the seed-0 suite the defaults were chosen on, and the
+    seed-1 suite that validates them, as ``benchmarks/random_suite.py --sweep`` tabulates the sweeps."""
+    dirs = []
+    for name in sweeps:
+        out = tmp_path / Path(name).stem
+        assert main(["sweep", str(ROOT / "examples/sweeps" / name), "--out", str(out), "--workers", "2"]) == 0
+        dirs.append(str(out))
+    subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks/random_suite.py"), "--sweep", *dirs, "--seed", str(seed),
+         "--out", str(tmp_path / "table")],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    run = (tmp_path / "table" / "table.md").read_text()
+    text = (DOCS / "timewarp.md").read_text()
+    section = text.split(f"<!-- random suite, {heading} -->", 1)[1]
+    for header in ("| generator | runs | reached", "| task | heading, rad"):
+        _same_table(
+            table_after(section, header), table_after(run, header), 0.02, f"docs/timewarp.md ({heading})"
+        )
