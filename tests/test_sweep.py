@@ -364,6 +364,7 @@ def test_example_sweep_files_load() -> None:
         "random.yaml",
         "timewarp_random.yaml",
         "timewarp_random_etg.yaml",
+        "timewarp_random_validation.yaml",
     ]
     for path in files:
         assert expand_runs(load_sweep(filename=path)), path
