@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from etg_drake.generators import colour
 from etg_drake.io import write_bytes_atomic, write_json_atomic, write_text_atomic
 from etg_drake.scenario import generator_name_in
 from etg_drake.sweep.spec import RunSpec
@@ -237,7 +238,7 @@ def write_figures(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str]
     bins = list(np.linspace(finite.min(), finite.max() + 1e-9, 21)) if finite.size else 10
     for g in gens:
         n = sum(r["generator"] == g for r in rows)
-        ax.hist(times[g], bins=bins, alpha=0.6, label=f"{g}: {times[g].size}/{n} reached")
+        ax.hist(times[g], bins=bins, alpha=0.6, color=colour(g), label=f"{g}: {times[g].size}/{n} reached")
     ax.set_xlabel("task time [s]")
     ax.set_ylabel("runs")
     ax.set_title("Task time of the runs that reached the target")
@@ -258,8 +259,8 @@ def write_figures(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str]
                 group = [r for r in rows if r["generator"] == g]
                 ok = [r for r in group if r.get("reached") is True]
                 bad = [r for r in group if r.get("reached") is not True]
-                line = axs[0, k].plot(*_pairs(ok, col, "task_time_s"), "o", ms=4, alpha=0.7, label=g)
-                color = line[0].get_color()
+                color = colour(g)
+                axs[0, k].plot(*_pairs(ok, col, "task_time_s"), "o", ms=4, alpha=0.7, color=color, label=g)
                 axs[1, k].plot(*_pairs(ok, col, "final_position_error_m"), "o", ms=4, alpha=0.7, color=color)
                 axs[1, k].plot(*_pairs(bad, col, "final_position_error_m"), "x", ms=6, color=color)
             axs[1, k].set_yscale("log")
