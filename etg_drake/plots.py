@@ -74,8 +74,9 @@ def _no_data(ax: Axes, what: str) -> None:
 
 
 def _label(log: Log, default: str) -> str:
+    """The log's generator as the registry labels it (``default`` when the log names none)."""
     gen = str(np.asarray(log.get("generator", default)).reshape(-1)[0]) if "generator" in log else default
-    return gen.upper()
+    return generators.label(gen)
 
 
 # ---------------------------------------------------------------- Fig. 5
