@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from pathlib import Path
 
-from etg_drake.cli.common import _BadInput, _override_generator, _prepare_out_dir
+from etg_drake.cli.common import _BadInput, _check_writable, _override_generator, _prepare_out_dir
 
 
 def _cmd_ideal(args: argparse.Namespace) -> int:
@@ -19,8 +20,10 @@ def _cmd_ideal(args: argparse.Namespace) -> int:
     controller = (
         load_params(ControllerParams, filename=args.controller) if args.controller else ControllerParams()
     )
-    if args.duration <= 0:
-        raise _BadInput("--duration: must be > 0 (allowed range (0, inf))")
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise _BadInput(f"--duration: must be > 0 (allowed range (0, inf)), got {args.duration}")
+    if args.json:
+        _check_writable("--json", Path(args.json), directory=False)
     report = run_ideal_report(robot, controller, duration=args.duration)
     print("Ideal model, Eq. (12) integrated from q0 of Section 5.2 to p_f = [2.0, 1.0, 0.3]:")
     for line in report.lines():
@@ -41,6 +44,7 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     scenario = load_scenario(filename=args.scenario) if args.scenario else paper_scenario("etg")
     _override_generator(scenario, args.generator)
     out = Path(args.out or f"out/diagram_{scenario.generator_name}.svg")
+    _check_writable("--out", out, directory=False)
     built = build_diagram(scenario)
     try:
         draw_diagram(built.diagram, out, max_depth=args.depth)

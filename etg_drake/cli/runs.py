@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from etg_drake.cli.common import _BadInput, _override_generator, _prepare_out_dir
+from etg_drake.cli.common import _BadInput, _check_writable, _override_generator, _prepare_out_dir
 
 
 def _start_meshcat():  # type: ignore[no-untyped-def]
@@ -86,6 +86,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     spec.save_logs = spec.save_logs or args.save_logs
     runs = expand_runs(spec)
     out = Path(args.out or f"out/sweep-{name}")
+    _check_writable("--out", out, directory=True)
     with stop_on_signals(StopRequest()) as stop:
         try:
             report = run_sweep(
