@@ -1,9 +1,19 @@
 """Run a scenario's diagram: settle, simulate with progress, detect faults, collect logs, write outputs.
 
-A run always ends with a status — ``ok``, ``not_reached``, ``interrupted``,
-``diverged``, ``ill_conditioned`` or ``error`` — and, when an output
-directory is given, with a complete ``log.npz`` and ``metrics.json`` for
-what was simulated, written atomically (temporary file, then rename).
+A run always ends with a status and, when an output directory is given, with a complete
+``log.npz`` and ``metrics.json`` for what was simulated, written atomically (temporary file,
+then rename):
+
+* ``ok`` — the tip ends within the tolerance of the target; ``not_reached`` — the run lasted its
+  duration and the tip did not;
+* ``interrupted`` — SIGINT/SIGTERM or the caller's :class:`StopRequest`;
+* ``diverged`` — the *physics* failed: the plant state became non-finite or beyond
+  :data:`STATE_LIMIT`, or the contact solver failed (:data:`SOLVER_FAILURES`);
+* ``ill_conditioned`` — the configuration reached is singular for the generator: cond(E) above
+  :data:`COND_LIMIT`, or its solve raised :class:`~etg_drake.errors.SingularConfigurationError`;
+* ``error`` — any other exception, which is a fault of the code (a block, the metrics), not of the
+  physics: ``status_detail`` names the exception and its traceback is written to
+  ``traceback.txt`` beside ``metrics.json``.
 """
 
 from __future__ import annotations
@@ -13,6 +23,7 @@ import math
 import signal
 import sys
 import time
+import traceback
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -37,8 +48,17 @@ CHUNK_S = 0.05
 """Simulated time between progress updates and fault checks."""
 COND_LIMIT = 1.0e10
 """cond(E) above which a run stops as ``ill_conditioned``."""
-
-STATUSES = ("ok", "not_reached", "interrupted", "diverged", "ill_conditioned", "error")
+STATE_LIMIT = 1.0e6
+"""|x| of the plant state (positions in m or rad, velocities per s) above which a run has ``diverged``."""
+SOLVER_FAILURES = (
+    "The SAP solver failed to converge",
+    "MultibodyPlant's discrete update solver failed to converge",
+)
+"""How Drake 1.51 reports a failed contact solve: ``Simulator.AdvanceTo`` raises a ``RuntimeError``
+(C++ ``std::runtime_error``) whose message starts with one of these (SAP, the plant's solver here;
+the other is the TAMSI one); the run has then ``diverged``."""
+TRACEBACK_FILE = "traceback.txt"
+"""Written beside ``metrics.json`` for a run that ended in ``error``."""
 
 
 @dataclasses.dataclass
@@ -55,6 +75,8 @@ class RunOutcome:
     vcc_infeasible_steps: int
     built: BuiltDiagram
     simulator: Simulator
+    traceback: str = ""
+    """For ``error``: the exception's traceback (written to :data:`TRACEBACK_FILE`)."""
 
 
 class StopRequest:
@@ -138,6 +160,38 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
     return out
 
 
+def plant_state_fault(x: FloatArray) -> str:
+    """Why the plant state ``x`` has diverged ("" if it has not): non-finite or beyond :data:`STATE_LIMIT`."""
+    if not np.all(np.isfinite(x)):
+        return "plant state non-finite"
+    if np.max(np.abs(x), initial=0.0) > STATE_LIMIT:
+        return f"plant state beyond {STATE_LIMIT:.0e}"
+    return ""
+
+
+def classify_fault(err: Exception, x: FloatArray, t: float) -> tuple[str, str]:
+    """The status and detail of a run in which ``err`` was raised at time ``t``, the plant state being ``x``.
+
+    In order: a singular configuration (:class:`~etg_drake.errors.SingularConfigurationError`)
+    is ``ill_conditioned``; a ``RuntimeError`` whose message starts as one of
+    :data:`SOLVER_FAILURES` (the contact solver gave up) is ``diverged``; so is any exception while
+    the plant state is non-finite or beyond :data:`STATE_LIMIT` (the physics went first, a block then
+    failed on it).  Any other exception — a bug in a block, a wrong port size, NaN torques from a
+    finite state — is ``error``: its detail names the exception, its traceback is the caller's to keep.
+    """
+    from etg_drake.errors import SingularConfigurationError
+
+    first_line = (str(err).strip().splitlines() or [""])[0]
+    if isinstance(err, SingularConfigurationError):
+        return "ill_conditioned", f"singular configuration at t = {t:.3f} s: {first_line}"
+    if isinstance(err, RuntimeError) and any(str(err).lstrip().startswith(m) for m in SOLVER_FAILURES):
+        return "diverged", f"contact solver failed at t = {t:.3f} s: {first_line}"
+    why = plant_state_fault(x)
+    if why:
+        return "diverged", f"{why} at t = {t:.3f} s ({type(err).__name__}: {first_line})"
+    return "error", f"{type(err).__name__} at t = {t:.3f} s: {first_line} (traceback in {TRACEBACK_FILE})"
+
+
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
     from etg_drake.model.trajectory_generator import generator_terms
 
@@ -151,6 +205,18 @@ def _cond_e(built: BuiltDiagram, context: Any) -> float:
     return float(np.linalg.cond(generator_terms(q, qdot, sc.target_array, sc.robot, sc.controller).E))
 
 
+def _chunk_fault(built: BuiltDiagram, context: Any, t: float) -> tuple[str, str] | None:
+    """The status and detail that end a run after the chunk that ended at ``t`` (None: it goes on)."""
+    plant = built.youbot.plant
+    why = plant_state_fault(np.asarray(plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(context))))
+    if why:
+        return "diverged", f"{why} at t = {t:.3f} s"
+    cond = _cond_e(built, context)
+    if not math.isfinite(cond) or cond > COND_LIMIT:
+        return "ill_conditioned", f"cond(E) = {cond:.3g} > {COND_LIMIT:.0e} at t = {t:.3f} s"
+    return None
+
+
 def run(
     scenario: Scenario,
     *,
@@ -160,7 +226,12 @@ def run(
     before_start: Callable[[BuiltDiagram, Simulator], None] | None = None,
     realtime_rate: float = 0.0,
 ) -> RunOutcome:
-    """Simulate the scenario's closed loop; never raises for faults inside the simulation.
+    """Simulate the scenario's closed loop; never raises for a fault once the diagram is built.
+
+    From the first evaluation of the blocks (priming the holds, ``Initialize``) to the end, a
+    fault ends the run with a status (:func:`classify_fault`: the module's docstring lists them)
+    and what was logged until then; a bad scenario raises :class:`~etg_drake.errors.ConfigError`
+    before anything is built.
 
     ``realtime_rate`` R > 0 paces the simulation (Drake's
     ``Simulator.set_target_realtime_rate``): it takes at least T / R seconds
@@ -177,39 +248,36 @@ def run(
     built.start_reference(ctx, np.concatenate(built.youbot.to_paper(x_settled)))
     if before_start is not None:
         before_start(built, sim)  # it may set another initial state: the holds are primed from it
-    _prime_holds(built, ctx)
-    sim.set_target_realtime_rate(realtime_rate)
-    sim.Initialize()
-    status, detail = "ok", ""
+    status, detail, trace = "ok", "", ""
     wall0 = time.perf_counter()
     t = 0.0
-    while t < scenario.duration - 1e-12:
-        if stop.requested:
-            status, detail = "interrupted", f"stopped by {stop.signal_name or 'request'} at t = {t:.3f} s"
-            break
-        t_next = min(scenario.duration, t + CHUNK_S)
-        try:
+    try:
+        _prime_holds(built, ctx)
+        sim.set_target_realtime_rate(realtime_rate)
+        sim.Initialize()
+        while t < scenario.duration - 1e-12:
+            if stop.requested:
+                status, detail = "interrupted", f"stopped by {stop.signal_name or 'request'} at t = {t:.3f} s"
+                break
+            t_next = min(scenario.duration, t + CHUNK_S)
             sim.AdvanceTo(t_next)
-        except KeyboardInterrupt:
-            status, detail = "interrupted", f"stopped by SIGINT at t = {ctx.get_time():.3f} s"
-            break
-        except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
-            status, detail = "diverged", f"simulation failed at t = {ctx.get_time():.3f} s: {err}"
-            break
-        t = t_next
-        x = np.asarray(built.youbot.plant.GetPositionsAndVelocities(plant_ctx))
-        if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > 1e6:
-            status, detail = "diverged", f"plant state non-finite or beyond 1e6 at t = {t:.3f} s"
-            break
-        cond = _cond_e(built, ctx)
-        if not math.isfinite(cond) or cond > COND_LIMIT:
-            status, detail = "ill_conditioned", f"cond(E) = {cond:.3g} > {COND_LIMIT:.0e} at t = {t:.3f} s"
-            break
-        if progress is not None:
-            progress(t, scenario.duration)
+            t = t_next
+            end = _chunk_fault(built, ctx, t)
+            if end is not None:
+                status, detail = end
+                break
+            if progress is not None:
+                progress(t, scenario.duration)
+    except KeyboardInterrupt:
+        status, detail = "interrupted", f"stopped by SIGINT at t = {ctx.get_time():.3f} s"
+    except Exception as err:  # the run ends with a status that says which fault it was
+        x = np.asarray(built.youbot.plant.GetPositionsAndVelocities(plant_ctx), dtype=float)
+        status, detail = classify_fault(err, x, ctx.get_time())
+        trace = "".join(traceback.format_exception(err)) if status == "error" else ""
     log = collect_log(built, ctx)
     wall = time.perf_counter() - wall0  # the simulation and its log, what a run pays per step
-    return RunOutcome(status, detail, ctx.get_time(), wall, log, built.infeasible_steps(ctx), built, sim)
+    steps = built.infeasible_steps(ctx)
+    return RunOutcome(status, detail, ctx.get_time(), wall, log, steps, built, sim, traceback=trace)
 
 
 def outcome_metrics(outcome: RunOutcome) -> dict[str, Any]:
@@ -241,16 +309,19 @@ def write_outputs(outcome: RunOutcome, out_dir: Path, *, save_log: bool = True) 
     """Write ``log.npz`` (if ``save_log``), then ``metrics.json`` (each atomically); return the metrics.
 
     The log is written first, so that it survives a failure while computing
-    the metrics; such a failure still writes a metrics file saying so.
+    the metrics; such a failure still writes a metrics file saying so (status ``error``).  A run
+    that ended in ``error``, or whose metrics failed, also gets :data:`TRACEBACK_FILE`.
     """
-    from etg_drake.io import save_npz_atomic, write_json_atomic
+    from etg_drake.io import save_npz_atomic, write_json_atomic, write_text_atomic
 
     out_dir.mkdir(parents=True, exist_ok=True)
     if save_log:
         save_npz_atomic(out_dir / "log.npz", outcome.log)
+    trace = outcome.traceback
     try:
         metrics = outcome_metrics(outcome)
     except Exception as err:  # the run's record must not be lost
+        trace += "".join(traceback.format_exception(err))
         metrics = {
             "status": "error",
             "status_detail": f"computing the metrics failed: {type(err).__name__}: {err}; run status was "
@@ -259,6 +330,10 @@ def write_outputs(outcome: RunOutcome, out_dir: Path, *, save_log: bool = True) 
             "sim_time_s": outcome.end_time_s,
             "wall_time_s": outcome.wall_time_s,
         }
+    if trace:
+        write_text_atomic(out_dir / TRACEBACK_FILE, trace)
+    else:  # an earlier run's, in a folder reused by --overwrite
+        (out_dir / TRACEBACK_FILE).unlink(missing_ok=True)
     write_json_atomic(out_dir / "metrics.json", metrics)
     return metrics
 
@@ -285,8 +360,14 @@ def terminal_progress(label: str) -> Callable[[float, float], None]:
 
 
 __all__ = [
+    "COND_LIMIT",
+    "SOLVER_FAILURES",
+    "STATE_LIMIT",
+    "TRACEBACK_FILE",
     "RunOutcome",
     "StopRequest",
+    "classify_fault",
+    "plant_state_fault",
     "run",
     "settled_plant_state",
     "stop_on_signals",

@@ -43,9 +43,11 @@ def test_etg_with_tracking_reaches_the_target_and_holds_the_wheel_limits(plant: 
 def test_the_papers_loop_alone_does_not_hold_a_payload() -> None:
     """The paper's loop (no tracking) holds the arm only through Eq. (11), stiffness ~ M Λ_P: an arm
     heavier than the model sags until the loop diverges (docs/controller.md, Known limits); measured on
-    the elastic arm: ``diverged`` at 0.45 s."""
+    the elastic arm: ``diverged`` at 0.45 s, the plant's state exploded (not a fault of a block)."""
     paper_loop = ControllerParams()  # tracking off (the experiment's default has it on)
     sc = paper_scenario("etg", plant=CASES["payload +0.5 kg"], duration=1.0, controller=paper_loop)
     outcome = run(sc)
     assert outcome.status == "diverged", (outcome.status, outcome.detail)
+    assert outcome.detail.startswith(("plant state non-finite", "plant state beyond")), outcome.detail
+    assert not outcome.traceback
     assert 0.3 < float(outcome.log["q_t"][-1]) < 0.6

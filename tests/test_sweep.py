@@ -218,6 +218,7 @@ def test_a_run_that_raises_is_recorded_with_its_message(tmp_path: Path) -> None:
     row = run_task("00000", '{"duration": -1.0}', str(tmp_path), False)
     assert row["status"] == "error" and "duration" in row["metrics"]["status_detail"]
     assert _metrics(tmp_path, "00000")["status"] == "error"
+    assert "ConfigError: duration" in (tmp_path / "runs" / "00000" / "traceback.txt").read_text()
     assert not run_is_complete(tmp_path / "runs" / "00000")  # --resume runs it again
 
 

@@ -13,15 +13,16 @@ runs on the plant written into ``--out``), :mod:`~etg_drake.cli.inspection` (``i
 from __future__ import annotations
 
 import sys
+import traceback
 from collections.abc import Sequence
 
-from etg_drake.cli.common import _BadInput
+from etg_drake.cli.common import EXIT_BAD_INPUT, EXIT_ERROR, EXIT_NOT_DONE, EXIT_OK, _BadInput
 from etg_drake.cli.parser import build_parser
-
-EXIT_BAD_INPUT = 2
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``etg-drake ARGV``; return the exit status (:data:`EXIT_OK`, :data:`EXIT_NOT_DONE`,
+    :data:`EXIT_BAD_INPUT`, :data:`EXIT_ERROR`)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
@@ -37,6 +38,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except FileNotFoundError as err:
         print(f"etg-drake: error: no such file: {err.filename or err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Exception:  # a fault of etg-drake itself, outside a run (a run records its own as "error")
+        traceback.print_exc()
+        print("etg-drake: internal error (a bug in etg-drake; the traceback is above)", file=sys.stderr)
+        return EXIT_ERROR
 
 
-__all__ = ["EXIT_BAD_INPUT", "build_parser", "main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_ERROR", "EXIT_NOT_DONE", "EXIT_OK", "build_parser", "main"]

@@ -1,18 +1,37 @@
-"""What the ``etg-drake`` subcommands share: the bad-input error (exit 2) and the checks of the paths
-the commands write."""
+"""What the ``etg-drake`` subcommands share: the exit statuses, the bad-input error (exit 2) and the
+checks of the paths the commands write."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from etg_drake.scenario import Scenario
 
+EXIT_OK = 0
+"""Every run did its task (status ``ok``)."""
+EXIT_NOT_DONE = 1
+"""A run ended without doing its task: ``not_reached``, ``interrupted``, ``diverged``, ``ill_conditioned``."""
+EXIT_BAD_INPUT = 2
+"""Bad input (a file, a field, an option): nothing was run; the message names the file and the field."""
+EXIT_ERROR = 3
+"""A fault in etg-drake's own code (a bug, not an outcome of the simulation): a run's status ``error``, its
+traceback in the run's ``traceback.txt`` (or on stderr when it happened outside a run)."""
+
 
 class _BadInput(Exception):
     pass
+
+
+def _exit_status(statuses: Iterable[str]) -> int:
+    """The exit status of a command whose runs ended with ``statuses`` (none: not done)."""
+    ends = list(statuses)
+    if "error" in ends:
+        return EXIT_ERROR
+    return EXIT_OK if ends and all(s == "ok" for s in ends) else EXIT_NOT_DONE
 
 
 def _check_writable(option: str, path: Path, *, directory: bool) -> None:

@@ -18,6 +18,14 @@ def _add_realtime_rate(parser: argparse.ArgumentParser) -> None:
     )
 
 
+EXIT_STATUSES = (
+    "Exit status: 0 when every run did its task; 1 when a run ended without doing it (not_reached, "
+    "interrupted, diverged, ill_conditioned); 2 for bad input (nothing is run; the message names the file "
+    "and the field); 3 for a fault in etg-drake's own code, a bug rather than an outcome of the simulation "
+    "(status error, its traceback in the run's traceback.txt)."
+)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="etg-drake",
@@ -25,6 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
             "Extended trajectory generator (Pajak 2021) for a nonholonomic mobile manipulator "
             "as a Drake systems diagram."
         ),
+        epilog=EXIT_STATUSES,
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     ideal = sub.add_parser(
@@ -43,9 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="run a scenario's diagram (controller + simulated youBot) and write metrics.json and log.npz",
         description=(
             "Run the closed loop of Figs. 1-2 on the compliant youBot for a YAML scenario "
-            "(keys q0, target, generator, duration, tolerance_m, robot, controller, plant; all optional). "
-            "Exit status 0 when the task is done, 1 when the run ended otherwise, 2 for bad input."
+            "(keys q0, target, generator, duration, tolerance_m, robot, controller, plant; all optional)."
         ),
+        epilog=EXIT_STATUSES,
     )
     simulate.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file")
     simulate.add_argument(
@@ -76,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
             "Figs. 5-9 and replay.html (offline Meshcat recording of the two elastic runs) into --out. "
             "Headless by default."
         ),
+        epilog=EXIT_STATUSES + " With --variants, every reading's two runs count too.",
     )
     paper.add_argument(
         "--out", metavar="DIR", default="out/paper", help="output directory (default out/paper)"

@@ -7,7 +7,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from etg_drake.cli.common import _BadInput, _check_writable, _override_generator, _prepare_out_dir
+from etg_drake.cli.common import (
+    _BadInput,
+    _check_writable,
+    _exit_status,
+    _override_generator,
+    _prepare_out_dir,
+)
 
 
 def _start_meshcat():  # type: ignore[no-untyped-def]
@@ -21,7 +27,14 @@ def _start_meshcat():  # type: ignore[no-untyped-def]
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from etg_drake.live import LiveRecording, realtime_rate, serve_until_stopped
     from etg_drake.scenario import load_scenario
-    from etg_drake.simulate import StopRequest, run, stop_on_signals, terminal_progress, write_outputs
+    from etg_drake.simulate import (
+        TRACEBACK_FILE,
+        StopRequest,
+        run,
+        stop_on_signals,
+        terminal_progress,
+        write_outputs,
+    )
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
     scenario = load_scenario(filename=args.scenario)
@@ -43,12 +56,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         metrics = write_outputs(outcome, out)
     print(_summary_line(metrics))
     print(f"wrote {out / 'metrics.json'} and {out / 'log.npz'}")
+    if (out / TRACEBACK_FILE).exists():
+        print(f"etg-drake: a fault of etg-drake ended the run: {out / TRACEBACK_FILE}", file=sys.stderr)
     if live is not None and meshcat is not None and outcome.status != "interrupted":
         with stop_on_signals(StopRequest()) as early:  # Ctrl-C while publishing: no serving, no traceback
             live.publish(outcome)
         if not early.requested:
             serve_until_stopped(meshcat)  # Ctrl-C here ends the viewing, not the run: the status stands
-    return 0 if metrics["status"] == "ok" else 1
+    return _exit_status([metrics["status"]])
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:

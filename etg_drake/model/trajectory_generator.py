@@ -9,7 +9,7 @@ E x = b for them.  **One solve path**, chosen once by the column split (:class:`
 * any other split: LU of the assembled E (:func:`numpy.linalg.solve`).
 
 Both raise :class:`~etg_drake.errors.SingularConfigurationError` at a singular E (a run then ends
-``diverged`` with that message; ``simulate.run`` stops an ill-conditioned one before).  The scaled
+``ill_conditioned`` with that message; ``simulate.run`` stops an ill-conditioned one before).  The scaled
 q̈ of Eq. (17) is :mod:`etg_drake.model.trajectory_scaling`'s.  The block's system is
 :class:`etg_drake.systems.TrajectoryGenerator`.
 """

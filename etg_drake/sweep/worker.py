@@ -97,7 +97,8 @@ def run_task(
 ) -> dict[str, Any]:
     """One run on a worker: load, simulate, write ``out_dir/runs/<run_id>/``; return its row.
 
-    Never raises for a fault of the run: an exception is written as status ``error`` with its message.
+    Never raises for a fault of the run: an exception is written as status ``error`` with its message
+    (and its traceback in ``traceback.txt``).
     Returns ``{"id", "status": "skipped"}`` without writing anything if the sweep was already stopped.
     """
     start, cpu = time.perf_counter(), time.thread_time()
@@ -122,7 +123,11 @@ def run_task(
         outcome = run(scenario, stop=stop)
         metrics = write_outputs(outcome, run_dir, save_log=save_log)
     except Exception as err:  # the run's record must not be lost
+        from etg_drake.io import write_text_atomic
+        from etg_drake.simulate import TRACEBACK_FILE
+
         metrics = {"status": "error", "status_detail": f"{type(err).__name__}: {err}", "generator": ""}
+        write_text_atomic(run_dir / TRACEBACK_FILE, traceback.format_exc())
         write_json_atomic(run_dir / "metrics.json", metrics)
     if stop.event_error:
         info["stop_event_error"] = stop.event_error
