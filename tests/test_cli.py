@@ -150,3 +150,30 @@ def test_sigint_during_paper_leaves_the_runs_outputs(tmp_path: Path) -> None:
     assert np.load(out / "tg" / "log.npz")["q"].shape[1] == 9
     assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
     assert not (out / "etg").exists()
+
+
+@pytest.mark.parametrize(
+    ("variant_statuses", "code"),
+    [
+        ([["ok", "ok"]] * 4, 0),
+        ([["ok", "ok"]] * 3 + [["ok", "not_reached"]], 1),
+        ([["ok", "ok"], ["ok", "interrupted"]], 1),  # stopped in the second reading
+        ([["ok", "ok"]] * 3, 1),  # stopped before the last reading ran
+        ([["ok", "ok"]] * 3 + [["error", "ok"]], 3),
+    ],
+    ids=["all done", "not reached", "interrupted", "not run", "error"],
+)
+def test_paper_variants_count_in_the_exit_status(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, variant_statuses: list[list[str]], code: int
+) -> None:
+    """The paper's runs are replaced by a result that did its task, the readings by rows with these
+    statuses: the command's exit status is theirs."""
+    import etg_drake.paper as paper
+
+    assert len(paper.VARIANTS) == 4
+    done = paper.PaperResult({}, {}, {"status": "ok", "wall_time_s": 0.0}, [], "ok")
+    monkeypatch.setattr(paper, "run_paper", lambda *a, **k: done)
+    monkeypatch.setattr(paper, "summary_markdown", lambda summary: "")
+    monkeypatch.setattr(paper, "run_variants", lambda *a, **k: [{"status": s} for s in variant_statuses])
+    monkeypatch.setattr(paper, "variants_table", lambda rows: "")
+    assert main(["paper", "--variants", "--out", str(tmp_path / "out")]) == code

@@ -128,7 +128,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_paper(args: argparse.Namespace) -> int:
     from etg_drake.live import realtime_rate, serve_until_stopped
-    from etg_drake.paper import run_paper, run_variants, summary_markdown, variants_table
+    from etg_drake.paper import VARIANTS, run_paper, run_variants, summary_markdown, variants_table
     from etg_drake.simulate import StopRequest, stop_on_signals
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
@@ -138,6 +138,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         result = run_paper(out, meshcat=meshcat, stop=stop, realtime_rate=rate)
         for name in result.metrics:
             print(_summary_line(result.metrics[name], label=name))
+        statuses: list[str] = [result.status, *(m["status"] for m in result.metrics.values())]
         if result.status != "interrupted":
             print()
             print(summary_markdown(result.summary), end="")
@@ -147,10 +148,13 @@ def _cmd_paper(args: argparse.Namespace) -> int:
                 out / "variants", stop=stop, progress=lambda n: print(f"  running {n} ...", flush=True)
             )
             print(variants_table(rows))
+            statuses += [s for row in rows for s in row["status"]]
+            if len(rows) < len(VARIANTS):  # stopped before the last reading ran
+                statuses.append("interrupted")
     print(f"\nwrote {len(result.files)} files into {out} in {result.summary['wall_time_s']:.1f} s")
     if meshcat is not None and (out / "replay.html") in result.files:
         serve_until_stopped(meshcat, what="both runs' recording (TG in front, ETG beside it)")
-    return 0 if result.status == "ok" else 1
+    return _exit_status(statuses)
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
