@@ -43,6 +43,15 @@ def tripwire(monkeypatch: pytest.MonkeyPatch) -> None:
         monkeypatch.setattr(importlib.import_module(module), name, started)
 
 
+@pytest.fixture
+def good_files(tmp_path: Path) -> dict[str, Path]:
+    """A good scenario and a good sweep file: the input of the cases whose fault is elsewhere."""
+    return {
+        "good": write(tmp_path / "good.yaml", GOOD),
+        "sweep": write(tmp_path / "sweep.yaml", f"base: {{{GOOD.strip()}}}\n"),
+    }
+
+
 def write(path: Path, content: str | bytes) -> Path:
     if isinstance(content, bytes):
         path.write_bytes(content)
@@ -173,10 +182,10 @@ OUT_CASES = {
     "a path under a regular file": (under_a_file, ["--out", "cannot be made", "is a file"]),
 }
 DIR_COMMANDS = {
-    "simulate": ["simulate", "{scenario}", "--out", "{out}"],
+    "simulate": ["simulate", "{good}", "--out", "{out}"],
     "sweep": ["sweep", "{sweep}", "--out", "{out}"],
-    "compare": ["compare", "{scenario}", "--out", "{out}"],
-    "modes": ["modes", "{scenario}", "--out", "{out}"],
+    "compare": ["compare", "{good}", "--out", "{out}"],
+    "modes": ["modes", "{good}", "--out", "{out}"],
     "paper": ["paper", "--out", "{out}"],
 }
 
@@ -184,13 +193,15 @@ DIR_COMMANDS = {
 @pytest.mark.parametrize("command", list(DIR_COMMANDS))
 @pytest.mark.parametrize("case", list(OUT_CASES))
 def test_an_out_directory_that_cannot_be_written_is_refused(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: str, case: str
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    good_files: dict[str, Path],
+    command: str,
+    case: str,
 ) -> None:
     make, words = OUT_CASES[case]
     out = make(tmp_path)
-    good = write(tmp_path / "good.yaml", GOOD)
-    sweep = write(tmp_path / "sweep.yaml", f"base: {{{GOOD.strip()}}}\n")
-    argv = [a.format(scenario=good, sweep=sweep, out=out) for a in DIR_COMMANDS[command]]
+    argv = [a.format(out=out, **good_files) for a in DIR_COMMANDS[command]]
     assert main(argv) == EXIT_BAD_INPUT
     _assert_names(capsys.readouterr().err, [str(out), *words])
 
@@ -241,13 +252,13 @@ def test_ideal_refuses_bad_input(
     ],
     ids=lambda argv: argv[0],
 )
-def test_good_input_reaches_the_tripwire(tmp_path: Path, argv: list[str]) -> None:
+def test_good_input_reaches_the_tripwire(
+    tmp_path: Path, good_files: dict[str, Path], argv: list[str]
+) -> None:
     """The other way round: the same commands with good input get past their checks (so the cases
     above were refused by the checks, and would have run without them)."""
-    good = write(tmp_path / "good.yaml", GOOD)
-    sweep = write(tmp_path / "sweep.yaml", f"base: {{{GOOD.strip()}}}\n")
     with pytest.raises(Started):
-        main([a.format(good=good, sweep=sweep, tmp=tmp_path) for a in argv])
+        main([a.format(tmp=tmp_path, **good_files) for a in argv])
 
 
 @pytest.mark.parametrize(
