@@ -226,12 +226,11 @@ def run(
     before_start: Callable[[BuiltDiagram, Simulator], None] | None = None,
     realtime_rate: float = 0.0,
 ) -> RunOutcome:
-    """Simulate the scenario's closed loop; never raises for a fault once the diagram is built.
+    """Simulate the scenario's closed loop; from the first evaluation of its blocks on, never raises.
 
-    From the first evaluation of the blocks (priming the holds, ``Initialize``) to the end, a
-    fault ends the run with a status (:func:`classify_fault`: the module's docstring lists them)
-    and what was logged until then; a bad scenario raises :class:`~etg_drake.errors.ConfigError`
-    before anything is built.
+    From priming the holds and ``Initialize`` to the end, a fault ends the run with a status
+    (:func:`classify_fault`; the module's docstring lists them) and what was logged until then.
+    A bad scenario raises :class:`~etg_drake.errors.ConfigError` before anything is built.
 
     ``realtime_rate`` R > 0 paces the simulation (Drake's
     ``Simulator.set_target_realtime_rate``): it takes at least T / R seconds
@@ -255,6 +254,7 @@ def run(
         _prime_holds(built, ctx)
         sim.set_target_realtime_rate(realtime_rate)
         sim.Initialize()
+        wall0 = time.perf_counter()  # the wall time counts from here (the start above may fail)
         while t < scenario.duration - 1e-12:
             if stop.requested:
                 status, detail = "interrupted", f"stopped by {stop.signal_name or 'request'} at t = {t:.3f} s"

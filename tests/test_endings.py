@@ -67,15 +67,25 @@ def _simulate(tmp_path: Path, duration: float = 0.3) -> tuple[int, Path, dict[st
     return code, out, json.loads((out / "metrics.json").read_text())
 
 
+@pytest.mark.parametrize(
+    ("after", "at", "where"),
+    [(0.1, "0.1", "sim.AdvanceTo("), (-1.0, "0.000", "_prime_holds(")],
+    ids=["in the run", "at its start"],
+)
 def test_a_fault_in_a_block_is_an_error_with_its_traceback_not_a_divergence(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    after: float,
+    at: str,
+    where: str,
 ) -> None:
     from etg_drake.systems.error_block import ErrorBlock
 
     calc = ErrorBlock._calc_terms
 
     def broken(self: ErrorBlock, context: Any, output: Any) -> None:
-        if context.get_time() > 0.1:
+        if context.get_time() > after:
             raise RuntimeError("a bug in the error block")  # the type Drake's own faults have too
         calc(self, context, output)
 
@@ -83,12 +93,15 @@ def test_a_fault_in_a_block_is_an_error_with_its_traceback_not_a_divergence(
     code, out, metrics = _simulate(tmp_path)
     assert code == EXIT_ERROR
     assert metrics["status"] == "error"
-    assert metrics["status_detail"].startswith("RuntimeError at t = 0.1")
+    assert metrics["status_detail"].startswith(f"RuntimeError at t = {at}")
     assert "a bug in the error block" in metrics["status_detail"]
     trace = (out / TRACEBACK_FILE).read_text()
-    assert "in broken" in trace and "RuntimeError: a bug in the error block" in trace
-    assert 0.1 < np.load(out / "log.npz")["q_t"][-1] < 0.11  # what was logged until the fault
-    assert TRACEBACK_FILE in capsys.readouterr().err
+    assert where in trace and "in broken" in trace
+    assert "RuntimeError: a bug in the error block" in trace
+    t = np.load(out / "log.npz")["q_t"]  # what was logged until the fault
+    assert (0.1 < t[-1] < 0.11) if after > 0 else t.size == 0
+    err = capsys.readouterr().err
+    assert TRACEBACK_FILE in err and "Traceback" not in err  # the traceback is in the file
 
 
 def test_a_singular_configuration_reached_in_a_run_ends_it_ill_conditioned_with_its_files(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -202,13 +203,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _summary_line(m: dict[str, Any], label: str | None = None) -> str:
+    """One line of a run's metrics; a figure the run did not produce (None: no samples) shows as —."""
+
+    def num(x: Any, spec: str) -> str:
+        return format(x, spec) if isinstance(x, int | float) and math.isfinite(x) else "—"
+
     tt = m.get("task_time_s")
     task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
-    peak = m.get("tau_peak") or [float("nan")] * 2
+    peak = m.get("tau_peak") or [None, None]
     detail = f" ({m['status_detail']})" if m.get("status_detail") else ""
     return (
-        f"{label or m['generator']}: status {m['status']}{detail}; task time {task}; "
-        f"final error {m['final_position_error_m']:.2e} m; "
-        f"wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
-        f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
+        f"{label or m.get('generator', '')}: status {m['status']}{detail}; task time {task}; "
+        f"final error {num(m.get('final_position_error_m'), '.2e')} m; "
+        f"wheel torque peak {num(peak[0], '.3f')}, {num(peak[1], '.3f')} N·m; "
+        f"u(0) {num(m.get('u_initial'), '.3f')}, u_min {num(m.get('u_min'), '.3f')}"
     )
