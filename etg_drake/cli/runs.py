@@ -3,11 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from etg_drake.cli.common import _BadInput, _override_generator, _prepare_out_dir
+from etg_drake.cli.common import (
+    _BadInput,
+    _check_writable,
+    _exit_status,
+    _override_generator,
+    _prepare_out_dir,
+)
 
 
 def _start_meshcat():  # type: ignore[no-untyped-def]
@@ -21,7 +28,14 @@ def _start_meshcat():  # type: ignore[no-untyped-def]
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from etg_drake.live import LiveRecording, realtime_rate, serve_until_stopped
     from etg_drake.scenario import load_scenario
-    from etg_drake.simulate import StopRequest, run, stop_on_signals, terminal_progress, write_outputs
+    from etg_drake.simulate import (
+        TRACEBACK_FILE,
+        StopRequest,
+        run,
+        stop_on_signals,
+        terminal_progress,
+        write_outputs,
+    )
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
     scenario = load_scenario(filename=args.scenario)
@@ -43,12 +57,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         metrics = write_outputs(outcome, out)
     print(_summary_line(metrics))
     print(f"wrote {out / 'metrics.json'} and {out / 'log.npz'}")
+    if (out / TRACEBACK_FILE).exists():
+        print(f"etg-drake: a fault of etg-drake ended the run: {out / TRACEBACK_FILE}", file=sys.stderr)
     if live is not None and meshcat is not None and outcome.status != "interrupted":
         with stop_on_signals(StopRequest()) as early:  # Ctrl-C while publishing: no serving, no traceback
             live.publish(outcome)
         if not early.requested:
             serve_until_stopped(meshcat)  # Ctrl-C here ends the viewing, not the run: the status stands
-    return 0 if metrics["status"] == "ok" else 1
+    return _exit_status([metrics["status"]])
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
@@ -86,6 +102,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     spec.save_logs = spec.save_logs or args.save_logs
     runs = expand_runs(spec)
     out = Path(args.out or f"out/sweep-{name}")
+    _check_writable("--out", out, directory=True)
     with stop_on_signals(StopRequest()) as stop:
         try:
             report = run_sweep(
@@ -112,7 +129,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_paper(args: argparse.Namespace) -> int:
     from etg_drake.live import realtime_rate, serve_until_stopped
-    from etg_drake.paper import run_paper, run_variants, summary_markdown, variants_table
+    from etg_drake.paper import VARIANTS, run_paper, run_variants, summary_markdown, variants_table
     from etg_drake.simulate import StopRequest, stop_on_signals
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
@@ -122,6 +139,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         result = run_paper(out, meshcat=meshcat, stop=stop, realtime_rate=rate)
         for name in result.metrics:
             print(_summary_line(result.metrics[name], label=name))
+        statuses: list[str] = [result.status, *(m["status"] for m in result.metrics.values())]
         if result.status != "interrupted":
             print()
             print(summary_markdown(result.summary), end="")
@@ -131,10 +149,13 @@ def _cmd_paper(args: argparse.Namespace) -> int:
                 out / "variants", stop=stop, progress=lambda n: print(f"  running {n} ...", flush=True)
             )
             print(variants_table(rows))
+            statuses += [s for row in rows for s in row["status"]]
+            if len(rows) < len(VARIANTS):  # stopped before the last reading ran
+                statuses.append("interrupted")
     print(f"\nwrote {len(result.files)} files into {out} in {result.summary['wall_time_s']:.1f} s")
     if meshcat is not None and (out / "replay.html") in result.files:
         serve_until_stopped(meshcat, what="both runs' recording (TG in front, ETG beside it)")
-    return 0 if result.status == "ok" else 1
+    return _exit_status(statuses)
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -182,13 +203,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _summary_line(m: dict[str, Any], label: str | None = None) -> str:
+    """One line of a run's metrics; a figure the run did not produce (None: no samples) shows as —."""
+
+    def num(x: Any, spec: str) -> str:
+        return format(x, spec) if isinstance(x, int | float) and math.isfinite(x) else "—"
+
     tt = m.get("task_time_s")
     task = f"{tt:.3f} s" if isinstance(tt, float) else "not reached"
-    peak = m.get("tau_peak") or [float("nan")] * 2
+    peak = m.get("tau_peak") or [None, None]
     detail = f" ({m['status_detail']})" if m.get("status_detail") else ""
     return (
-        f"{label or m['generator']}: status {m['status']}{detail}; task time {task}; "
-        f"final error {m['final_position_error_m']:.2e} m; "
-        f"wheel torque peak {peak[0]:.3f}, {peak[1]:.3f} N·m; "
-        f"u(0) {m['u_initial']:.3f}, u_min {m['u_min']:.3f}"
+        f"{label or m.get('generator', '')}: status {m['status']}{detail}; task time {task}; "
+        f"final error {num(m.get('final_position_error_m'), '.2e')} m; "
+        f"wheel torque peak {num(peak[0], '.3f')}, {num(peak[1], '.3f')} N·m; "
+        f"u(0) {num(m.get('u_initial'), '.3f')}, u_min {num(m.get('u_min'), '.3f')}"
     )
