@@ -26,10 +26,11 @@ from etg_drake.metrics import (
     safety_margins,
     task_time,
     tip_accel_figures,
+    u_recovery_by_headroom,
     uniform_samples,
 )
 from etg_drake.model.kinematics import manipulability
-from etg_drake.params import RobotParams
+from etg_drake.params import ControllerParams, RobotParams
 
 T2 = np.arange(0.0, 2.0, 1e-3)  # 2000 samples: 0.5 Hz bins, so 5 and 15 Hz fall on bins
 
@@ -211,6 +212,34 @@ def test_safety_margins_eq19_and_limit_excess() -> None:
     assert limit_excess(values[:1], [-0.2, -1.0], [0.2, 3.0]) == 0.0
     on_margin = 0.18 + 1e-16  # a control put exactly on its margin by a u·a + b that rounds past it
     assert limit_excess(np.array([[on_margin]]), [-0.18], [0.18]) == 0.0
+
+
+def test_u_recovery_by_headroom_sorts_eq21_s_rise_by_the_margins() -> None:
+    """u rising by Eq. (21) exactly, the wheels on their margin for 2 s, then far from it: the far class
+    follows Eq. (21) and its ρ is Eq. (22)'s at the tip's distance D e^(−t/T); the near class is held."""
+    ctrl, robot = ControllerParams(), RobotParams()
+    t = np.arange(0.0, 6.0 + 5e-4, 1e-3)
+    rho = ctrl.rho_max - (ctrl.rho_max - ctrl.rho_min) * np.exp(-1.0 * np.exp(-t / 2.0))  # D = 1 m, T = 2 s
+    u = np.where(t < 2.0, 0.1 + 0.01 * t, 0.0)  # held on the margin: +0.01 1/s
+    for i in range(1, t.size):  # then Eq. (21), u̇ = (1 − u)/ρ, integrated exactly over each step
+        if t[i] >= 2.0:
+            u[i] = 1.0 - (1.0 - u[i - 1]) * math.exp(-(t[i] - t[i - 1]) / rho[i])
+
+    def tau(t: np.ndarray) -> np.ndarray:
+        out = np.zeros((t.size, 6))
+        out[:, 0] = np.where(t < 2.0, 0.175, 0.05)  # headroom 1 − 0.175/0.18 = 3 %, then 72 %
+        return out
+
+    log = make_synthetic_log(duration=6.0, distance0=1.0, decay_s=2.0, tau=tau, u=lambda _: u)
+    by = u_recovery_by_headroom(log, robot, ctrl)
+    far, near = by["far"], by["near"]
+    assert near["samples"] == 2000 and far["samples"] == t.size - 2000  # u < 1 to the end
+    assert near["u_dot"] == pytest.approx(0.01, rel=0.01)  # its last sample differences across 2 s
+    assert near["u"] == pytest.approx(0.11, rel=1e-3)
+    assert far["u_dot"] == pytest.approx(far["eq21_u_dot"], rel=2e-3)  # the far class follows Eq. (21)
+    assert far["rho"] == pytest.approx(float(np.mean(rho[t >= 2.0])), rel=1e-3)
+    assert near["rho"] == pytest.approx(float(np.mean(rho[t < 2.0])), rel=1e-3)
+    assert near["eq21_u_dot"] > 3 * near["u_dot"]  # what Eq. (21) would do, were u not held
 
 
 # ------------------------------------------------------------------ metrics

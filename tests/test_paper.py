@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import browser
 import numpy as np
@@ -70,3 +71,180 @@ def test_replay_html_renders_both_robots_offline(result: PaperResult, tmp_path: 
     arm = browser.count_hue_pixels(png, ORANGE)
     # two orange arms in view; an empty Meshcat scene has ~0.02% of such pixels (tests/test_browser.py)
     assert arm / total > 0.001, arm
+
+
+# ---------------------------------------------------------------- verdicts from made-up figures
+
+
+def made_up(**tolerance: float) -> tuple[dict[str, dict[str, Any]], dict[str, Any]]:
+    """metrics.json of the four runs and the measured claims, made up near what `etg-drake paper` measures."""
+    tol = tolerance.get("tolerance_m", 0.0037)
+
+    def run(
+        t: float, first: float, out: float, excess: float, u0: float, peak: list[float], band: list[float]
+    ):  # type: ignore[no-untyped-def]
+        return {
+            "status": "ok", "tolerance_m": tol, "task_time_s": t, "task_time_first_reach_s": first,
+            "max_error_after_first_reach_m": out, "tau_peak": [0.18, 0.17, 0.1, 8.5, 4.2, 1.4],
+            "tau_limit_excess": excess, "u_initial": u0, "u_min": u0, "tip_accel_rms": [0.3, 0.2, 0.1],
+            "tip_accel_peak": peak, "tip_accel_band_10_20hz": band,
+        }  # fmt: skip
+
+    metrics = {
+        "tg": run(7.27, 7.27, 0.0037, 2.12, 1.0, [2.8, 3.1, 1.4], [0.0348, 0.0880, 0.0165]),
+        "etg": run(7.55, 5.79, 0.0056, 0.0, 0.078, [0.38, 0.25, 0.21], [0.0022, 0.0074, 0.0018]),
+        "tg_rigid": run(7.256, 7.256, 0.0037, 2.12, 1.0, [2.6, 1.8, 0.37], [0.0352, 0.0253, 0.0004]),
+        "etg_rigid": run(7.57, 5.787, 0.0057, 0.0, 0.078, [0.22, 0.14, 0.12], [0.0027, 0.0020, 0.0000]),
+    }
+    far = {"u_dot": 0.109, "u": 0.56, "rho": 3.3, "eq21_u_dot": 0.108, "samples": 1511.0}
+    near = {"u_dot": 0.123, "u": 0.25, "rho": 5.9, "eq21_u_dot": 0.173, "samples": 3058.0}
+    claims = {
+        "tg_wheel_tau0": 2.32,
+        "u_by_headroom": {"far": far, "near": near},
+        "path_gap_m": 0.003,
+        "path_length_m": 1.68,
+        "early_late_rms": {"tg": [0.678, 0.192], "etg": [0.1, 0.17]},
+        "band_ratios": {"1-10 Hz": [0.05, 0.08, 0.86], "10-20 Hz": [0.06, 0.08, 0.11]},
+        "tg_spectrum_peaks_hz": [5.1, 16.5, 45.0],
+    }
+    return metrics, claims
+
+
+class Verdicts(dict[str, str]):
+    """The verdicts by claim; ``v["Fig. 7: u(t)"]`` is the one whose claim starts so (there must be one)."""
+
+    def __getitem__(self, start: str) -> str:
+        found = [verdict for claim, verdict in self.items() if claim.startswith(start)]
+        assert len(found) == 1, (start, list(self))
+        return found[0]
+
+
+def verdicts(metrics: dict[str, Any], claims: dict[str, Any], ideal_s: float = 7.130) -> Verdicts:
+    from etg_drake.paper import comparison_rows
+
+    return Verdicts((r["claim"], r["verdict"]) for r in comparison_rows(metrics, claims, ideal_s))
+
+
+def test_made_up_figures_of_the_run_give_the_run_s_verdicts() -> None:
+    v = verdicts(*made_up())
+    assert v["TG task"].startswith(
+        "reproduced within the ±2 % band (+1.8 % welded), by construction: the 3.7 mm"
+    )
+    assert v["ETG task"].startswith("differs, because our u(t) gives a slower ETG (+3.1 % welded")
+    assert "1.043, above the paper's 1.029" in v["ETG task"]
+    assert (
+        "first enters the 3.7 mm ball at 5.787 s, leaves it (up to 5.7 mm) and stays from 7.570 s"
+        in v["ETG task"]
+    )
+    assert "would rise slower far from the margins (0.108 against 0.173" in v["Fig. 7: u(t)"]
+    assert "rigid-body start" in v["Fig. 9:"] and "leaves it at 0.99×" in v["Fig. 9:"]
+
+
+def test_an_etg_faster_than_the_paper_s_is_called_faster() -> None:
+    metrics, claims = made_up()
+    metrics["etg_rigid"]["task_time_s"] = 7.10
+    v = verdicts(metrics, claims)["ETG task"]
+    assert v.startswith("differs, because our u(t) gives a faster ETG (−3.3 % welded".replace("−", "-")), v
+    assert "0.979, below the paper's 1.029" in v and "slower" not in v
+    metrics["tg_rigid"]["task_time_s"] = 6.80  # the ETG faster than the paper's, but slower than our TG
+    v = verdicts(metrics, claims)["ETG task"]
+    assert v.startswith("differs, because our welded TG is already faster than the paper's (-4.6 %"), v
+
+
+def test_a_tip_that_never_leaves_the_ball_is_not_said_to_leave_it() -> None:
+    metrics, claims = made_up()
+    metrics["etg_rigid"] |= {"task_time_first_reach_s": 7.57, "max_error_after_first_reach_m": 0.0036}
+    v = verdicts(metrics, claims)["ETG task"]
+    assert "the time rule does not matter: the tip enters the 3.7 mm ball at 7.570 s and stays" in v, v
+    assert "leaves" not in v and "neither its rule" not in v
+
+
+@pytest.mark.parametrize(
+    ("welded_x", "says", "not_said"),
+    [
+        (0.0348 / 0.3, "not vibration (welding the gears raises it 3.33×)", "leaves"),
+        (
+            0.0348 / 3.0,
+            "on X the band is the gears' vibration too (welding them drops it 3.00×)",
+            "rigid-body",
+        ),
+        (0.0348 / 1.5, "rigid-body start, not vibration (welding the gears drops it 1.50×)", "leaves"),
+    ],
+)
+def test_the_welded_x_ratio_chooses_what_x_s_band_is(welded_x: float, says: str, not_said: str) -> None:
+    metrics, claims = made_up()
+    metrics["tg_rigid"]["tip_accel_band_10_20hz"][0] = welded_x
+    v = verdicts(metrics, claims)["Fig. 9:"]
+    assert says in v and not_said not in v, v
+    assert v.startswith("differs, because X's band is not below Z's;") and v.endswith("Y's is the largest")
+
+
+def test_the_printed_tolerance_is_the_scenario_s() -> None:
+    from etg_drake.paper import summarise
+
+    metrics, claims = made_up(tolerance_m=0.005)
+    metrics["tg_rigid"]["task_time_s"] = 6.9
+    v = verdicts(metrics, claims, ideal_s=6.88)
+    assert "3.7" not in "".join(v.values())
+    assert v["TG task"] == (
+        "differs, because with the 5 mm tolerance already the ideal model's TG takes 6.880 s (-3.5 %), "
+        "faster than the paper's"
+    )
+    assert "enters the 5 mm ball" in v["ETG task"]
+    assert verdicts(metrics, claims, ideal_s=7.13)["TG task"].endswith(
+        "tolerance gives 7.13 s: the welded TG is faster (-3.2 %)"
+    )
+    metrics["tg_rigid"]["task_time_s"] = 7.256
+    assert verdicts(metrics, claims, ideal_s=7.13)["TG task"].endswith(
+        "by construction: the 5 mm tolerance makes the ideal model's TG (`etg-drake ideal`) take 7.13 s"
+    )
+    assert "| task time, s (stays below 5 mm) |" in summary_table(summarise(metrics))
+    assert "| task time, s (stays below 3.7 mm) |" in summary_table(summarise(made_up()[0]))
+
+
+def test_the_tg_time_band_prints_how_close_it_is() -> None:
+    metrics, claims = made_up()
+    metrics["tg_rigid"]["task_time_s"] = 7.13 * 1.019
+    assert verdicts(metrics, claims)["TG task"].startswith("reproduced within the ±2 % band (+1.9 % welded)")
+    metrics["tg_rigid"]["task_time_s"] = 7.13 * 1.025
+    assert verdicts(metrics, claims)["TG task"] == (
+        "differs, because the plant is not the ideal model, on which the 3.7 mm tolerance was fitted to "
+        "7.13 s: the welded TG is slower (+2.5 %)"
+    )
+
+
+def test_u_growth_words_follow_the_figures() -> None:
+    metrics, claims = made_up()
+    far, near = claims["u_by_headroom"]["far"], claims["u_by_headroom"]["near"]
+    v = verdicts(metrics, claims)["Fig. 7: u(t)"]
+    assert "there u is larger (0.56 against 0.25) and ρ (Eq. 22) smaller (3.3 against 5.9 s)" in v
+    assert "u follows Eq. (21) (0.109 1/s)" in v and "which rises slower than Eq. (21) would (0.123" in v
+    far |= {"u": 0.2, "rho": 8.0, "eq21_u_dot": 0.2, "u_dot": 0.05}
+    v = verdicts(metrics, claims)["Fig. 7: u(t)"]
+    assert "would rise faster far from the margins (0.200 against 0.173" in v, v
+    assert "u is smaller (0.20 against 0.25) and ρ (Eq. 22) larger (8.0 against 5.9 s)" in v
+    assert "u does not follow Eq. (21) (0.050 1/s)" in v
+    far["u_dot"] = 0.2
+    assert verdicts(metrics, claims)["Fig. 7: u(t)"] == "reproduced"
+    near |= {"u_dot": float("nan"), "samples": 0.0}
+    assert verdicts(metrics, claims)["Fig. 7: u(t)"] == (
+        "not comparable, because no sample while u < 1 has less than 10 % headroom"
+    )
+
+
+def test_other_verdicts_name_what_fails() -> None:
+    metrics, claims = made_up()
+    metrics["etg_rigid"]["tau_limit_excess"] = 0.01
+    metrics["etg"]["tip_accel_peak"][1] = 3.5
+    metrics["etg"]["tip_accel_band_10_20hz"][2] = 0.01
+    metrics["etg"]["task_time_s"] = 7.0
+    v = verdicts(metrics, claims)
+    assert (
+        v["Figs. 5b"]
+        == "differs, because the ETG's wheel torques exceed the limits by 0.010 N·m on the welded plant"
+    )
+    assert v["Fig. 8b:"] == "differs, because the ETG's peak is not below the TG's on Y (1.13)"
+    assert v["Fig. 9b: the 10–20 Hz"] == "differs, because the ratio on Z (0.606) is not below 0.5"
+    assert v["ETG completes"] == (
+        "differs, because on the elastic plant the ETG is faster than the TG (0.963)"
+    )

@@ -16,11 +16,13 @@ numpy only (no pydrake, no matplotlib).  The definitions, and the reasons for th
 from etg_drake.metrics.claims import (
     CLAIM_BANDS_HZ,
     EARLY_PHASE_S,
+    HEADROOM_FAR,
+    HEADROOM_NEAR,
     band_ratios,
     early_late_rms,
     path_gap,
     spectrum_peaks,
-    u_rate_by_headroom,
+    u_recovery_by_headroom,
 )
 from etg_drake.metrics.limits import LIMIT_EXCESS_ATOL, limit_excess, safety_margins
 from etg_drake.metrics.run import METRIC_KEYS, compute_metrics
@@ -42,6 +44,8 @@ __all__ = [
     "CLAIM_BANDS_HZ",
     "DEFAULT_TOLERANCE_M",
     "EARLY_PHASE_S",
+    "HEADROOM_FAR",
+    "HEADROOM_NEAR",
     "LIMIT_EXCESS_ATOL",
     "METRIC_KEYS",
     "RESIDUAL_WINDOW_S",
@@ -71,6 +75,6 @@ __all__ = [
     "tip_acceleration",
     "tip_positions",
     "true_tip_task",
-    "u_rate_by_headroom",
+    "u_recovery_by_headroom",
     "uniform_samples",
 ]

@@ -1,8 +1,8 @@
 """The figures the paper's claims (Section 5.3, Figs. 6–9) are checked on, beyond ``metrics.json``.
 
 The TG's early against late vibration (Fig. 8a), the ETG/TG band ratios (Fig. 9b), the gap between
-the two tip paths (Fig. 6), the largest spectral lines (Fig. 9) and u̇ far from and near the safety
-margins (Fig. 7); :mod:`~etg_drake.paper.comparison` turns them into verdicts.
+the two tip paths (Fig. 6), the largest spectral lines (Fig. 9) and how u recovers far from and near
+the safety margins (Fig. 7); :mod:`~etg_drake.paper.comparison` turns them into verdicts.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from etg_drake.metrics.limits import safety_margins
 from etg_drake.metrics.signals import limited_controls, signal, tip_positions
 from etg_drake.metrics.spectra import amplitude_spectrum, band_rms, rms
 from etg_drake.metrics.vibration import tip_acceleration
-from etg_drake.params import RobotParams
+from etg_drake.params import ControllerParams, RobotParams
 
 CLAIM_BANDS_HZ = ((1.0, 10.0), (10.0, 20.0), (20.0, 50.0))
 """The frequency bands in which "lower over the whole range" (Fig. 9b) is checked."""
@@ -59,18 +59,47 @@ def spectrum_peaks(log: Mapping[str, Any], f_lo: float, f_hi: float) -> list[flo
     return [float(freqs[inside][np.argmax(amp[inside, i])]) for i in range(3)]
 
 
-def u_rate_by_headroom(log: Mapping[str, Any]) -> tuple[float, float]:
-    """Mean u̇ while u < 1 with the wheel torques far from the safety margins (headroom > 50 %) and
-    near them (headroom < 10 %), 1/s; headroom = 1 − max |τ_φ| / margin (Eq. 19's margin)."""
+HEADROOM_FAR, HEADROOM_NEAR = 0.5, 0.1
+"""The wheel torques are "far from the safety margins" with more headroom than this, "near" with less."""
+
+
+def u_recovery_by_headroom(
+    log: Mapping[str, Any], robot: RobotParams, controller: ControllerParams
+) -> dict[str, dict[str, float]]:
+    """How u recovers far from the safety margins and near them (Fig. 7), while u < 1.
+
+    ``far`` (headroom > :data:`HEADROOM_FAR`) and ``near`` (headroom < :data:`HEADROOM_NEAR`), each
+    with the mean measured ``u_dot`` (1/s), ``u``, ``rho`` (Eq. 22 at the tip's distance to the
+    target, s), ``eq21_u_dot`` (Eq. 21's (1 − u)/ρ, what u would do if nothing held it, 1/s) and
+    ``samples``; NaN means for a class without samples.  headroom = 1 − max |τ_φ| / margin
+    (Eq. 19's margin); ρ is taken on the measured k(q), which the generator's reference tip follows
+    within the tracking error.
+    """
+    from etg_drake.model.virtual_control import growth_coefficient
+
     t, u = signal(log, "u", 1)
     _, tau = signal(log, "tau", 6)
+    q_t, q = signal(log, "q", 9)
     index, lo, hi, eps = limited_controls(log)
     m_lo, m_hi = safety_margins(lo, hi, eps)
     n = min(t.size, tau.shape[0])
+    t, u = t[:n], u[:n, 0]
     use = np.abs(tau[:n, index]) / np.where(tau[:n, index] >= 0, m_hi, -m_lo)
     headroom = 1.0 - np.max(use, axis=1)
-    rate = np.gradient(u[:n, 0], t[:n])
-    scaling = u[:n, 0] < 1.0 - 1e-9
-    far, near = scaling & (headroom > 0.5), scaling & (headroom < 0.1)
-    mean = lambda m: float(np.mean(rate[m])) if np.any(m) else float("nan")  # noqa: E731
-    return mean(far), mean(near)
+    distance = np.linalg.norm(tip_positions(q, robot) - np.asarray(log["target"])[None, :], axis=1)
+    rho = np.array(
+        [
+            growth_coefficient(float(d), controller.rho_min, controller.rho_max)
+            for d in np.interp(t, q_t, distance)
+        ]
+    )
+    figures = {"u_dot": np.gradient(u, t), "u": u, "rho": rho, "eq21_u_dot": (1.0 - u) / rho}
+    scaling = u < 1.0 - 1e-9
+    out = {}
+    for name, mask in (
+        ("far", scaling & (headroom > HEADROOM_FAR)),
+        ("near", scaling & (headroom < HEADROOM_NEAR)),
+    ):
+        means = {k: float(np.mean(v[mask])) if np.any(mask) else float("nan") for k, v in figures.items()}
+        out[name] = means | {"samples": float(np.count_nonzero(mask))}
+    return out

@@ -20,7 +20,7 @@ One piece per module, all re-exported here:
 * :mod:`~etg_drake.paper.variants` — the paper's open readings (``etg-drake paper --variants``).
 """
 
-from etg_drake.paper.comparison import PAPER_TIME_BAND, paper_comparison
+from etg_drake.paper.comparison import PAPER_TIME_BAND, comparison_rows, measured_claims, paper_comparison
 from etg_drake.paper.experiment import RUNS, PaperResult, paper_scenarios, run_paper
 from etg_drake.paper.replay import ETG_OFFSET_Y, write_replay
 from etg_drake.paper.tables import (
@@ -50,7 +50,9 @@ __all__ = [
     "VARIANTS",
     "PaperResult",
     "Variant",
+    "comparison_rows",
     "comparison_table",
+    "measured_claims",
     "paper_comparison",
     "paper_scenarios",
     "plants_table",

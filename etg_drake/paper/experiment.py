@@ -91,11 +91,13 @@ def run_paper(
         if {"tg_rigid", "etg_rigid"} <= set(metrics):
             from etg_drake.ideal_report import run_ideal_report
 
-            ideal = run_ideal_report(scenarios["tg"].robot, scenarios["tg"].controller)
+            tg = scenarios["tg"]
+            ideal = run_ideal_report(tg.robot, tg.controller, tolerance=tg.tolerance_m)
             summary["plants"] = summarise_plants(metrics)
             logs = {name: o.log for name, o in outcomes.items()}
+            etg = scenarios["etg"]
             summary["paper_comparison"] = paper_comparison(
-                logs, metrics, scenarios["etg"].robot, ideal.task_time_s
+                logs, metrics, etg.robot, ideal.task_time_s, etg.controller
             )
         if figures:
             from etg_drake.plots import write_paper_figures

@@ -19,6 +19,11 @@ PAPER_FIGURES: dict[str, Any] = {"task_time_s": PAPER_TASK_TIME_S, "tau_limit": 
 """What the paper reports for the simulated task (Section 5.3)."""
 
 
+def tolerance_text(tolerance_m: float) -> str:
+    """A task tolerance as the tables print it, in mm: 0.0037 → "3.7 mm"."""
+    return f"{1e3 * tolerance_m:g} mm"
+
+
 def _ratio(a: Any, b: Any) -> Any:
     if isinstance(a, list):
         return [_ratio(x, y) for x, y in zip(a, b, strict=True)]
@@ -35,6 +40,7 @@ def summarise(metrics: dict[str, dict[str, Any]]) -> dict[str, Any]:
     for k in keys:
         rows[k] = {"tg": tg.get(k), "etg": etg.get(k), "etg_over_tg": _ratio(etg.get(k), tg.get(k))}
     rows["task_time_s"]["paper"] = PAPER_FIGURES["task_time_s"]
+    rows["task_time_s"]["tolerance_m"] = {"tg": tg["tolerance_m"], "etg": etg["tolerance_m"]}
     rows["wheel_tau_peak"] = {
         "tg": tg["tau_peak"][:2],
         "etg": etg["tau_peak"][:2],
@@ -59,15 +65,19 @@ def _fmt(x: Any, spec: str = ".3f") -> str:
 def summary_table(summary: dict[str, Any]) -> str:
     """The summary as a Markdown table (printed by the CLI and shown in the README)."""
     s = summary
+    tol = {run: tolerance_text(t) for run, t in s["task_time_s"]["tolerance_m"].items()}
+    below = tol["tg"] if tol["tg"] == tol["etg"] else f"{tol['tg']} (TG), {tol['etg']} (ETG)"
+    paper_t, limit = s["task_time_s"]["paper"], s["wheel_tau_peak"]["limit"]
     lines = [
         "| figure | TG | ETG | ETG / TG | paper (TG, ETG) |",
         "|---|---|---|---|---|",
-        f"| task time, s (stays below {_fmt(3.7, '.1f')} mm) | {_fmt(s['task_time_s']['tg'])} "
-        f"| {_fmt(s['task_time_s']['etg'])} | {_fmt(s['task_time_s']['etg_over_tg'])} | 7.13, 7.34 |",
+        f"| task time, s (stays below {below}) | {_fmt(s['task_time_s']['tg'])} "
+        f"| {_fmt(s['task_time_s']['etg'])} | {_fmt(s['task_time_s']['etg_over_tg'])} "
+        f"| {paper_t['tg']:.2f}, {paper_t['etg']:.2f} |",
         f"| first time within tolerance, s | {_fmt(s['task_time_first_reach_s']['tg'])} "
         f"| {_fmt(s['task_time_first_reach_s']['etg'])} | | |",
-        f"| peak wheel torque τ_φ₁ / τ_φ₂, N·m (limit ±0.2) | {_fmt(s['wheel_tau_peak']['tg'])} "
-        f"| {_fmt(s['wheel_tau_peak']['etg'])} | | TG ≫ 0.2, ETG ≤ 0.2 |",
+        f"| peak wheel torque τ_φ₁ / τ_φ₂, N·m (limit ±{limit:g}) | {_fmt(s['wheel_tau_peak']['tg'])} "
+        f"| {_fmt(s['wheel_tau_peak']['etg'])} | | TG ≫ {limit:g}, ETG ≤ {limit:g} |",
         f"| largest excess over the limits, N·m | {_fmt(s['tau_limit_excess']['tg'])} "
         f"| {_fmt(s['tau_limit_excess']['etg'])} | | |",
         f"| u(0) / u_min | {_fmt(s['u_initial']['tg'])} / {_fmt(s['u_min']['tg'])} "
