@@ -1,5 +1,11 @@
 """The live Meshcat view of ``simulate --meshcat`` and ``paper --meshcat``, as Drake's examples behave.
 
+Every Meshcat the project starts is made by :func:`start_meshcat`: it listens on
+:data:`LOOPBACK_HOST` (this machine only) unless a host is asked for
+(``--meshcat-host HOST``), and warns when that host is not a loopback address,
+since Meshcat's viewer has no authentication.  Drake's own default is every
+interface.
+
 While a run is simulated it is paced (``--realtime-rate R``, default
 :data:`DEFAULT_REALTIME_RATE` with ``--meshcat``; 0 = as fast as possible)
 and its visualizer records every frame it publishes.  After the run the
@@ -10,6 +16,7 @@ never paced and never wait.
 
 Usage (what :mod:`etg_drake.cli` does)::
 
+    meshcat = start_meshcat()
     live = LiveRecording(meshcat)
     outcome = run(scenario, meshcat=meshcat, before_start=live.before_start, realtime_rate=1.0)
     live.publish(outcome)
@@ -18,15 +25,20 @@ Usage (what :mod:`etg_drake.cli` does)::
 
 from __future__ import annotations
 
+import ipaddress
 import math
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer
+from pydrake.geometry import Meshcat, MeshcatParams, MeshcatVisualizer
 
 from etg_drake.errors import ConfigError
+
+LOOPBACK_HOST = "127.0.0.1"
+"""Where every Meshcat of the project listens unless ``--meshcat-host`` says otherwise."""
 
 DEFAULT_REALTIME_RATE = 1.0
 """Pacing of a run with ``--meshcat`` unless ``--realtime-rate`` says otherwise: real time."""
@@ -71,6 +83,50 @@ def realtime_rate(value: float | None, *, meshcat: bool) -> float:
             "--realtime-rate", f"must be finite and >= 0 (0 = as fast as possible), got {value}"
         )
     return float(value)
+
+
+def meshcat_host(value: str | None, *, meshcat: bool) -> str:
+    """The host the live view listens on: ``value`` if given (with ``--meshcat``), else :data:`LOOPBACK_HOST`.
+
+    A host without Meshcat is refused, as is an empty one (Drake would read it as every interface).
+    """
+    if value is None:
+        return LOOPBACK_HOST
+    if not meshcat:
+        raise ConfigError(
+            "--meshcat-host",
+            "sets where the live view listens; use it with --meshcat (a headless run's replay listens on "
+            f"{LOOPBACK_HOST} only)",
+        )
+    if not value.strip():
+        raise ConfigError("--meshcat-host", "must name a host or an address, e.g. 127.0.0.1 or 0.0.0.0")
+    return value.strip()
+
+
+def is_loopback(host: str) -> bool:
+    """True for ``localhost`` and the loopback addresses (127.0.0.0/8, ::1)."""
+    if host.lower() == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def start_meshcat(
+    host: str = LOOPBACK_HOST, *, warn: Callable[[str], None] = lambda line: print(line, file=sys.stderr)
+) -> Meshcat:
+    """A Meshcat server listening on ``host`` (loopback by default): every Meshcat of the project.
+
+    A host that is not a loopback address (``0.0.0.0``, ``*``, a name, a LAN address) is warned about:
+    anyone who can reach this machine there can open the viewer.
+    """
+    if not is_loopback(host):
+        warn(
+            f"warning: Meshcat listens on {host}: anyone who can reach this machine there can open the "
+            f"viewer (it has no authentication); without --meshcat-host it listens on {LOOPBACK_HOST} only"
+        )
+    return Meshcat(MeshcatParams(host=host))
 
 
 def camera_for(start_tip: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -142,9 +198,13 @@ def serve_until_stopped(
 
 __all__ = [
     "DEFAULT_REALTIME_RATE",
+    "LOOPBACK_HOST",
     "RECORDING_JS",
     "SHOW_END_JS",
     "LiveRecording",
+    "is_loopback",
+    "meshcat_host",
     "realtime_rate",
     "serve_until_stopped",
+    "start_meshcat",
 ]

@@ -85,10 +85,10 @@ def _drive(meshcat: object, seconds: float, html: Path | None) -> np.ndarray:
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Run]:
     _require_chromium()
-    from pydrake.geometry import Meshcat
+    from etg_drake.live import start_meshcat
 
     start = time.perf_counter()
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     html = tmp_path_factory.mktemp("replay") / "replay.html"
     tips = _drive(meshcat, 0.5, html)
     assert html.is_file()
@@ -129,9 +129,9 @@ def test_live_meshcat_url_draws_the_robot(tmp_path: Path) -> None:
     live page must show the plant's last published pose.
     """
     _require_chromium()
-    from pydrake.geometry import Meshcat
+    from etg_drake.live import start_meshcat
 
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     _drive(meshcat, 0.3, None)
     png = browser.screenshot(meshcat.web_url(), tmp_path / "live.png", ready=_arm_drawn, **SHOT)
     _check_robot_drawn(png)
@@ -140,11 +140,10 @@ def test_live_meshcat_url_draws_the_robot(tmp_path: Path) -> None:
 def test_an_empty_scene_has_no_robot_colours(tmp_path: Path) -> None:
     """Control: the pixel test does tell a drawn robot from an empty viewer."""
     _require_chromium()
-    from pydrake.geometry import Meshcat
-
+    from etg_drake.live import start_meshcat
     from etg_drake.replay import write_static_html
 
-    empty = Meshcat()
+    empty = start_meshcat()
     html = write_static_html(empty, tmp_path / "empty.html")
     png = browser.screenshot(html, tmp_path / "empty.png", **SHOT)
     arm = browser.count_hue_pixels(png, _arm_colour())

@@ -382,9 +382,9 @@ def test_perturbations_reach_the_plant_only() -> None:
 
 
 def test_meshcat_visualizer_draws_the_robot() -> None:
-    from pydrake.geometry import Meshcat
+    from etg_drake.live import start_meshcat
 
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     diagram, _ = build_plant_diagram(meshcat=meshcat, accelerometer=False)
     assert not meshcat.HasPath("/drake/visualizer/youbot")
     diagram.ForcedPublish(diagram.CreateDefaultContext())

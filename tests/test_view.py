@@ -143,12 +143,11 @@ def test_simulate_meshcat_paces_then_serves_the_recording_until_sigint(tmp_path:
 
 def test_paper_publishes_both_robots_recording_to_the_live_meshcat(tmp_path: Path) -> None:
     _require_chromium()
-    from pydrake.geometry import Meshcat
-
+    from etg_drake.live import start_meshcat
     from etg_drake.paper import run_paper
     from etg_drake.scenario import paper_scenario
 
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     scenarios = {g: paper_scenario(g, duration=DURATION_S) for g in ("tg", "etg")}
     result = run_paper(
         tmp_path / "paper", meshcat=meshcat, scenarios=scenarios, show_progress=False, figures=False
@@ -161,6 +160,141 @@ def test_paper_publishes_both_robots_recording_to_the_live_meshcat(tmp_path: Pat
     # the two arms: an empty viewer has ~0.02 % of such pixels (tests/test_browser.py)
     assert browser.count_hue_pixels(png, ORANGE) > 0.002 * WIDTH * HEIGHT
     assert np.isfinite(result.metrics["etg"]["u_initial"])
+
+
+# ---------------------------------------------------------------- where Meshcat listens
+
+
+def listening_sockets(pid: int) -> list[tuple[str, int]]:
+    """(address, port) of every TCP socket process ``pid`` listens on, from /proc/<pid>/net/tcp{,6}
+    (the network namespace's sockets) and /proc/<pid>/fd (which of them the process holds)."""
+    import ipaddress
+
+    proc = Path(f"/proc/{pid}")
+    held = set()
+    for fd in (proc / "fd").iterdir():
+        try:
+            target = os.readlink(fd)
+        except OSError:  # closed meanwhile
+            continue
+        if target.startswith("socket:["):
+            held.add(target[len("socket:[") : -1])
+    found = []
+    for table in ("tcp", "tcp6"):
+        for line in (proc / "net" / table).read_text().splitlines()[1:]:
+            fields = line.split()
+            local, state, inode = fields[1], fields[3], fields[9]
+            if state != "0A" or inode not in held:  # 0A: LISTEN
+                continue
+            address, port = local.split(":")
+            raw = bytes.fromhex(address)  # 32-bit words in host (little-endian) order
+            ip = b"".join(raw[i : i + 4][::-1] for i in range(0, len(raw), 4))
+            found.append((str(ipaddress.ip_address(ip)), int(port, 16)))
+    return found
+
+
+def _require_proc() -> None:
+    if not Path("/proc/self/net/tcp").exists():
+        if os.environ.get("CI"):
+            pytest.fail("/proc/self/net/tcp is missing under CI")
+        pytest.skip("no /proc/<pid>/net/tcp here (Linux only)")
+
+
+def test_listening_sockets_sees_an_open_listener_on_every_interface() -> None:
+    """Control: the check below would see a socket that listens beyond this machine."""
+    import socket
+
+    _require_proc()
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("0.0.0.0", 0))
+        sock.listen()
+        port = sock.getsockname()[1]
+        assert ("0.0.0.0", port) in listening_sockets(os.getpid())
+    assert all(p != port for _, p in listening_sockets(os.getpid()))
+
+
+def _assert_loopback_only(sockets: list[tuple[str, int]], port: int) -> None:
+    from etg_drake.live import is_loopback
+
+    assert port in {p for _, p in sockets}, (port, sockets)  # Meshcat's own server is among them
+    assert all(is_loopback(address) for address, _ in sockets), sockets
+
+
+def test_the_headless_replays_listen_on_loopback_only(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`paper`'s and `compare`'s replays start a Meshcat of their own: while it serves (when the camera is
+    set), every socket this process listens on is a loopback one."""
+    _require_proc()
+    from etg_drake import replay
+    from etg_drake.compare.figures import write_side_by_side_replay
+    from etg_drake.paper import run_paper
+    from etg_drake.scenario import paper_scenario
+
+    seen: list[tuple[int, list[tuple[str, int]]]] = []
+    look_at = replay.look_at
+
+    def look_at_and_list(meshcat: Any, camera: Any, target: Any) -> None:
+        seen.append((meshcat.port(), listening_sockets(os.getpid())))
+        look_at(meshcat, camera, target)
+
+    monkeypatch.setattr(replay, "look_at", look_at_and_list)
+    scenarios = {g: paper_scenario(g, duration=DURATION_S) for g in ("tg", "etg")}
+    result = run_paper(tmp_path / "paper", scenarios=scenarios, show_progress=False, figures=False)
+    assert tmp_path / "paper" / "replay.html" in result.files
+    logs = {name: outcome.log for name, outcome in result.outcomes.items()}
+    write_side_by_side_replay(logs, scenarios["etg"], tmp_path / "compare.html")
+    assert len(seen) == 2, seen
+    for port, sockets in seen:
+        _assert_loopback_only(sockets, port)
+
+
+def test_simulate_meshcat_listens_on_loopback_only(tmp_path: Path) -> None:
+    _require_proc()
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text(SHORT_TASK.format(d=DURATION_S))
+    cmd = [
+        *CLI,
+        "simulate",
+        str(scenario),
+        "--out",
+        str(tmp_path / "out"),
+        "--meshcat",
+        "--realtime-rate",
+        "0",
+    ]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    assert proc.stdout is not None
+    seen: list[str] = []
+    try:
+        line = _read_until(proc.stdout, "press Ctrl-C", time.time() + 240, seen)  # serving its recording
+        url = next(w for w in line.split() if w.startswith("http://"))
+        assert url.startswith("http://127.0.0.1:"), url
+        _assert_loopback_only(listening_sockets(proc.pid), int(url.rsplit(":", 1)[1].strip("/")))
+    finally:
+        proc.send_signal(signal.SIGINT)
+        rest, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, "".join(seen) + rest
+    assert "warning" not in "".join(seen) + rest
+
+
+def test_a_meshcat_host_beyond_loopback_is_warned_about(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from etg_drake import live
+
+    hosts: list[str] = []
+    monkeypatch.setattr(live, "Meshcat", lambda params: hosts.append(params.host))  # no server opened
+    live.start_meshcat()
+    live.start_meshcat("::1")
+    assert hosts == ["127.0.0.1", "::1"] and capsys.readouterr().err == ""
+    for host in ("0.0.0.0", "*", "192.168.1.5", "robot.lan"):
+        live.start_meshcat(host)
+        err = capsys.readouterr().err
+        assert err.startswith(f"warning: Meshcat listens on {host}:") and "no authentication" in err, err
+    assert hosts[2:] == ["0.0.0.0", "*", "192.168.1.5", "robot.lan"]
+    assert live.meshcat_host(None, meshcat=True) == live.meshcat_host(None, meshcat=False) == "127.0.0.1"
 
 
 # ---------------------------------------------------------------- etg-drake diagram
@@ -248,7 +382,7 @@ def test_the_tutorial_notebook_runs_top_to_bottom(tmp_path: Path, monkeypatch: p
     for fig in ("fig5_wheel_controls", "fig7_virtual_control", "fig8_tip_acceleration"):
         assert browser.png_complete(tmp_path / f"{fig}.png")
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert "http://localhost:" in text  # the Meshcat link
+    assert "http://127.0.0.1:" in text  # the Meshcat link, on this machine only
 
 
 def test_the_readme_shows_the_live_view_and_the_current_diagram() -> None:

@@ -1,7 +1,7 @@
 """Screenshot a live Meshcat page at its recording's end, controls open (docs/figures/live_view.png).
 
     etg-drake simulate examples/paper_scenario.yaml --meshcat    # then, while it keeps serving:
-    python tools/screenshot_live_view.py http://localhost:7000 docs/figures/live_view.png
+    python tools/screenshot_live_view.py http://127.0.0.1:7000 docs/figures/live_view.png
 
 Needs Debian's chromium.  Development only, like the other tools.
 """

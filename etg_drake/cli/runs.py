@@ -11,9 +11,9 @@ from etg_drake.cli.common import _BadInput, _override_generator, _prepare_out_di
 
 
 def _start_meshcat():  # type: ignore[no-untyped-def]
-    from pydrake.geometry import StartMeshcat
+    from etg_drake.live import start_meshcat
 
-    meshcat = StartMeshcat()
+    meshcat = start_meshcat()
     print(f"Meshcat is serving the live view at {meshcat.web_url()}", flush=True)
     return meshcat
 

@@ -132,12 +132,13 @@ def write_side_by_side_replay(
 ) -> Path:
     """``replay.html``: every run's logged q replayed in one plant, robot i at y − i · 1.2 m, with its
     target and tip path drawn in its colour and a legend naming each robot (self-contained page)."""
-    from pydrake.geometry import Meshcat, Rgba, Sphere
+    from pydrake.geometry import Rgba, Sphere
     from pydrake.math import RigidTransform
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
     from pydrake.systems.framework import DiagramBuilder
 
+    from etg_drake.live import start_meshcat
     from etg_drake.model import end_effector_position
     from etg_drake.plant.meshcat import add_meshcat_visualizer
     from etg_drake.plant.sdf import render_sdf
@@ -145,7 +146,7 @@ def write_side_by_side_replay(
     from etg_drake.plant.youbot import add_ground
     from etg_drake.replay import look_at, record_logged_runs
 
-    meshcat = meshcat if meshcat is not None else Meshcat()
+    meshcat = meshcat if meshcat is not None else start_meshcat()
     meshcat.Delete()
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)

@@ -23,20 +23,21 @@ def write_replay(outcomes: dict[str, RunOutcome], path: Path, meshcat: Any | Non
     (``StartRecording`` / ``PublishRecording``) and ``StaticHtml()`` makes the
     page viewable offline.
     """
-    from pydrake.geometry import Meshcat, Rgba, Sphere
+    from pydrake.geometry import Rgba, Sphere
     from pydrake.math import RigidTransform
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
     from pydrake.systems.framework import DiagramBuilder
 
     from etg_drake.io import write_text_atomic
+    from etg_drake.live import start_meshcat
     from etg_drake.model import end_effector_position
     from etg_drake.plant.meshcat import add_meshcat_visualizer
     from etg_drake.plant.sdf import render_sdf
     from etg_drake.plant.youbot import add_ground
     from etg_drake.replay import look_at, record_logged_runs
 
-    meshcat = meshcat if meshcat is not None else Meshcat()
+    meshcat = meshcat if meshcat is not None else start_meshcat()
     meshcat.Delete()
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
