@@ -297,6 +297,26 @@ def test_a_meshcat_host_beyond_loopback_is_warned_about(
     assert live.meshcat_host(None, meshcat=True) == live.meshcat_host(None, meshcat=False) == "127.0.0.1"
 
 
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--meshcat-host", "0.0.0.0"], ["--meshcat-host", "--meshcat"]),
+        (["--meshcat", "--meshcat-host", " "], ["--meshcat-host", "must name a host"]),
+    ],
+)
+def test_bad_meshcat_hosts_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], words: list[str]
+) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text("duration: 0.05\n")
+    for command in (["simulate", str(path)], ["paper"]):
+        assert main([*command, "--out", str(tmp_path / "out"), *argv]) == 2
+        err = capsys.readouterr().err
+        for w in words:
+            assert w in err
+        assert not (tmp_path / "out").exists()
+
+
 # ---------------------------------------------------------------- etg-drake diagram
 
 

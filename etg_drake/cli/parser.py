@@ -18,6 +18,15 @@ def _add_realtime_rate(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_meshcat_host(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--meshcat-host",
+        metavar="HOST",
+        help="with --meshcat: the address the live view listens on (default 127.0.0.1, this machine only; "
+        "0.0.0.0 for every interface, with a warning: the viewer has no authentication)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="etg-drake",
@@ -63,6 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="serve the live Meshcat view: paced while it runs, then its recording until Ctrl-C",
     )
     _add_realtime_rate(simulate)
+    _add_meshcat_host(simulate)
     simulate.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out")
     simulate.set_defaults(func=_cmd_simulate)
 
@@ -86,6 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="also serve the live Meshcat view: paced while it runs, then both runs' recording until Ctrl-C",
     )
     _add_realtime_rate(paper)
+    _add_meshcat_host(paper)
     paper.add_argument(
         "--variants",
         action="store_true",

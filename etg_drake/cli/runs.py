@@ -10,26 +10,27 @@ from typing import Any
 from etg_drake.cli.common import _BadInput, _override_generator, _prepare_out_dir
 
 
-def _start_meshcat():  # type: ignore[no-untyped-def]
+def _start_meshcat(host: str):  # type: ignore[no-untyped-def]
     from etg_drake.live import start_meshcat
 
-    meshcat = start_meshcat()
+    meshcat = start_meshcat(host)
     print(f"Meshcat is serving the live view at {meshcat.web_url()}", flush=True)
     return meshcat
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from etg_drake.live import LiveRecording, realtime_rate, serve_until_stopped
+    from etg_drake.live import LiveRecording, meshcat_host, realtime_rate, serve_until_stopped
     from etg_drake.scenario import load_scenario
     from etg_drake.simulate import StopRequest, run, stop_on_signals, terminal_progress, write_outputs
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
+    host = meshcat_host(args.meshcat_host, meshcat=args.meshcat)
     scenario = load_scenario(filename=args.scenario)
     _override_generator(scenario, args.generator)
     out = _prepare_out_dir(
         Path(args.out or f"out/{Path(args.scenario).stem}-{scenario.generator_name}"), args.overwrite
     )
-    meshcat = _start_meshcat() if args.meshcat else None
+    meshcat = _start_meshcat(host) if args.meshcat else None
     live = LiveRecording(meshcat) if meshcat is not None else None
     with stop_on_signals(StopRequest()) as stop:
         outcome = run(
@@ -111,13 +112,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from etg_drake.live import realtime_rate, serve_until_stopped
+    from etg_drake.live import meshcat_host, realtime_rate, serve_until_stopped
     from etg_drake.paper import run_paper, run_variants, summary_markdown, variants_table
     from etg_drake.simulate import StopRequest, stop_on_signals
 
     rate = realtime_rate(args.realtime_rate, meshcat=args.meshcat)
+    host = meshcat_host(args.meshcat_host, meshcat=args.meshcat)
     out = _prepare_out_dir(Path(args.out), args.overwrite)
-    meshcat = _start_meshcat() if args.meshcat else None
+    meshcat = _start_meshcat(host) if args.meshcat else None
     with stop_on_signals(StopRequest()) as stop:
         result = run_paper(out, meshcat=meshcat, stop=stop, realtime_rate=rate)
         for name in result.metrics:
