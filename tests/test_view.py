@@ -79,18 +79,22 @@ def test_the_default_pacing_is_real_time_with_meshcat_and_none_without() -> None
         (["--realtime-rate", "1"], ["--realtime-rate", "--meshcat"]),
         (["--meshcat", "--realtime-rate", "-1"], ["--realtime-rate", ">= 0"]),
         (["--meshcat", "--realtime-rate", "nan"], ["--realtime-rate", "finite"]),
+        (["--meshcat-host", "0.0.0.0"], ["--meshcat-host", "--meshcat"]),
+        (["--meshcat", "--meshcat-host", " "], ["--meshcat-host", "must name a host"]),
     ],
 )
-def test_bad_realtime_rates_exit_2(
+def test_bad_live_view_options_exit_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], words: list[str]
 ) -> None:
+    """--realtime-rate and --meshcat-host, on simulate and paper alike."""
     path = tmp_path / "s.yaml"
     path.write_text("duration: 0.05\n")
-    assert main(["simulate", str(path), "--out", str(tmp_path / "out"), *argv]) == 2
-    err = capsys.readouterr().err
-    for w in words:
-        assert w in err
-    assert not (tmp_path / "out").exists()
+    for command in (["simulate", str(path)], ["paper"]):
+        assert main([*command, "--out", str(tmp_path / "out"), *argv]) == 2
+        err = capsys.readouterr().err
+        for w in words:
+            assert w in err
+        assert not (tmp_path / "out").exists()
 
 
 def _read_until(stream: Any, needle: str, deadline: float, seen: list[str]) -> str:
@@ -295,26 +299,6 @@ def test_a_meshcat_host_beyond_loopback_is_warned_about(
         assert err.startswith(f"warning: Meshcat listens on {host}:") and "no authentication" in err, err
     assert hosts[2:] == ["0.0.0.0", "*", "192.168.1.5", "robot.lan"]
     assert live.meshcat_host(None, meshcat=True) == live.meshcat_host(None, meshcat=False) == "127.0.0.1"
-
-
-@pytest.mark.parametrize(
-    ("argv", "words"),
-    [
-        (["--meshcat-host", "0.0.0.0"], ["--meshcat-host", "--meshcat"]),
-        (["--meshcat", "--meshcat-host", " "], ["--meshcat-host", "must name a host"]),
-    ],
-)
-def test_bad_meshcat_hosts_exit_2(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], words: list[str]
-) -> None:
-    path = tmp_path / "s.yaml"
-    path.write_text("duration: 0.05\n")
-    for command in (["simulate", str(path)], ["paper"]):
-        assert main([*command, "--out", str(tmp_path / "out"), *argv]) == 2
-        err = capsys.readouterr().err
-        for w in words:
-            assert w in err
-        assert not (tmp_path / "out").exists()
 
 
 # ---------------------------------------------------------------- etg-drake diagram
