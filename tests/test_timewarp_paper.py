@@ -49,9 +49,10 @@ def test_the_run_is_run_variants_scenario(compare_run) -> None:  # type: ignore[
     from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
     from etg_drake.scenario import paper_scenario
 
-    ours = paper_scenario(EtgTimewarpConfig(), duration=12.0)
-    theirs = dataclasses.replace(paper_scenario("etg"), generator="etg_timewarp", duration=12.0)
-    assert ours == theirs
+    ours = paper_scenario(EtgTimewarpConfig(), duration=12.0)  # run_variant's, with no field changed
+    theirs = dataclasses.replace(paper_scenario("etg"), generator="etg_timewarp", duration=12.0)  # compare's
+    assert ours.generator_config == theirs.generator_config  # the bare name means the config's defaults
+    assert dataclasses.replace(ours, generator=theirs.generator) == theirs
 
 
 def test_the_docs_row_is_the_table_of_this_run(warp: dict[str, Any]) -> None:
