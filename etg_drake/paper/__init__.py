@@ -15,12 +15,13 @@ One piece per module, all re-exported here:
 * :mod:`~etg_drake.paper.tables` — the paper's figures, the summary, the elastic/welded comparison
   and the Markdown tables of ``summary.md``;
 * :mod:`~etg_drake.paper.comparison` — the paper against the runs, each claim with its verdict (on
-  the figures of :mod:`~etg_drake.metrics.claims`);
+  the figures of :mod:`~etg_drake.metrics.claims`), the verdicts by subject in ``verdicts_time``,
+  ``verdicts_controls``, ``verdicts_vibration``, and the words and bands they share in ``verdict_words``;
 * :mod:`~etg_drake.paper.replay` — ``replay.html``, both runs in one Meshcat recording;
 * :mod:`~etg_drake.paper.variants` — the paper's open readings (``etg-drake paper --variants``).
 """
 
-from etg_drake.paper.comparison import PAPER_TIME_BAND, comparison_rows, measured_claims, paper_comparison
+from etg_drake.paper.comparison import comparison_rows, measured_claims, paper_comparison
 from etg_drake.paper.experiment import RUNS, PaperResult, paper_scenarios, run_paper
 from etg_drake.paper.replay import ETG_OFFSET_Y, write_replay
 from etg_drake.paper.tables import (
@@ -37,6 +38,7 @@ from etg_drake.paper.tables import (
     summary_table,
 )
 from etg_drake.paper.variants import VARIANTS, Variant, run_variants, variants_table
+from etg_drake.paper.verdict_words import PAPER_TIME_BAND
 
 __all__ = [
     "ETG_OFFSET_Y",
