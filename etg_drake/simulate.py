@@ -8,7 +8,8 @@ then rename):
   duration and the tip did not;
 * ``interrupted`` — SIGINT/SIGTERM or the caller's :class:`StopRequest`;
 * ``diverged`` — the *physics* failed: the plant state became non-finite or beyond
-  :data:`STATE_LIMIT`, or the contact solver failed (:data:`SOLVER_FAILURES`);
+  :data:`~etg_drake.faults.STATE_LIMIT`, or the contact solver failed
+  (:data:`~etg_drake.faults.SOLVER_FAILURES`);
 * ``ill_conditioned`` — the configuration reached is singular for the generator: cond(E) above
   :data:`COND_LIMIT`, or its solve raised :class:`~etg_drake.errors.SingularConfigurationError`;
 * ``error`` — any other exception, which is a fault of the code (a block, the metrics), not of the
@@ -20,14 +21,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import signal
-import sys
 import time
 import traceback
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 import numpy as np
@@ -37,7 +34,9 @@ from pydrake.systems.analysis import Simulator
 
 from etg_drake.coordinates import CONTROL_NAMES, N_Q
 from etg_drake.diagram import LOGGED, SOURCES, BuiltDiagram, build_diagram
+from etg_drake.faults import SOLVER_FAILURES, STATE_LIMIT, TRACEBACK_FILE, classify_fault, plant_state_fault
 from etg_drake.scenario import Scenario
+from etg_drake.stopping import StopRequest, stop_on_signals, terminal_progress
 from etg_drake.systems._ports import as_drake, vector
 
 FloatArray = NDArray[np.float64]
@@ -48,17 +47,6 @@ CHUNK_S = 0.05
 """Simulated time between progress updates and fault checks."""
 COND_LIMIT = 1.0e10
 """cond(E) above which a run stops as ``ill_conditioned``."""
-STATE_LIMIT = 1.0e6
-"""|x| of the plant state (positions in m or rad, velocities per s) above which a run has ``diverged``."""
-SOLVER_FAILURES = (
-    "The SAP solver failed to converge",
-    "MultibodyPlant's discrete update solver failed to converge",
-)
-"""How Drake 1.51 reports a failed contact solve: ``Simulator.AdvanceTo`` raises a ``RuntimeError``
-(C++ ``std::runtime_error``) whose message starts with one of these (SAP, the plant's solver here;
-the other is the TAMSI one); the run has then ``diverged``."""
-TRACEBACK_FILE = "traceback.txt"
-"""Written beside ``metrics.json`` for a run that ended in ``error``."""
 
 
 @dataclasses.dataclass
@@ -77,34 +65,6 @@ class RunOutcome:
     simulator: Simulator
     traceback: str = ""
     """For ``error``: the exception's traceback (written to :data:`TRACEBACK_FILE`)."""
-
-
-class StopRequest:
-    """A flag set by SIGINT/SIGTERM (or by the caller) and read between simulation chunks."""
-
-    def __init__(self) -> None:
-        self.requested = False
-        self.signal_name = ""
-
-    def __call__(self, signum: int, frame: FrameType | None) -> None:
-        self.requested = True
-        self.signal_name = signal.Signals(signum).name
-
-
-@contextmanager
-def stop_on_signals(stop: StopRequest) -> Iterator[StopRequest]:
-    """Route SIGINT and SIGTERM to ``stop`` while the block runs (main thread only)."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield stop
-        return
-    old = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield stop
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
 
 
 def settled_plant_state(scenario: Scenario) -> FloatArray:
@@ -158,38 +118,6 @@ def collect_log(built: BuiltDiagram, context: Any) -> dict[str, np.ndarray]:
     out["eps_tau"] = np.asarray(ctrl.eps_tau, dtype=float)
     out["generator"] = np.asarray(built.scenario.generator_name)
     return out
-
-
-def plant_state_fault(x: FloatArray) -> str:
-    """Why the plant state ``x`` has diverged ("" if it has not): non-finite or beyond :data:`STATE_LIMIT`."""
-    if not np.all(np.isfinite(x)):
-        return "plant state non-finite"
-    if np.max(np.abs(x), initial=0.0) > STATE_LIMIT:
-        return f"plant state beyond {STATE_LIMIT:.0e}"
-    return ""
-
-
-def classify_fault(err: Exception, x: FloatArray, t: float) -> tuple[str, str]:
-    """The status and detail of a run in which ``err`` was raised at time ``t``, the plant state being ``x``.
-
-    In order: a singular configuration (:class:`~etg_drake.errors.SingularConfigurationError`)
-    is ``ill_conditioned``; a ``RuntimeError`` whose message starts as one of
-    :data:`SOLVER_FAILURES` (the contact solver gave up) is ``diverged``; so is any exception while
-    the plant state is non-finite or beyond :data:`STATE_LIMIT` (the physics went first, a block then
-    failed on it).  Any other exception — a bug in a block, a wrong port size, NaN torques from a
-    finite state — is ``error``: its detail names the exception, its traceback is the caller's to keep.
-    """
-    from etg_drake.errors import SingularConfigurationError
-
-    first_line = (str(err).strip().splitlines() or [""])[0]
-    if isinstance(err, SingularConfigurationError):
-        return "ill_conditioned", f"singular configuration at t = {t:.3f} s: {first_line}"
-    if isinstance(err, RuntimeError) and any(str(err).lstrip().startswith(m) for m in SOLVER_FAILURES):
-        return "diverged", f"contact solver failed at t = {t:.3f} s: {first_line}"
-    why = plant_state_fault(x)
-    if why:
-        return "diverged", f"{why} at t = {t:.3f} s ({type(err).__name__}: {first_line})"
-    return "error", f"{type(err).__name__} at t = {t:.3f} s: {first_line} (traceback in {TRACEBACK_FILE})"
 
 
 def _cond_e(built: BuiltDiagram, context: Any) -> float:
@@ -338,27 +266,6 @@ def write_outputs(outcome: RunOutcome, out_dir: Path, *, save_log: bool = True) 
     return metrics
 
 
-def terminal_progress(label: str) -> Callable[[float, float], None]:
-    """A one-line progress bar on stderr."""
-    start = time.perf_counter()
-    tty = sys.stderr.isatty()
-    last = [-1]
-
-    def show(t: float, total: float) -> None:
-        frac = t / total
-        tenth = int(frac * 10)
-        if not tty and tenth == last[0]:
-            return
-        last[0] = tenth
-        bar = "#" * int(frac * 30)
-        msg = f"{label} [{bar:<30}] {t:5.2f}/{total:.2f} s sim, {time.perf_counter() - start:5.1f} s wall"
-        print(("\r" + msg) if tty else msg, end="" if tty else "\n", file=sys.stderr, flush=True)
-        if tty and t >= total - 1e-9:
-            print(file=sys.stderr)
-
-    return show
-
-
 __all__ = [
     "COND_LIMIT",
     "SOLVER_FAILURES",
@@ -371,5 +278,6 @@ __all__ = [
     "run",
     "settled_plant_state",
     "stop_on_signals",
+    "terminal_progress",
     "write_outputs",
 ]
