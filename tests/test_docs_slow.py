@@ -103,10 +103,25 @@ def test_the_random_suite_tables_are_the_sweeps(
          "--out", str(tmp_path / "table")],
         capture_output=True, text=True, check=True,
     )  # fmt: skip
-    run = (tmp_path / "table" / "table.md").read_text()
+    check_random_suite((tmp_path / "table" / "table.md").read_text(), heading)
+
+
+def check_random_suite(run: str, heading: str) -> None:
+    """docs/timewarp.md's tables of the suite ``heading`` ("tuned", "validated") are ``run``'s (the
+    table ``benchmarks/random_suite.py --sweep`` writes), and the README's counts of runs over the
+    limits are the table's."""
     text = (DOCS / "timewarp.md").read_text()
     section = text.split(f"<!-- random suite, {heading} -->", 1)[1]
     for header in ("| generator | runs | reached", "| task | heading, rad"):
         _same_table(
             table_after(section, header), table_after(run, header), 0.02, f"docs/timewarp.md ({heading})"
         )
+    over = {
+        line.split("|")[1].strip(): int(line.split("|")[4])
+        for line in table_after(run, "| generator | runs | reached").splitlines()[2:]
+    }
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    if heading == "tuned":
+        assert over["etg_timewarp"] == 0 and f"the paper's ETG leaves them in {over['etg']}," in readme
+    else:
+        assert f"in {over['etg_timewarp']} against {over['etg']}" in readme
