@@ -3,7 +3,8 @@ copy, as the session tests do for the paper's and compare's tables.
 
 These are marked ``slow`` and left out of the default run (and CI's, which keeps to ~10 minutes);
 run them with ``python -m pytest -m slow`` (on a quiet 2-core machine the drift, mismatch and
-``--variants`` tests take about 2 minutes and each 60-run random suite about 6).  Each prints the command's table when it fails, to be copied into the docs.
+``--variants`` tests take about 2 minutes and each 60-run random suite about 6).  Each prints the
+command's table when it fails, to be copied into the docs.
 """
 
 from __future__ import annotations
