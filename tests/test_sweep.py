@@ -12,7 +12,6 @@ import math
 import os
 import signal
 import threading
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -22,11 +21,12 @@ import pytest
 
 pytest.importorskip("distributed")
 
+import sweep_gate
 from distributed import Client
 
 from etg_drake.cli import main
 from etg_drake.scenario import load_scenario
-from etg_drake.simulate import StopRequest, outcome_metrics, run
+from etg_drake.simulate import CHUNK_S, StopRequest, outcome_metrics, run
 from etg_drake.sweep import (
     SweepDirError,
     WarmUpPlugin,
@@ -151,27 +151,30 @@ def _uniform() -> Any:
 
 
 def test_a_worker_killed_mid_run_is_retried_and_the_sweep_completes(client: Client, tmp_path: Path) -> None:
+    """Every run is held after its first chunk (tests/sweep_gate.py) until the test releases it: the
+    worker killed is one that holds a run, so none of its runs had finished."""
     runs = expand_runs(
         load_sweep(data="base: {duration: 1.0}\naxes: [{field: generator, values: [tg, etg, tg]}]\n")
     )
-    pids = client.run(os.getpid)
+    gate = tmp_path / "gate"
+    gate.mkdir()
     out = tmp_path / "killed"
     result: dict[str, Any] = {}
     thread = threading.Thread(
         target=lambda: result.update(report=run_sweep(runs, out, client=client, show_progress=False))
     )
-    thread.start()
-    victim = None
-    deadline = time.time() + 120
-    while victim is None and time.time() < deadline:  # a worker holds a task: let it run a moment, kill it
-        busy = [addr for addr, keys in client.processing().items() if keys]
-        if busy:
-            time.sleep(1.0)
-            victim = pids[busy[0]]
-            os.kill(victim, signal.SIGKILL)
-        time.sleep(0.1)
-    thread.join(timeout=300)
-    assert victim is not None and not thread.is_alive()
+    client.run(sweep_gate.install, str(gate), 0)
+    try:
+        thread.start()
+        sweep_gate.wait_until(lambda: sweep_gate.held(gate), "a run to be held")
+        victim = sweep_gate.held(gate)[0]
+        os.kill(victim, signal.SIGKILL)
+        (gate / "release").touch()  # the other worker's run goes on; the restarted worker has no gate
+        thread.join(timeout=600)
+    finally:
+        (gate / "release").touch()
+        client.run(sweep_gate.uninstall)
+    assert not thread.is_alive()
     report = result["report"]
     assert report.n_done == 3 and report.n_failed == 0
     for r in runs:
@@ -181,26 +184,41 @@ def test_a_worker_killed_mid_run_is_retried_and_the_sweep_completes(client: Clie
 
 
 def test_an_interrupted_sweep_resumed_runs_only_what_is_missing(client: Client, tmp_path: Path) -> None:
+    """The first run to start runs through, the others are held after their first chunk until the
+    stop (tests/sweep_gate.py); the stop is asked for when the first result comes: one run complete."""
     spec = load_sweep(
         data="base: {duration: 0.3}\n"
         "axes: [{field: controller.eps_tau, grid: {start: 0.05, stop: 0.2, num: 4}}]\n"
     )
     runs = expand_runs(spec)
     out = tmp_path / "resumed"
+    gate = tmp_path / "gate"
+    gate.mkdir()
     stop = StopRequest()
 
     def stop_after_first(row: dict[str, Any]) -> None:
         stop.requested = True
 
-    first = run_sweep(runs, out, client=client, stop=stop, on_result=stop_after_first, show_progress=False)
-    # the runs already started when the stop came end as interrupted (and count as done here);
-    # what matters for --resume is that some, not all, are complete
-    assert first.interrupted and first.n_done >= 1
-    assert any(r["status"] == "interrupted" for r in first.rows) or first.n_done < len(runs)
+    client.run(sweep_gate.install, str(gate), 1)
+    try:
+        first = run_sweep(
+            runs, out, client=client, stop=stop, on_result=stop_after_first, show_progress=False
+        )
+    finally:
+        client.run(sweep_gate.uninstall)
+    # the runs already started when the stop came end as interrupted (and count as done here), the
+    # queued ones are dropped
+    assert first.interrupted
+    statuses = [r["status"] for r in first.rows]
+    assert statuses.count("not_reached") == 1 and set(statuses) <= {"not_reached", "interrupted"}, statuses
+    held_runs = [r for r in first.rows if r["status"] == "interrupted"]
+    assert len(held_runs) == len(sweep_gate.held(gate))  # each ran one chunk, then was held
+    for r in held_runs:
+        assert r["metrics"]["status_detail"].endswith(f"at t = {CHUNK_S:.3f} s"), r["metrics"]
     complete = [r.id for r in runs if run_is_complete(out / "runs" / r.id)]
-    assert 1 <= len(complete) < len(runs)
+    assert len(complete) == 1
     summary = json.loads((out / "summary.json").read_text())  # the tables were written for what finished
-    assert summary["n_runs"] == 4 and summary["statuses"].get("not_reached", 0) == len(complete)
+    assert summary["n_runs"] == 4 and summary["statuses"].get("not_reached", 0) == 1
     stamps = {i: (out / "runs" / i / "metrics.json").stat().st_mtime_ns for i in complete}
     with pytest.raises(SweepDirError, match="--resume"):
         run_sweep(runs, out, client=client, show_progress=False)
@@ -401,25 +419,32 @@ def test_ctrl_c_stops_the_sweep_command_cleanly_and_resume_finishes_it(
     path = tmp_path / "sweep.yaml"
     path.write_text("base: {duration: 0.5}\naxes: [{field: controller.eps_tau, values: [0.05, 0.1, 0.15]}]\n")
     out = tmp_path / "out"
+    gate = tmp_path / "gate"  # the first run runs through, the second is held after its first chunk
+    gate.mkdir()
     proc = subprocess.Popen(
         [sys.executable, "-m", "etg_drake.cli", "sweep", str(path), "--out", str(out), "--workers", "1"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        env={**os.environ, "PYTHONUNBUFFERED": "1", **sweep_gate.preload_env(gate)},
         start_new_session=True,
     )
-    deadline = time.time() + 180
-    while not (out / "runs" / "00000" / "metrics.json").exists() and time.time() < deadline:
-        time.sleep(0.2)
-    time.sleep(0.3)  # the worker is into its second run
-    os.killpg(proc.pid, signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=180)
+    try:
+        # one worker: the second run is held, so the first one has finished
+        sweep_gate.wait_until(lambda: sweep_gate.held(gate) or proc.poll() is not None, "the second run")
+        assert proc.poll() is None, proc.communicate()[1][-3000:]
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=600)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 1, stderr[-3000:]
     assert "--resume" in stderr and "Traceback" not in stderr
-    statuses = [_metrics(out, i)["status"] for i in ("00000", "00001") if (out / "runs" / i).exists()]
-    assert statuses[0] == "not_reached" and set(statuses[1:]) <= {"interrupted", "not_reached"}
-    assert not (out / "runs" / "00002" / "metrics.json").exists()
+    assert len(sweep_gate.held(gate)) == 1
+    assert _metrics(out, "00000")["status"] == "not_reached"
+    second = _metrics(out, "00001")
+    assert second["status"] == "interrupted" and second["status_detail"].endswith(f"at t = {CHUNK_S:.3f} s")
+    assert not (out / "runs" / "00002").exists()  # queued when the stop came: dropped
     assert "| 00002 | — | 0.1500 | missing |" in stdout  # the tables were written for what there is
     runs = expand_runs(load_sweep(filename=path))
     report = run_sweep(runs, out, client=client, resume=True, show_progress=False)
