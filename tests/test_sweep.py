@@ -19,7 +19,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-pytest.importorskip("distributed")
+if os.environ.get("CI", "").strip().lower() in ("1", "true", "yes"):
+    import distributed  # noqa: F401  (the `test` extra installs it: in CI, without it the module fails)
+else:
+    pytest.importorskip("distributed")
 
 import sweep_gate
 from distributed import Client
