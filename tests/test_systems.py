@@ -10,11 +10,13 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import DiagramBuilder
 
 from etg_drake.coordinates import N_Q, THETA
-from etg_drake.model import error, tg_acceleration, tg_directions
-from etg_drake.model.constraints import actuation_matrix, null_space_basis
+from etg_drake.model import tg_acceleration, tg_directions
+from etg_drake.model.constraints import actuation_matrix, null_space_basis, pfaffian
 from etg_drake.model.dynamic_model import control_projection, controls
 from etg_drake.model.dynamic_parameters import dynamic_parameters
+from etg_drake.model.kinematics import end_effector_position
 from etg_drake.model.trajectory_generator import error_terms, scaled_acceleration
+from etg_drake.model.transversality import transversality_direct
 from etg_drake.model.virtual_control import (
     growth_coefficient,
     recover,
@@ -72,13 +74,35 @@ def test_state_projection_maps_and_unwraps_heading() -> None:
     assert proj.GetOutputPort("state").Eval(ctx)[THETA] == pytest.approx(0.4)
 
 
-def test_error_block_equals_eq10() -> None:
+def _task_error(q: np.ndarray) -> np.ndarray:
+    """e_I(q) = [k(q) − p_f; T(q)] of Eq. (10) from k of Eq. (24) and Eq. (9) evaluated literally."""
+    return np.concatenate([end_effector_position(q, ROBOT) - TARGET, transversality_direct(q, ROBOT, CTRL)])
+
+
+def test_error_block_equals_eq10_and_the_right_hand_sides_of_eq12() -> None:
+    """The block against e = [k − p_f; T; A q̇] assembled here from the model's pure functions (not
+    through ErrorModel), and v₁, v₂ of Eq. (12) from their derivatives along q̇ by central differences:
+    ė_I = d/ds e_I(q + s q̇), v₁ = [d²/ds² e_I(q + s q̇); (d/ds A(q + s q̇)) q̇] at s = 0."""
     blk = ErrorBlock(TARGET, ROBOT, CTRL)
     ctx = blk.CreateDefaultContext()
     blk.GetInputPort("state").FixValue(ctx, np.concatenate([Q, QD]))
-    np.testing.assert_allclose(
-        blk.GetOutputPort("e").Eval(ctx), error(Q, QD, TARGET, ROBOT, CTRL), rtol=1e-14
-    )
+    e_ii = pfaffian(Q, ROBOT) @ QD
+    e = np.concatenate([_task_error(Q), e_ii])
+    np.testing.assert_allclose(blk.GetOutputPort("e").Eval(ctx), e, rtol=1e-12, atol=1e-12)
+
+    h1, h2 = 1e-6, 1e-4
+    e_rate = (_task_error(Q + h1 * QD) - _task_error(Q - h1 * QD)) / (2 * h1)
+    e_curv = (_task_error(Q + h2 * QD) - 2 * _task_error(Q) + _task_error(Q - h2 * QD)) / h2**2
+    a_rate = (pfaffian(Q + h1 * QD, ROBOT) - pfaffian(Q - h1 * QD, ROBOT)) / (2 * h1) @ QD
+    v1 = np.concatenate([e_curv, a_rate])
+    v_v = np.concatenate([CTRL.lambda_v * e_rate, np.zeros(3)])
+    v_p = np.concatenate([CTRL.lambda_p * e[:6], np.zeros(3)])
+    v_ii = np.concatenate([np.zeros(6), CTRL.lambda_ii * e_ii])
+    terms = blk.GetOutputPort("terms").Eval(ctx)
+    np.testing.assert_allclose(terms.error, e, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(terms.rhs[0], v1, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(terms.v2_parts, [v_v, v_p, v_ii], rtol=1e-7, atol=1e-8)
+    np.testing.assert_allclose(terms.rhs[1], v_v + v_p + v_ii, rtol=1e-7, atol=1e-8)
 
 
 def test_trajectory_generator_equals_eq12() -> None:
