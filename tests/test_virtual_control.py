@@ -84,24 +84,61 @@ def test_empty_intersection_falls_back_to_least_violation() -> None:
     assert worst_violation(vc.u, a, b, LO, HI) <= best + 1e-12
 
 
+DELTA = 1e-9
+"""A step in u past the end of Eq. (20)'s feasible set, far above the rounding of a u + b."""
+
+
+def _assert_eq20_choice(u: float, u_rec: float, a: np.ndarray, b: np.ndarray) -> None:
+    """u is feasible for Eq. (20), and it is u_rec whenever u_rec is feasible; otherwise it is the end
+    of the feasible set nearest u_rec (one step further towards u_rec is not feasible): the largest
+    feasible u not above u_rec, or the lowest one when u_rec lies below the set."""
+    assert worst_violation(u, a, b, LO, HI) <= 1e-12
+    if u != pytest.approx(u_rec, abs=1e-12):
+        assert worst_violation(u_rec, a, b, LO, HI) > 0, (u, u_rec)
+        towards = DELTA if u < u_rec else -DELTA
+        assert worst_violation(u + towards, a, b, LO, HI) > 0, (u, u_rec)
+
+
+def _assert_least_violating(u: float, a: np.ndarray, b: np.ndarray) -> None:
+    """No u of a grid over [0, 1] is feasible (the set is empty), and none violates less than u."""
+    least = min(worst_violation(g, a, b, LO, HI) for g in np.linspace(0, 1, 2001))
+    assert least > 0
+    assert worst_violation(u, a, b, LO, HI) <= least + 1e-9
+
+
 @pytest.mark.parametrize("seed", range(5))
-def test_random_a_b_keep_limited_controls_inside_margins_or_minimise_violation(seed: int) -> None:
+def test_random_a_b_give_the_eq20_choice_or_the_least_violation(seed: int) -> None:
+    """select_virtual_control and the VCC's compiled step, against Eq. (20) checked point by point
+    (u_rec of Eqs. 21–22 written out here)."""
+    from etg_drake.model.virtual_control import virtual_control_step
+
     rng = np.random.default_rng(seed)
+    idx = np.array([0, 1], dtype=np.int64)
+    rho_min, rho_max, dt = 0.5, 2.0, 0.01
+    kinds = {"u_rec": 0, "top": 0, "lowest": 0, "empty": 0}
     for _ in range(200):
         a = rng.normal(scale=1.0, size=2)
         b = rng.normal(scale=0.15, size=2)
-        u_rec = rng.uniform(0, 1)
+        e = rng.normal(scale=0.5, size=9)
+        u_prev = rng.uniform(0, 1)
+        rho = rho_max - (rho_max - rho_min) * math.exp(-float(np.linalg.norm(e[:3])))
+        u_rec = 1.0 - (1.0 - u_prev) * math.exp(-dt / rho)
         vc = select_virtual_control(a, b, LO, HI, u_rec)
+        ab = np.zeros(12)
+        ab[idx], ab[6 + idx] = a, b
+        u_step, found = virtual_control_step(ab, e, u_prev, idx, LO, HI, rho_min, rho_max, dt)
         assert 0.0 <= vc.u <= 1.0
+        assert found == vc.feasible
         if vc.feasible:
-            assert worst_violation(vc.u, a, b, LO, HI) <= 1e-12
-            assert vc.u <= u_rec + 1e-12 or worst_violation(u_rec, a, b, LO, HI) > 0
+            _assert_eq20_choice(vc.u, u_rec, a, b)
+            _assert_eq20_choice(u_step, u_rec, a, b)
+            near = vc.u == pytest.approx(u_rec, abs=1e-12)
+            kinds["u_rec" if near else "top" if vc.u < u_rec else "lowest"] += 1
         else:
-            grid = np.linspace(0, 1, 2001)
-            assert (
-                worst_violation(vc.u, a, b, LO, HI)
-                <= min(worst_violation(u, a, b, LO, HI) for u in grid) + 1e-9
-            )
+            _assert_least_violating(vc.u, a, b)
+            assert math.isnan(u_step)
+            kinds["empty"] += 1
+    assert all(kinds.values()), kinds  # every branch was exercised
 
 
 def test_least_violating_prefers_larger_u_on_ties() -> None:
