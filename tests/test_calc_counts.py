@@ -51,7 +51,7 @@ SCENARIOS: dict[str, Callable[[], Scenario]] = {
 def test_no_block_computes_more_than_once_per_step(name: str, counts: collections.Counter[str]) -> None:
     sc = SCENARIOS[name]()
     outcome = run(sc)
-    assert outcome.status in ("ok", "not_reached"), outcome.detail
+    assert outcome.status == "ok", outcome.detail  # the simulation went through (not_reached is the metrics')
     steps = round(DURATION / sc.controller.period)
     assert counts["DynamicModel._calc"] >= steps  # the counting sees the run
     # one call per step, at most two more at the ends: the initialization (or the run's priming) at

@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 
 from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
-from etg_drake.metrics import compute_metrics
 from etg_drake.params import ControllerParams
 from etg_drake.scenario import paper_scenario
-from etg_drake.simulate import RunOutcome, run
+from etg_drake.simulate import RunOutcome, outcome_metrics, run
 from etg_drake.systems._ports import as_drake
 
 V, W = 0.3, 0.7
@@ -37,7 +36,7 @@ def moving_run(generator: str, **time_warp: Any) -> tuple[RunOutcome, dict[str, 
     config = EtgTimewarpConfig(**time_warp) if generator == "etg_timewarp" else generator
     sc = paper_scenario(config, duration=0.6, controller=ControllerParams())
     outcome = run(sc, before_start=moving_start)
-    return outcome, compute_metrics(outcome.log, sc.robot, vcc_infeasible_steps=outcome.vcc_infeasible_steps)
+    return outcome, outcome_metrics(outcome)  # what `etg-drake simulate` writes, with its status
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +57,8 @@ def test_the_start_state_breaks_the_limits_through_its_velocity_terms_alone(
 
 def test_time_warp_brakes_with_no_excess(warp: tuple[RunOutcome, dict[str, Any]]) -> None:
     outcome, m = warp
-    assert outcome.status in ("ok", "not_reached")  # 0.6 s: the task is not done, the loop is sound
+    # 0.6 s: the task is not done (the metrics say not_reached), the loop is sound (no fault ended it)
+    assert m["status"] == outcome.status == "not_reached", outcome.detail
     assert m["tau_limit_excess"] == 0.0
     assert m["tau_margin_excess"] <= 1e-9
     assert m["vcc_infeasible_steps"] == 0

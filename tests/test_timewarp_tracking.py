@@ -14,7 +14,6 @@ import pytest
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.diagram import build_diagram
-from etg_drake.metrics import compute_metrics
 from etg_drake.model.time_warp import (
     N_DIRECTIONS,
     warp_coefficients_into,
@@ -25,7 +24,7 @@ from etg_drake.model.tracking import reference_step
 from etg_drake.model.trajectory_generator import ErrorModel
 from etg_drake.reference import OnlineReference
 from etg_drake.scenario import paper_scenario
-from etg_drake.simulate import RunOutcome, run
+from etg_drake.simulate import RunOutcome, outcome_metrics, run
 from etg_drake.systems._ports import as_drake
 from etg_drake.systems.rigid_model import RigidModelTerms
 from etg_drake.systems.time_warp import WarpFeedback, WarpScaling
@@ -160,8 +159,8 @@ def moving_start(built: Any, sim: Any) -> None:
 def moving_run(generator: str) -> dict[str, Any]:
     sc = paper_scenario(generator, duration=0.6)  # the experiment's controller
     outcome: RunOutcome = run(sc, before_start=moving_start)
-    m = compute_metrics(outcome.log, sc.robot, vcc_infeasible_steps=outcome.vcc_infeasible_steps)
-    m["status"], m["log"] = outcome.status, outcome.log
+    m = outcome_metrics(outcome)  # what `etg-drake simulate` writes: its status says whether it reached
+    m["log"] = outcome.log
     return m
 
 
@@ -172,7 +171,7 @@ def warp_moving() -> dict[str, Any]:
 
 def test_tracking_time_warp_brakes_a_moving_start_with_no_excess(warp_moving: dict[str, Any]) -> None:
     m = warp_moving
-    assert m["status"] in ("ok", "not_reached")  # 0.6 s: the task is not done, the loop is sound
+    assert m["status"] == "not_reached", m["status_detail"]  # 0.6 s: the task is not done, the loop is sound
     assert np.min(m["log"]["warp"][:50, 1]) < 0.0  # it brakes in the first steps
     assert m["tau_limit_excess"] == 0.0
     assert m["tau_margin_excess"] <= 1e-9
