@@ -1,8 +1,9 @@
 """etg_timewarp on the paper's scenario (12 s): the README's figures, within bands.
 
 On the elastic arm with the experiment's controller (the tracking loop), through the code path of
-``benchmarks/timewarp_paper.py``, which writes the README's table; the ``etg (paper)`` row's
-figures are the table's (its run is the paper command's ETG, checked by tests/test_paper.py).
+``benchmarks/timewarp_paper.py``, which writes the README's table.  The time warp is compared with
+the paper ETG of this session, ``etg-drake paper``'s ETG run (tests/conftest.py::paper_run): its
+figures are read from that run, and its README row is that run's table.
 """
 
 from __future__ import annotations
@@ -15,11 +16,9 @@ from typing import Any
 import numpy as np
 import pytest
 
+from etg_drake.paper import PaperResult
+
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "timewarp_paper.py"
-ETG_TASK_TIME_S = 7.553
-"""The paper ETG's task time (README, the ``etg (paper)`` row of the time-warp table)."""
-ETG_BAND = (0.0022, 0.0074, 0.0018)
-"""The paper ETG's 10–20 Hz band X / Y / Z, m/s² (the same row)."""
 
 
 def _bench() -> Any:
@@ -42,29 +41,40 @@ def warp(compare_run) -> dict[str, Any]:  # type: ignore[no-untyped-def]
     return m
 
 
-def test_the_run_is_run_variants_scenario(compare_run) -> None:  # type: ignore[no-untyped-def]
-    """compare's etg_timewarp scenario is the one run_variant builds (so the fixture is its run)."""
+@pytest.fixture(scope="module")
+def etg(paper_run: PaperResult) -> dict[str, Any]:
+    """The paper ETG's metrics: the ETG run of ``etg-drake paper`` in this session, on the same
+    scenario as ``run_variant("etg", {}, 12.0)`` (the ``etg (paper)`` row of the README's table)."""
+    return paper_run.metrics["etg"]
+
+
+def test_the_runs_are_run_variants_scenarios() -> None:
+    """paper's ETG and compare's etg_timewarp run the scenarios run_variant builds (compare names the
+    generator, run_variant gives its default config: the same generator)."""
     import dataclasses
 
     from etg_drake.generators.etg_timewarp import EtgTimewarpConfig
+    from etg_drake.paper import paper_scenarios
     from etg_drake.scenario import paper_scenario
 
+    assert paper_scenarios()["etg"] == paper_scenario("etg", duration=12.0)
     ours = paper_scenario(EtgTimewarpConfig(), duration=12.0)
     theirs = dataclasses.replace(paper_scenario("etg"), generator="etg_timewarp", duration=12.0)
-    assert ours == theirs
+    assert ours == dataclasses.replace(theirs, generator=theirs.generator_config)
 
 
-def test_the_readme_row_is_the_table_of_this_run(warp: dict[str, Any]) -> None:
-    row = _bench().table({"etg_timewarp": warp}).splitlines()[-1]
+def test_the_readme_rows_are_the_tables_of_these_runs(warp: dict[str, Any], etg: dict[str, Any]) -> None:
     readme = (BENCH.parents[1] / "README.md").read_text()
-    assert row in readme, row
+    for name, m in (("etg (paper)", etg), ("etg_timewarp", warp)):
+        row = _bench().table({name: m}).splitlines()[-1]
+        assert row in readme, row
 
 
-def test_limits_held_and_every_step_feasible(warp: dict[str, Any]) -> None:
+def test_limits_held_and_every_step_feasible(warp: dict[str, Any], etg: dict[str, Any]) -> None:
     assert warp["status"] == "ok"
     assert warp["tau_limit_excess"] == 0.0 and warp["tau_margin_excess"] <= 1e-9
     assert warp["vcc_infeasible_steps"] == 0
-    assert warp["u_initial"] == pytest.approx(0.078, abs=0.002)  # u = σ², as the ETG's u(0)
+    assert warp["u_initial"] == pytest.approx(etg["u_initial"], abs=0.002)  # u = σ², as the ETG's u(0)
 
 
 def test_the_tip_does_not_leave_the_ball_after_its_first_entry(warp: dict[str, Any]) -> None:
@@ -72,17 +82,18 @@ def test_the_tip_does_not_leave_the_ball_after_its_first_entry(warp: dict[str, A
     assert warp["max_error_after_first_reach_m"] < warp["tolerance_m"]
 
 
-def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any]) -> None:
+def test_task_time_within_ten_percent_of_the_paper_etg(warp: dict[str, Any], etg: dict[str, Any]) -> None:
+    assert etg["status"] == "ok"
     assert warp["task_time_s"] == pytest.approx(7.934, abs=0.1)  # README table
-    assert warp["task_time_s"] <= 1.1 * ETG_TASK_TIME_S
+    assert warp["task_time_s"] <= 1.1 * etg["task_time_s"]
 
 
-def test_vibration_no_worse_than_the_paper_etg(warp: dict[str, Any]) -> None:
-    """The 10–20 Hz band within 5 % of the paper ETG's on each axis (README table: 0.0022 / 0.0073 /
-    0.0018 against 0.0022 / 0.0074 / 0.0018), and the residual band (the second after the task
-    time) below 1 mm/s² (README: 0.00019 / 0.00001 / 0.00012 m/s²)."""
-    for ours, etg in zip(warp["tip_accel_band_10_20hz"], ETG_BAND, strict=True):
-        assert ours <= 1.05 * etg
+def test_vibration_no_worse_than_the_paper_etg(warp: dict[str, Any], etg: dict[str, Any]) -> None:
+    """The 10–20 Hz band no more than 5 % above the paper ETG's on each axis (README table: 0.0022 /
+    0.0073 / 0.0018 against 0.0022 / 0.0074 / 0.0018), and the residual band (the second after the
+    task time) below 1 mm/s² (README: 0.00019 / 0.00001 / 0.00012 m/s²)."""
+    for ours, theirs in zip(warp["tip_accel_band_10_20hz"], etg["tip_accel_band_10_20hz"], strict=True):
+        assert ours <= 1.05 * theirs
     assert max(warp["residual_band_accel_rms"]) < 1e-3
 
 
