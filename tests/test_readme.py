@@ -42,39 +42,24 @@ def table_lines(block: str) -> list[str]:
     return [line for line in block.splitlines() if line.startswith("|")]
 
 
+def _marked(page: str, begin: str, end: str) -> str:
+    """The text of ``page`` between its markers ``<!-- begin -->`` and ``<!-- end of end -->``."""
+    return between((ROOT / page).read_text(), f"<!-- {begin} -->", f"<!-- end of {end} -->", page)
+
+
 def test_the_readme_results_table_is_docs_papers_first_table() -> None:
     """Copied, never retyped: the README's results table is, line for line, the first table of the
     ``summary.md`` copied into docs/paper.md (tests/test_paper_full.py checks both against a run)."""
-    readme = between(
-        (ROOT / "README.md").read_text(),
-        "<!-- etg-drake paper: summary.md, first table -->",
-        "<!-- end of summary.md, first table -->",
-        "README.md",
-    )
-    docs = between(
-        (ROOT / "docs" / "paper.md").read_text(),
-        "<!-- etg-drake paper: summary.md -->",
-        "<!-- end of summary.md -->",
-        "docs/paper.md",
-    )
+    readme = _marked("README.md", "etg-drake paper: summary.md, first table", "summary.md, first table")
+    docs = _marked("docs/paper.md", "etg-drake paper: summary.md", "summary.md")
     assert readme.strip() == docs.strip().split("\n\n", 1)[0]
 
 
 def test_the_readme_comparison_rows_are_docs_compares() -> None:
     """Copied, never retyped: the README's comparison rows (and header) are lines of the ``compare.md``
     table copied into docs/compare.md (tests/test_compare.py checks both against a run)."""
-    readme = between(
-        (ROOT / "README.md").read_text(),
-        "<!-- etg-drake compare: compare.md, some rows -->",
-        "<!-- end of compare.md, some rows -->",
-        "README.md",
-    )
-    docs = between(
-        (ROOT / "docs" / "compare.md").read_text(),
-        "<!-- etg-drake compare: compare.md -->",
-        "<!-- end of compare.md -->",
-        "docs/compare.md",
-    )
+    readme = _marked("README.md", "etg-drake compare: compare.md, some rows", "compare.md, some rows")
+    docs = _marked("docs/compare.md", "etg-drake compare: compare.md", "compare.md")
     mine, theirs = table_lines(readme), table_lines(docs)
     assert mine[:2] == theirs[:2], "the same header"
     assert len(mine) > 2 and all(line in theirs[2:] for line in mine[2:]), "rows of docs/compare.md"
