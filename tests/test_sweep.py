@@ -482,3 +482,27 @@ def test_without_the_extra_the_command_names_it(
     monkeypatch.setitem(sys.modules, "distributed", None)  # `import distributed` now raises ImportError
     assert main(["sweep", "--random", "1", "--out", str(tmp_path / "o")]) == 2
     assert "pip install 'etg-drake[sweep]'" in capsys.readouterr().err
+
+
+def test_the_sweep_command_exits_3_when_a_run_ended_in_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A run that ended in ``error`` (a fault in the code) makes the command's exit status 3, naming
+    the run; other endings of the runs (not reached, diverged) leave it 0."""
+    import etg_drake.sweep as sweep_pkg
+    from etg_drake.sweep import SweepReport
+
+    def fake_run_sweep(runs: Any, out: Path, **kwargs: Any) -> SweepReport:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "summary.md").write_text("summary\n")
+        rows = [{"id": r.id, "status": s} for r, s in zip(runs, statuses, strict=False)]
+        return SweepReport(out, len(runs), 0, len(runs), 0, False, 0.0, "", rows)
+
+    monkeypatch.setattr(sweep_pkg, "run_sweep", fake_run_sweep)
+    sweep_file = tmp_path / "s.yaml"
+    sweep_file.write_text("base: {duration: 0.1}\naxes:\n  - field: generator\n    values: [tg, etg]\n")
+    statuses = ["not_reached", "diverged"]
+    assert main(["sweep", str(sweep_file), "--out", str(tmp_path / "a")]) == 0
+    statuses = ["not_reached", "error"]
+    assert main(["sweep", str(sweep_file), "--out", str(tmp_path / "b")]) == 3
+    assert "1 runs ended in error" in capsys.readouterr().err

@@ -125,6 +125,11 @@ def build_parser() -> argparse.ArgumentParser:
             "--save-logs) as runs finish, then results.csv, summary.md/summary.json and figures into --out. "
             "Ctrl-C stops cleanly; --resume runs only what is missing. Needs the 'sweep' extra."
         ),
+        epilog=(
+            "Exit status: 0 when the sweep completed, whatever its runs' own endings (they are in the "
+            "summary); 1 when it was interrupted; 2 for bad input; 3 when a run ended in error, a fault in "
+            "etg-drake's own code (its traceback in runs/<id>/traceback.txt; --resume runs it again)."
+        ),
     )
     sweep.add_argument(
         "sweep", metavar="SWEEP.yaml", nargs="?", help="the sweep file (examples/sweeps/*.yaml)"

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from etg_drake.cli.common import (
+    EXIT_ERROR,
     _BadInput,
     _check_writable,
     _exit_status,
@@ -125,6 +126,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if report.interrupted:
         print(f"interrupted: finish with  etg-drake sweep ... --out {out} --resume", file=sys.stderr)
         return 1
+    faulty = sorted(str(r.get("id", "")) for r in report.rows if r.get("status") == "error")
+    if faulty:  # a fault in etg-drake's own code, not an outcome of a run: say so in the exit status
+        print(
+            f"{len(faulty)} runs ended in error (their traceback.txt under {out / 'runs'}): "
+            f"{', '.join(faulty[:10])}{' …' if len(faulty) > 10 else ''}; --resume runs them again",
+            file=sys.stderr,
+        )
+        return EXIT_ERROR
     return 0
 
 
