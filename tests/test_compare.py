@@ -214,3 +214,21 @@ def test_missing_extra_exits_2_naming_it(
     monkeypatch.setitem(sys.modules, "toppra", None)  # import toppra now raises ImportError
     assert main(["compare", "--out", str(tmp_path / "c")]) == 2
     assert "etg-drake[compare]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("statuses", "code"), [(["ok", "ok"], 0), (["ok", "not_reached"], 1), (["ok", "error"], 3)]
+)
+def test_the_compare_command_exit_status_follows_its_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, statuses: list[str], code: int
+) -> None:
+    """0 when every run did its task, 1 when one did not, 3 when one ended in error (a fault of the code)."""
+    import etg_drake.compare.experiment as experiment
+
+    def fake(scenario: object, out: Path, **kwargs: object) -> experiment.CompareResult:
+        rows = [{"generator": g, "status": s} for g, s in zip(("tg", "etg"), statuses, strict=True)]
+        return experiment.CompareResult(rows, {}, [], "ok" if set(statuses) == {"ok"} else "failed")
+
+    monkeypatch.setattr(experiment, "run_compare", fake)
+    monkeypatch.setattr("etg_drake.compare.rows.table", lambda rows: "")
+    assert main(["compare", "--only", "tg,etg", "--modes", "13.44:0.1", "--out", str(tmp_path / "c")]) == code

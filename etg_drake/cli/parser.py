@@ -206,6 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
             "etg_timewarp as simulate does, and write compare.json, compare.md, pareto.png, "
             "time_series.png and replay.html. Needs the compare extra: pip install 'etg-drake[compare]'."
         ),
+        epilog=EXIT_STATUSES,
     )
     compare.add_argument(
         "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file (default: the paper's)"

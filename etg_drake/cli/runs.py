@@ -210,7 +210,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     print(table(result.rows))
     parts = ", ".join(f"{k} {v:.1f} s" for k, v in result.timings_s.items())
     print(f"\nwrote {len(result.files)} files into {out}; {parts}")
-    return 0 if result.status == "ok" else 1
+    return _exit_status(str(r.get("status")) for r in result.rows)
 
 
 def _summary_line(m: dict[str, Any], label: str | None = None) -> str:
