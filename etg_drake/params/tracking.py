@@ -39,9 +39,8 @@ class TrackingParams:
     arm_integral_time_s: float = 0.5
     """T_I of the arm joints, s (removes the steady offset of an unmodelled gravity torque); 0 = off."""
     velocity_filter_s: float = 0.01
-    """Time constant of the first-order low-pass on the velocity error, s; 0 = unfiltered.  The
-    arm joints react on the light mount bodies of the compliant arm mount, so an unfiltered
-    velocity gain excites them at the controller's 1 kHz (docs/controller.md)."""
+    """Time constant of the first-order low-pass on the velocity error w, s; 0 = unfiltered (the
+    velocity gain then acts on the step-to-step velocity error at the controller's 1 kHz)."""
 
     def validate(self, prefix: str = "controller.tracking", period: float = 1.0e-3) -> None:
         # ω h below 0.5 keeps the discrete loop (one period of delay) close to the continuous design
