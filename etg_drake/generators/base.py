@@ -103,6 +103,11 @@ class GeneratorInputs:
     output shift the generator's directions by N ν̈_fb, its ``nu_ddot`` is the feedback itself."""
 
 
+def no_infeasible_steps(context: Context) -> int:
+    """The count of a loop that has no limits to miss (a TG's, an offline trajectory's): 0."""
+    return 0
+
+
 @dataclasses.dataclass(frozen=True)
 class GeneratorOutputs:
     """What a generator hands back to the loop."""
@@ -117,7 +122,7 @@ class GeneratorOutputs:
     """Signals for the loggers by log name (``error``: e of Eq. 10; ``warp`` for the time warp)."""
     reference: tuple[OutputPort, OutputPort] | None = None
     """With a reference model: the (directions, u) it integrates by Eq. (17); None on the robot."""
-    infeasible_steps: Callable[[Context], int] = lambda context: 0
+    infeasible_steps: Callable[[Context], int] = no_infeasible_steps
     """The run's count of steps whose limits could not all be met (read from the root context)."""
 
 
@@ -137,5 +142,6 @@ __all__ = [
     "GeneratorInputs",
     "GeneratorOutputs",
     "LoopBuilder",
+    "no_infeasible_steps",
     "state_count",
 ]
