@@ -17,7 +17,7 @@ from pydrake.systems.primitives import (
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.diagram.seam import LoopBlocks, Seam, add_reference
-from etg_drake.generators.base import LoopBuilder, no_infeasible_steps
+from etg_drake.generators.base import LoopBuilder
 from etg_drake.plant.elastic_log import ElasticSignals
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.plant.youbot import YoubotPlant, add_tau_input, add_youbot_plant
@@ -156,7 +156,6 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         add_meshcat_visualizer(builder, plant_box.GetOutputPort("query"), meshcat)
     diagram = builder.Build()
     diagram.set_name(f"etg_drake_{scenario.generator_name}")
-    infeasible = seam.generator.infeasible_steps if seam.generator is not None else no_infeasible_steps
     return BuiltDiagram(
         diagram,
         scenario,
@@ -164,7 +163,7 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
         seam.blocks,
         loggers,
         rigid,
-        infeasible,
+        seam.infeasible_steps,
         derived,
         seam.generator_state,
         loop.holds,

@@ -11,13 +11,14 @@ generator returns: DM's q̈, the reference model's input.  The picture of each v
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from pydrake.systems.framework import OutputPort
+from pydrake.systems.framework import Context, OutputPort
 
 from etg_drake import generators
-from etg_drake.generators.base import GeneratorInputs, GeneratorOutputs, LoopBuilder
+from etg_drake.generators.base import GeneratorInputs, GeneratorOutputs, LoopBuilder, no_infeasible_steps
 from etg_drake.generators.paper_blocks import add_constant_u, add_scaling, shift_by_tracking
 from etg_drake.reference import OnlineReference, ReferenceSource, StateFeedback, TrajectoryReference
 from etg_drake.scenario import Scenario
@@ -77,7 +78,8 @@ class SeamOutputs:
     """The signals the variant adds to the loggers (error, warp, reference, feedback), by log name."""
     generator_state: OutputPort | None = None
     """See ``BuiltDiagram.generator_state``."""
-    generator: GeneratorOutputs | None = None
+    infeasible_steps: Callable[[Context], int] = no_infeasible_steps
+    """See ``BuiltDiagram.infeasible_steps`` (the generator's count; 0 without a generator)."""
 
 
 def _add_generator(seam: Seam, inputs: GeneratorInputs) -> GeneratorOutputs:
@@ -114,7 +116,8 @@ def _close_on_robot(source: StateFeedback, seam: Seam) -> SeamOutputs:
     """The paper's loop: the generator on the robot's state (Figs. 1–2)."""
     robot_state = seam.projection.GetOutputPort("state")
     gen = _add_generator(seam, GeneratorInputs(robot_state, True, seam.dynamics.GetOutputPort("dynamics")))
-    return SeamOutputs(gen.u, _blocks(seam, generator=gen.blocks), dict(gen.logged), seam.state_held, gen)
+    blocks = _blocks(seam, generator=gen.blocks)
+    return SeamOutputs(gen.u, blocks, dict(gen.logged), seam.state_held, gen.infeasible_steps)
 
 
 def _track_reference_model(source: OnlineReference, seam: Seam) -> SeamOutputs:
@@ -132,7 +135,7 @@ def _track_reference_model(source: OnlineReference, seam: Seam) -> SeamOutputs:
     seam.loop.connect(u, ref, "u")
     logged = {**gen.logged, **_tracking_logs(seam, x_r, track)}
     blocks = _blocks(seam, reference_model=ref, joint_tracking=track, generator=gen.blocks)
-    return SeamOutputs(gen.u, blocks, logged, x_r, gen)
+    return SeamOutputs(gen.u, blocks, logged, x_r, gen.infeasible_steps)
 
 
 def _track_trajectory(source: TrajectoryReference, seam: Seam) -> SeamOutputs:
