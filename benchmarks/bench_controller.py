@@ -5,8 +5,9 @@
 Each update moves the plant state a little (so that every cached port value
 is invalid) and evaluates the DM's τ output, which pulls the whole chain of
 Fig. 2.  Prints the median over batches, the cost of the state change alone,
-and the difference (budget 150 µs, for the paper's loop and for ``etg_timewarp`` on both loops, whose
-look-ahead update, a discrete event outside the τ chain, is timed on its own line).  The ``+ tracking``
+and the difference (budget 150 µs, for the paper's loop and for ``etg_timewarp`` and ``etg_fast`` on
+both loops, whose look-ahead and stopping-bound updates, discrete events outside the τ chain, are
+timed on their own lines).  The ``+ tracking``
 lines are the same with ``controller.tracking`` on (not in the paper; the
 reference model's state is moved too, so the generator on it recomputes).
 """
@@ -85,6 +86,46 @@ def measure_lookahead(updates: int, batches: int) -> float:
     return statistics.median(batch() for _ in range(batches))
 
 
+def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
+    """Median µs of one update of etg_fast's stopping bound, through its forced discrete update, in its
+    three kinds: a step of the horizon (one predicted point: e's terms, the warp directions, M and c,
+    the point's terms), the step that completes it (and the braking curve over it), and a whole
+    horizon at once (the start, after a pause or a goal move)."""
+    built = build_diagram(paper_scenario("etg_fast"))
+    ctx = built.diagram.CreateDefaultContext()
+    bound = built.blocks.generator.stopping_bound
+    bctx = bound.GetMyMutableContextFromRoot(ctx)
+    qd = np.zeros(9)
+    qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
+    x = np.concatenate([built.scenario.q0_array, qd])
+    bound.GetInputPort("state").FixValue(bctx, x)
+    bound.GetInputPort("warp").FixValue(bctx, np.array([0.5, 0.0, 2.0]))
+    bound.GetInputPort("paused").FixValue(bctx, np.array([1.0, 0.0]))
+    out = bound.AllocateDiscreteVariables()
+    n = built.scenario.generator_config.horizon_steps  # type: ignore[attr-defined]
+    s0 = bctx.get_discrete_state(0).CopyToVector()
+    s0[:9], s0[9:18] = x[:9], x[9:] / 0.5  # a horizon under way from x at σ = 0.5
+
+    def batch(k: float, started: float, count: int) -> float:
+        s = s0.copy()
+        s[18], s[21] = k, started
+        t0 = time.perf_counter()
+        for _ in range(count):
+            bctx.get_mutable_discrete_state(0).SetFromVector(s)
+            bound.CalcForcedDiscreteVariableUpdate(bctx, out)
+        return (time.perf_counter() - t0) / count * 1e6
+
+    out_us = {}
+    for name, k, started, count in (
+        ("step", 5.0, 1.0, updates),
+        ("completing", n - 1.0, 1.0, updates),
+        ("at once", 0.0, 0.0, max(updates // 100, 3)),
+    ):
+        batch(k, started, count)
+        out_us[name] = statistics.median(batch(k, started, count) for _ in range(batches))
+    return out_us
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--updates", type=int, default=2000, help="updates per timed batch")
@@ -117,14 +158,19 @@ def main() -> None:
         ("tg", False),
         ("etg", True),
         ("etg_timewarp", True),
+        ("etg_fast", False),
+        ("etg_fast", True),
         ("tg", True),
     )
     for generator, tracking in cases:
         full, setting = measure(generator, args.updates, args.batches, tracking)
         label = f"{generator} + tracking" if tracking else generator
-        budget = "not budgeted" if tracking and generator != "etg_timewarp" else "budget 150 us"
+        budgeted = not tracking or generator in ("etg_timewarp", "etg_fast")
+        budget = "budget 150 us" if budgeted else "not budgeted"
         if generator == "etg_timewarp":
             budget += "; without its look-ahead, timed next"
+        if generator == "etg_fast":
+            budget += "; without its stopping bound, timed next"
         print(
             f"{label}: full controller update {full - setting:7.1f} us "
             f"(with state change {full:7.1f} us; state change alone {setting:5.1f} us; {budget})"
@@ -133,6 +179,12 @@ def main() -> None:
             look = measure_lookahead(args.updates // 4, args.batches)
             print(
                 f"etg_timewarp look-ahead (on x_r): one update (one predicted step per period) {look:7.1f} us"
+            )
+        if generator == "etg_fast" and tracking:
+            sb = measure_stopping_bound(args.updates // 4, args.batches)
+            print(
+                f"etg_fast stopping bound (on x_r): a step of its horizon {sb['step']:7.1f} us, the step that "
+                f"completes it {sb['completing']:7.1f} us, a whole horizon at once {sb['at once']:9.1f} us"
             )
     print(f"reference loop: {before:.1f} ns/iteration before, {reference_ns():.1f} after (machine speed)")
 

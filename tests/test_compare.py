@@ -92,6 +92,22 @@ def test_the_readme_figures(compared) -> None:  # type: ignore[no-untyped-def]
         assert rows["etg"]["tau_rate_peak"] < rows[name]["tau_rate_peak"], name
 
 
+def test_etg_fast_on_the_paper_task(compared) -> None:  # type: ignore[no-untyped-def]
+    """etg_fast on the paper's task (docs/etg_fast.md): within 10 % of the tracked time-optimal task
+    time, inside the limits with every step feasible, no more residual vibration than the EI-shaped
+    plan, no more 10–20 Hz band on Y and Z than the paper's ETG, and the tip does not leave the ball
+    after its first entry."""
+    out, _, rows = compared
+    fast, to = rows["etg_fast"], rows["time_optimal"]
+    assert fast["task_time_s"] <= 1.10 * to["task_time_s"]
+    assert fast["tau_limit_excess"] == 0.0 and fast["vcc_infeasible_steps"] == 0
+    assert fast["residual_vibration"] <= rows["shaped_ei"]["residual_vibration"]
+    for axis in (1, 2):
+        assert fast["tip_accel_band_10_20hz"][axis] <= rows["etg"]["tip_accel_band_10_20hz"][axis]
+    metrics = json.loads((out / "etg_fast" / "metrics.json").read_text())
+    assert metrics["task_time_first_reach_s"] == metrics["task_time_s"]
+
+
 BEGIN, END = "<!-- etg-drake compare: compare.md -->", "<!-- end of compare.md -->"
 """Around the whole ``compare.md`` table in docs/compare.md."""
 EXCERPT_BEGIN = "<!-- etg-drake compare: compare.md, some rows -->"

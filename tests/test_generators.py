@@ -75,7 +75,7 @@ def toy() -> Iterator[generators.GeneratorSpec]:
 
 
 def test_the_registry_lists_every_generator_once_with_its_kind() -> None:
-    assert generators.names("online") == ("tg", "etg", "etg_timewarp")
+    assert generators.names("online") == ("tg", "etg", "etg_timewarp", "etg_fast")
     assert set(generators.names("offline")) == {
         "time_optimal",
         "jerk_limited",
@@ -115,7 +115,7 @@ def test_the_command_line_help_lists_the_registry_without_loading_drake() -> Non
         check=True,
         cwd=ROOT,
     )
-    assert "tg,etg,etg_timewarp" in proc.stdout.replace(" ", "").replace("\n", "")
+    assert "tg,etg,etg_timewarp,etg_fast" in proc.stdout.replace(" ", "").replace("\n", "")
     assert not re.search(r"\bpydrake\b", proc.stderr), "--help imported pydrake"
 
 
@@ -131,7 +131,7 @@ def test_no_module_outside_the_registry_dispatches_on_a_generator_name() -> None
     assert hits == []
 
 
-@pytest.mark.parametrize("generator", ["tg", "etg", "etg_timewarp"])
+@pytest.mark.parametrize("generator", ["tg", "etg", "etg_timewarp", "etg_fast"])
 @pytest.mark.parametrize("tracking", [False, True])
 def test_every_block_has_one_name_in_the_diagram_and_in_the_typed_blocks(
     generator: str, tracking: bool

@@ -16,7 +16,10 @@ integrates.
 
 # No `from __future__ import annotations`: yaml_load_typed reads Config's field types at run time.
 import dataclasses
-from typing import ClassVar
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+from pydrake.systems.framework import OutputPort
 
 from etg_drake.coordinates import N_Q
 from etg_drake.errors import ConfigError
@@ -127,25 +130,45 @@ class WarpBlocks:
 
 def add(config: EtgTimewarpConfig, loop: LoopBuilder, inputs: GeneratorInputs) -> GeneratorOutputs:
     """The time warp's blocks on ``inputs.state``; DM's q̈ is ``warp_scaling``'s."""
-    paper, tracking = config.paper_damping, inputs.tracking is not None
+    look = LookAhead(loop.robot, loop.controller, config, loop.rigid, loop.fixed_target())
+    vcc = WarpControl(loop.controller, config)
+    return add_warp(loop, inputs, config.paper_damping, vcc, ("look_ahead", look), WarpBlocks)
+
+
+def add_warp(
+    loop: LoopBuilder,
+    inputs: GeneratorInputs,
+    paper: bool,
+    vcc: Any,
+    bound: tuple[str, Any],
+    blocks_type: type,
+    connect_parts: Callable[[list[OutputPort]], None] | None = None,
+) -> GeneratorOutputs:
+    """The time warp's blocks around ``vcc`` (``warp_control``: inputs ``coef``, ``bound``, ``last``
+    and, if it has one, ``e``; its ``control`` output starts with the parts of :data:`CONTROL_SPLIT`)
+    and the block ``bound`` = (name, system) that bounds its speed (inputs ``state``, ``warp`` and,
+    without a fixed target, ``target``; output ``bound``), collected as ``blocks_type``:
+    ``etg_timewarp``'s (with its look-ahead) and ``etg_fast``'s (with its stopping bound).
+    ``connect_parts`` is handed the parts of ``control`` (a generator's own wiring of its memory)."""
+    tracking = inputs.tracking is not None
     gen = loop.add("warp_directions", WarpDirections(loop.robot, loop.controller, loop.fixed_target()))
     dp = loop.add("warp_parameters", WarpParameters(paper))
-    vcc = loop.add("warp_control", WarpControl(loop.controller, config))
-    look = loop.add(
-        "look_ahead", LookAhead(loop.robot, loop.controller, config, loop.rigid, loop.fixed_target())
-    )
+    loop.add("warp_control", vcc)
+    look = loop.add(*bound)
     ts = loop.add("warp_scaling", WarpScaling(paper, reference=tracking))
     loop.connect(inputs.state, gen, "state")
     raw, e = loop.split("warp_directions_split", gen.GetOutputPort("generated"), [N_DIRECTIONS, N_Q])
     directions = shift_by_tracking(loop, inputs, raw)
     control = vcc.GetOutputPort("control")
     memory = loop.memory("warp_control_memory", control, vcc.initial_state())
-    warp, u, _ = loop.split("warp_control_split", control, CONTROL_SPLIT)
+    parts = loop.split("warp_control_split", control, vcc.SPLIT)
+    warp, u = parts[0], parts[1]
+    if connect_parts is not None:
+        connect_parts(parts)
     for src, dst, port in (
         (directions, dp, "directions"),
         (inputs.dynamics, dp, "dynamics"),
         (dp.GetOutputPort("coef"), vcc, "coef"),
-        (e, vcc, "e"),
         (look.GetOutputPort("bound"), vcc, "bound"),
         (memory, vcc, "last"),
         (warp, look, "warp"),
@@ -153,13 +176,16 @@ def add(config: EtgTimewarpConfig, loop: LoopBuilder, inputs: GeneratorInputs) -
         (warp, ts, "warp"),
     ):
         loop.connect(src, dst, port)
-    for dst in (dp, look, ts):
-        loop.connect(inputs.state, dst, "state")
+    if vcc.HasInputPort("e"):
+        loop.connect(e, vcc, "e")
+    for dst in (dp, look, ts, vcc):
+        if dst.HasInputPort("state"):
+            loop.connect(inputs.state, dst, "state")
     for dst in (gen, look):
         loop.connect_target(dst)
     logged = {"error": logged_error(loop, inputs, e), "warp": loop.hold("warp_hold", warp)}
     infeasible = state_count(memory, CONTROL_SPLIT[0] + CONTROL_SPLIT[1])
-    blocks = loop.collect(WarpBlocks)
+    blocks: Any = loop.collect(blocks_type)
     if not tracking:
         return GeneratorOutputs(u, ts.GetOutputPort("qddot"), blocks, logged, infeasible_steps=infeasible)
     loop.connect(raw, ts, "reference_directions")

@@ -5,11 +5,49 @@ predicted trajectory and the braking rate that meets it (block:
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
+from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.model.time_warp import (
+    N_COEF_ROWS,
+    N_DIRECTIONS,
+    warp_coefficients_into,
+    warp_directions_and_error_into,
+    warped_acceleration_into,
+)
+from etg_drake.model.tracking import reference_step
+
+if TYPE_CHECKING:
+    from etg_drake.model.error_block import ErrorTermsEvaluator
+    from etg_drake.plant.rigid_model import RigidModel
+
 FloatArray = NDArray[np.float64]
+
+
+def predicted_step(
+    model: ErrorTermsEvaluator,
+    rigid: RigidModel,
+    x_p: FloatArray,
+    sigma: float,
+    step: float,
+    paper_damping: bool,
+    target: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """One step of the generator's own predicted trajectory from x_p = [q; q̇] at the warp speed σ (β = 0)
+    towards ``target`` (the model's when None): (the next x_p by the reference model's semi-implicit
+    Euler step, (TW-18)'s coefficients [g; a_V; a_P; b] at x_p, P c at x_p)."""
+    q, qdot = x_p[:N_Q], x_p[N_Q:]
+    d = np.empty(N_DIRECTIONS)
+    warp_directions_and_error_into(model, x_p, d, np.empty(N_Q), target)
+    _, _, _, pm, pc = rigid.controller_terms(q, qdot)
+    coef = np.empty(N_COEF_ROWS * N_CONTROLS)
+    warp_coefficients_into(pm, pc, d, qdot, paper_damping, coef)
+    qddot = np.empty(N_Q)
+    warped_acceleration_into(d, qdot, sigma, 0.0, paper_damping, qddot)
+    return reference_step(x_p, qddot, step), coef, pc
 
 
 def speed_bound(b: FloatArray, lo: FloatArray, hi: FloatArray, fraction: float) -> float:

@@ -53,6 +53,16 @@ def add_wheel_friction_into(
         c[i] += _rim_coulomb(qdot[i], r, mu_c, v_s, 1.0) + _rim_viscous(qdot[i], r, mu_v, 1.0)
 
 
+@kernel
+def coulomb_driven_into(qdot: FloatArray, r: float, mu_c: float, v_s: float, out: FloatArray) -> None:
+    """The Coulomb part :func:`rim_coulomb` of the wheel friction per driven coordinate (φ₁, φ₂, then the
+    arm's four: 0) for the paper-order velocities ``qdot``, into ``out``.  Compiled by numba."""
+    for j in range(out.shape[0]):
+        out[j] = 0.0
+    out[0] = _rim_coulomb(qdot[PHI1], r, mu_c, v_s, 1.0)
+    out[1] = _rim_coulomb(qdot[PHI2], r, mu_c, v_s, 1.0)
+
+
 def coulomb_torque(phidot: FloatArray, robot: RobotParams, v_s: float, scale: float = 1.0) -> FloatArray:
     """Smoothed Coulomb part r μ_c tanh(r φ̇ / v_s) of the wheel friction torque (resisting φ̇)."""
     return np.asarray(rim_coulomb(np.asarray(phidot, dtype=float), robot.r, robot.mu_c, v_s, scale))

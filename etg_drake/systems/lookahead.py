@@ -10,15 +10,7 @@ from pydrake.systems.framework import Context, DiscreteValues, EventStatus, Leaf
 
 from etg_drake.coordinates import N_CONTROLS, N_Q
 from etg_drake.model.error_block import ErrorTermsEvaluator
-from etg_drake.model.lookahead import braking_rate, speed_bound
-from etg_drake.model.time_warp import (
-    N_COEF_ROWS,
-    N_DIRECTIONS,
-    warp_coefficients_into,
-    warp_directions_and_error_into,
-    warped_acceleration_into,
-)
-from etg_drake.model.tracking import reference_step
+from etg_drake.model.lookahead import braking_rate, predicted_step, speed_bound
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import (
@@ -87,17 +79,9 @@ class LookAhead(LeafSystem):
     ) -> tuple[np.ndarray, float]:
         """One predicted step from x_p at the scale σ towards the goal ``target`` (the fixed one when
         None): (the next x_p, the speed bound λ at x_p)."""
-        q, qdot = x_p[:N_Q], x_p[N_Q:]
-        d = np.empty(N_DIRECTIONS)
-        warp_directions_and_error_into(self._model, x_p, d, np.empty(N_Q), target)
-        _, _, _, pm, pc = self._rigid.controller_terms(q, qdot)
-        coef = np.empty(N_COEF_ROWS * N_CONTROLS)
-        warp_coefficients_into(pm, pc, d, qdot, self._paper, coef)
+        x_next, coef, _ = predicted_step(self._model, self._rigid, x_p, sigma, self._h, self._paper, target)
         lam = speed_bound(coef[3 * N_CONTROLS + self._lim.idx], self._lim.lo, self._lim.hi, self._fraction)
-        qddot = np.empty(N_Q)
-        warped_acceleration_into(d, qdot, sigma, 0.0, self._paper, qddot)
-        # semi-implicit Euler, the reference model's step
-        return reference_step(x_p, qddot, self._h), lam
+        return x_next, lam
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         s = discrete(context, self._state)

@@ -47,6 +47,9 @@ class WarpControl(LeafSystem):
     one-period delay of ``control`` (``warp_control_memory``) that starts at :meth:`initial_state`.
     """
 
+    SPLIT = CONTROL_SPLIT
+    """The parts of ``control`` (what the diagram splits it into)."""
+
     def __init__(self, controller: ControllerParams, tw: EtgTimewarpConfig) -> None:
         super().__init__()
         self._c, self._paper, self._brake = controller, tw.paper_damping, tw.brake_rate_max

@@ -1,0 +1,261 @@
+"""``etg_fast`` (not in the paper) piece by piece against its math, its blocks with fixed contexts."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from etg_drake._jit import interpreted
+from etg_drake.coordinates import N_CONTROLS, N_Q
+from etg_drake.errors import ConfigError
+from etg_drake.generators.etg_fast import EtgFastConfig
+from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
+from etg_drake.model import stopping_bound as sb
+from etg_drake.model.error_block import ErrorTermsEvaluator
+from etg_drake.model.lookahead import predicted_step
+from etg_drake.model.time_warp import N_COEF_ROWS, warp_directions_and_error_into, warped_acceleration
+from etg_drake.model.tracking import reference_step
+from etg_drake.model.virtual_control import safety_margins
+from etg_drake.params import ControllerParams, RobotParams
+from etg_drake.plant.rigid_model import RigidModel
+from etg_drake.scenario import load_scenario
+
+ROBOT, CTRL = RobotParams(), ControllerParams()
+LO, HI = safety_margins(np.array([-0.2, -0.2]), np.array([0.2, 0.2]), 0.1)
+IDX = np.array([0, 1], dtype=np.int64)
+TARGET = np.array(PAPER_TARGET)
+RIGID = RigidModel(ROBOT)
+
+
+def alpha_exists(gh: np.ndarray, c: np.ndarray, d: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Brute force over z: whether the α-intervals of the controls, [(lo − f) / ĝ, (hi − f) / ĝ] (ends
+    swapped for ĝ < 0; for ĝ = 0 the torque itself inside), f = z c + d, have a common point."""
+    f = z[:, None] * c[None, :] + d[None, :]
+    lo_a, hi_a = np.full(z.shape, -np.inf), np.full(z.shape, np.inf)
+    for k in range(gh.size):
+        if gh[k] == 0.0:
+            bad = (f[:, k] < LO[k]) | (f[:, k] > HI[k])
+            hi_a[bad] = -np.inf
+            continue
+        ends = np.sort(np.stack([(LO[k] - f[:, k]) / gh[k], (HI[k] - f[:, k]) / gh[k]]), axis=0)
+        lo_a, hi_a = np.maximum(lo_a, ends[0]), np.minimum(hi_a, ends[1])
+    return lo_a <= hi_a
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_speed_limit_is_the_largest_speed_at_which_some_rate_meets_the_margins(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    gh = rng.normal(scale=0.3, size=2)
+    c = rng.normal(scale=0.1, size=2)
+    d = rng.normal(scale=0.02, size=2)
+    z_max = sb.speed_limit(gh, c, d, LO, HI, 25.0)
+    grid = np.linspace(0.0, 25.0, 250001)
+    ok = alpha_exists(gh, c, d, grid)
+    assert 0.0 <= z_max <= 25.0
+    assert np.all(ok[grid <= z_max - 1e-9]) and not np.any(ok[grid > z_max + 2e-4])
+
+
+def test_the_deepest_rate_and_the_held_limit() -> None:
+    gh, c, d = np.array([0.4, 0.3]), np.array([-0.05, -0.04]), np.array([0.01, 0.01])
+    for z in (0.0, 1.0, 4.0, 9.0):
+        a = sb.deepest_rate(gh, c, d, LO, HI, z)
+        tau = a * gh + z * c + d
+        assert np.all(tau >= LO - 1e-12) and np.all(tau <= HI + 1e-12)
+        assert np.any(np.isclose(tau, LO) | np.isclose(tau, HI))  # a margin binds at the deepest rate
+        assert not np.all(((a - 1e-6) * gh + z * c + d >= LO) & ((a - 1e-6) * gh + z * c + d <= HI))
+    # at large z the flow brakes harder than the margins allow: σ is forced up (a positive deepest rate)
+    assert sb.deepest_rate(gh, c, d, LO, HI, 9.0) > 0.0
+    z_held = sb.held_limit(gh, c, d, LO, HI, 9.0)
+    assert 0.0 < z_held < 9.0
+    assert sb.deepest_rate(gh, c, d, LO, HI, z_held) <= 1e-9 < sb.deepest_rate(gh, c, d, LO, HI, z_held + 1e-3)
+    assert sb.deepest_rate(np.zeros(2), c, d, LO, HI, 1.0) == -math.inf  # nothing depends on α
+    assert sb.deepest_rate(np.zeros(2), c, np.array([0.5, 0.0]), LO, HI, 1.0) == math.inf
+
+
+def test_the_braking_curve_brakes_at_the_counted_share_into_a_dip() -> None:
+    """A path whose speed limit is σ² = 4 but for one point where it is 1, with nothing else to brake:
+    before the dip the curve is 1 + 2 κ |α_min| (i_dip − i) Δs exactly."""
+    n, i_dip, ds, frac = 80, 50, 0.05, 0.8
+    gh = np.tile([0.5, 0.4], (n, 1))
+    c = np.zeros((n, 2))
+    d = np.zeros((n, 2))
+    c[i_dip] = [HI[0], HI[1]]  # there the torque does not depend on α, and σ² c ≤ hi for σ² ≤ 1
+    gh[i_dip] = 0.0
+    z = np.empty(n)
+    sb.braking_curve_into(gh, c, d, LO, HI, ds, 4.0, frac, 1.0, n, z)
+    a_min = sb.deepest_rate(gh[0], c[0], d[0], LO, HI, 1.0)  # −0.18 / 0.5: the first wheel binds
+    assert a_min == pytest.approx(LO[0] / 0.5)
+    assert z[i_dip] == pytest.approx(1.0)
+    for i in range(i_dip):
+        assert z[i] == pytest.approx(min(4.0, 1.0 - 2.0 * frac * a_min * (i_dip - i) * ds))
+    np.testing.assert_allclose(z[i_dip + 1 :], 4.0)
+    limits = np.array([sb.speed_limit(gh[i], c[i], d[i], LO, HI, 4.0) for i in range(n)])
+    assert np.all(z <= limits + 1e-12)
+
+
+def test_where_the_margins_force_the_speed_up_the_curve_lies_below_by_the_forced_rise() -> None:
+    """A flow that brakes harder than the margins allow, less and less towards the horizon's end (as the
+    TG's exponential approach does in the flow's own time): the curve ends where σ can be held, and
+    before that lies below by the rise the margins force, z_i = z_{i+1} − 2 α_min Δs."""
+    n, ds = 40, 0.05
+    gh = np.tile([0.4, 0.3], (n, 1))
+    fade = np.linspace(1.0, 0.1, n)[:, None]
+    c = np.array([-0.05, -0.04])[None, :] * fade
+    d = np.tile([0.01, 0.01], (n, 1))
+    z = np.empty(n)
+    sb.braking_curve_into(gh, c, d, LO, HI, ds, 16.0, 0.8, 1.0, n, z)
+    assert z[-1] == pytest.approx(sb.held_limit(gh[-1], c[-1], d[-1], LO, HI, 16.0))
+    forced = 0
+    for i in range(n - 1):
+        a = sb.deepest_rate(gh[i], c[i], d[i], LO, HI, z[i + 1])
+        if a > 0.0:
+            forced += 1
+            assert z[i] == pytest.approx(z[i + 1] - 2.0 * a * ds)
+        assert z[i] <= z[i + 1] + 1e-12
+    assert forced > n // 2  # all but the last few, where σ_max can be held
+
+
+def test_the_compiled_kernels_and_the_interpreted_agree() -> None:
+    rng = np.random.default_rng(3)
+    n = 30
+    gh, c, d = rng.normal(scale=0.3, size=(n, 2)), rng.normal(scale=0.1, size=(n, 2)), rng.normal(scale=0.01, size=(n, 2))
+    z1, z2 = np.empty(n), np.empty(n)
+    sb.braking_curve_into(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z1)
+    interpreted(sb.braking_curve_into)(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z2)
+    np.testing.assert_array_equal(z1, z2)
+
+
+def rigid_state(seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(x, coef of TW-18 at x) at a random moving state (A q̇ = 0)."""
+    from etg_drake.model.constraints import null_space_basis
+
+    rng = np.random.default_rng(seed)
+    q = np.array(PAPER_Q0) + rng.normal(scale=0.2, size=N_Q)
+    qdot = null_space_basis(q, ROBOT) @ rng.normal(scale=2.0, size=N_CONTROLS)
+    x = np.concatenate([q, qdot])
+    _, coef, _ = predicted_step(ErrorTermsEvaluator(TARGET, ROBOT, CTRL), RIGID, x, 1.0, 1e-3, False)
+    return x, coef
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_rate_interval_is_eq20_for_the_torque_with_beta_tied_to_the_rate(seed: int) -> None:
+    """τ(σ, α) = α g / σ + σ a_V + σ² a_P + b (F-18) is (TW-18) at β = α / σ; the interval's ends put a
+    limited torque on its margin (or |β| on its bound)."""
+    _, coef = rigid_state(seed)
+    n_c = N_CONTROLS
+    sigma, brake = 1.3, 50.0
+    a_lo, a_hi, g, f = sb.rate_interval(coef, IDX, LO, HI, sigma, brake)
+
+    def tau(alpha: float) -> np.ndarray:
+        beta = alpha / sigma
+        rows = [coef[r * n_c + IDX] for r in range(N_COEF_ROWS)]
+        return beta * rows[0] + sigma * rows[1] + sigma**2 * rows[2] + rows[3]
+
+    if a_lo <= a_hi:
+        for a in (a_lo, a_hi):
+            t = tau(a)
+            np.testing.assert_allclose(t, a * g + f, atol=1e-12)
+            assert np.all(t >= LO - 1e-9) and np.all(t <= HI + 1e-9)
+            on_margin = np.any(np.isclose(t, LO, atol=1e-9) | np.isclose(t, HI, atol=1e-9))
+            assert on_margin or math.isclose(abs(a) / sigma, brake)
+
+
+def test_the_unit_speed_terms_give_the_torque_at_any_speed_with_the_coulomb_friction_held() -> None:
+    """τ(σ, α) ≈ α ĝ + σ² c + d from the terms at (q, q̇ / σ) against (TW-18) at (q, q̇) itself: ĝ exact,
+    the rest but for the viscous friction, which the terms read as quadratic in the speed."""
+    x, coef = rigid_state(0)
+    ev = ErrorTermsEvaluator(TARGET, ROBOT, CTRL)
+    viscous = ROBOT.r**2 * ROBOT.mu_v * np.abs(x[N_Q + 3 : N_Q + 5])  # r² μ_v |φ̇| at the state
+    for sigma in (0.5, 2.0, 4.0):
+        xu = x.copy()
+        xu[N_Q:] /= sigma
+        _, coef_u, _ = predicted_step(ev, RIGID, xu, 1.0, 1e-3, False)
+        gh, c, d = sb.unit_speed_terms(coef_u, RIGID.coulomb_controls(xu[N_Q:]), IDX)
+        exact_g, exact_f = sb.rate_interval(coef, IDX, LO, HI, sigma, 50.0)[2:]
+        np.testing.assert_allclose(gh, exact_g, rtol=1e-12)
+        # the Coulomb part held: at unit speed as at speed σ, up to tanh's saturation (8 % at σ = 4)
+        coulomb = RIGID.coulomb_controls(x[N_Q:])[IDX]
+        np.testing.assert_allclose(d, coulomb, rtol=0.1)
+        error = np.abs(0.7 * gh + sigma**2 * c + d - (0.7 * exact_g + exact_f))
+        budget = viscous * abs(sigma - 1.0) + np.abs(d - coulomb) + 1e-12
+        assert np.all(error <= budget), (sigma, error, budget)
+
+
+def test_the_warp_with_beta_tied_to_the_rate_keeps_the_tgs_path() -> None:
+    """The path-consistency of (TW) with β = σ̇ / σ in the ideal model: the warped run at a varying
+    σ(t) = 1 + 0.6 sin 2t passes through the TG's own states q(s) at s = ∫ σ dt (the flow at unit
+    speed), up to the steps' first-order error (halved with the step); with β left at 0, as
+    ``etg_timewarp``'s VCC may leave it, the motion leaves the TG's path (by radians)."""
+    ev = ErrorTermsEvaluator(TARGET, ROBOT, CTRL)
+    x0 = np.concatenate([np.array(PAPER_Q0), np.zeros(N_Q)])
+
+    def step(x: np.ndarray, sigma: float, beta: float, h: float) -> np.ndarray:
+        d = np.empty(3 * N_Q)
+        warp_directions_and_error_into(ev, x, d, np.empty(N_Q))
+        return reference_step(x, warped_acceleration(d, x[N_Q:], sigma, beta), h)
+
+    def worst(h: float, tied: bool) -> float:
+        n = int(3.0 / h)
+        tg, s_grid, x = [x0], [0.0], x0
+        for _ in range(int(1.6 * n)):  # the TG at unit speed, far enough in s
+            x = step(x, 1.0, 0.0, h)
+            tg.append(x)
+            s_grid.append(s_grid[-1] + h)
+        tg_q = np.array(tg)[:, :N_Q]
+        x, s, err = x0.copy(), 0.0, 0.0
+        for k in range(n):
+            t = k * h
+            sigma = 1.0 + 0.6 * math.sin(2.0 * t)
+            x = step(x, sigma, 1.2 * math.cos(2.0 * t) / sigma if tied else 0.0, h)
+            s += sigma * h
+            q_tg = np.array([np.interp(s, s_grid, tg_q[:, j]) for j in range(N_Q)])
+            err = max(err, float(np.max(np.abs(x[:N_Q] - q_tg))))
+        return err
+
+    coarse, fine = worst(2e-3, True), worst(1e-3, True)
+    assert fine < 0.01 and 1.8 < coarse / fine < 2.2, (coarse, fine)
+    assert worst(2e-3, False) > 1.0
+
+
+def test_choose_rate_closes_the_gap_within_the_rate_bound_and_the_margins() -> None:
+    # a moving state's coefficients [g; a_V; a_P; b] (the wheels; the arm's controls unlimited)
+    coef = np.zeros(N_COEF_ROWS * N_CONTROLS)
+    coef[[0, 1]] = [0.2, 0.15]  # g = P M q̇
+    coef[[N_CONTROLS, N_CONTROLS + 1]] = [0.02, 0.01]
+    coef[[2 * N_CONTROLS, 2 * N_CONTROLS + 1]] = [0.05, 0.04]
+    coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = [0.01, -0.02]
+    sigma, h, shaping = 0.8, 1e-3, 0.0744
+    a_lo, a_hi, g, _ = sb.rate_interval(coef, IDX, LO, HI, sigma, 50.0)
+    assert a_lo < 0.0 < a_hi
+    step = float(np.min(HI - LO)) / float(np.max(np.abs(g))) * h / shaping
+    # no rate bound: the gap closed over ten periods (or the interval's end)
+    a, ok, shaped = sb.choose_rate(coef, IDX, LO, HI, sigma, sigma + 0.01, 0.0, 4.0, 0.0, 50.0, 0.0, h)
+    assert ok and not shaped and a == pytest.approx(min(max(0.01 / (10 * h), a_lo), a_hi))
+    # with it: at most one step from the last rate (inside the interval)
+    a, ok, shaped = sb.choose_rate(coef, IDX, LO, HI, sigma, 3.0, 0.0, 4.0, 0.0, 50.0, shaping, h)
+    assert ok and shaped and a == pytest.approx(min(step, a_hi))
+    # the margins first: a last rate far outside the interval is not followed
+    a, ok, _ = sb.choose_rate(coef, IDX, LO, HI, sigma, 3.0, 0.0, 4.0, a_hi + 100.0, 50.0, shaping, h)
+    assert ok and a == pytest.approx(a_hi)
+    # never above σ_max
+    a, _, _ = sb.choose_rate(coef, IDX, LO, HI, 3.9999, 10.0, 0.0, 4.0, 0.0, 50.0, 0.0, h)
+    assert 3.9999 + h * a <= 4.0 + 1e-12
+
+
+def test_the_config_is_validated_by_field() -> None:
+    sc = load_scenario(data="generator: !EtgFastConfig {sigma_max: 6.0, shaping_time_s: 0.0}\n")
+    assert sc.generator_name == "etg_fast" and sc.generator_config == EtgFastConfig(sigma_max=6.0, shaping_time_s=0.0)
+    assert load_scenario(data="generator: etg_fast\n").generator_config == EtgFastConfig()
+    for text, field in (
+        ("{sigma_max: 30.0}", "generator.sigma_max"),
+        ("{stopping_fraction: 1.5}", "generator.stopping_fraction"),
+        ("{horizon_steps: 1}", "generator.horizon_steps"),
+        ("{bound_margin: 0.7}", "generator.bound_margin"),
+        ("{sigma_floor: 1.0}", "generator.sigma_floor"),
+        ("{shaping_time_s: -1.0}", "generator.shaping_time_s"),
+    ):
+        with pytest.raises(ConfigError) as err:
+            load_scenario(data=f"generator: !EtgFastConfig {text}\n")
+        assert err.value.field == field

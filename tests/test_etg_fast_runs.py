@@ -1,0 +1,87 @@
+"""``etg_fast`` in closed loop (docs/etg_fast.md): a task on which ``etg_timewarp`` stalls, run by both;
+the docs' ablation table against the command that writes it (slow)."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from etg_drake.compare.experiment import RUN_TAIL_S
+from etg_drake.sweep.tasks import RANDOM_TASK_DURATION_S, draw_random_tasks
+
+ROOT = Path(__file__).resolve().parents[1]
+STALL_TASK = (4, 75)
+"""(seed, index) of ``compare --random``'s task on which ``etg_timewarp`` stalls: found by running it
+on the 100 tasks of seed 4 (docs/etg_fast.md, "It does not stall")."""
+
+
+def run_task_as_compare(generator: str, tmp_path: Path) -> dict[str, Any]:
+    """The stall task's run of ``generator`` as ``compare --random`` runs it (15 s, ending 2 s after
+    arrival): its log and metrics."""
+    from etg_drake import generators
+    from etg_drake.compare.runs import RunTask, run_task
+
+    seed, index = STALL_TASK
+    task = draw_random_tasks(seed, index + 1)[index]
+    sc = task.scenario(generator, duration=RANDOM_TASK_DURATION_S)
+    spec = generators.spec(generator)
+    run = RunTask(generator, sc, None, sc.duration, tmp_path / generator, spec, done_hold_s=RUN_TAIL_S)
+    return run_task(run)
+
+
+def stalled_s(log: dict[str, Any], sigma_low: float = 0.05, wheels_moving: float = 1.0) -> float:
+    """How long σ stayed below ``sigma_low`` while a wheel turned faster than ``wheels_moving`` rad/s."""
+    sigma = log["warp"][:, 0]
+    wheels = np.max(np.abs(log["qdot"][:, 3:5]), axis=1)
+    dt = float(np.median(np.diff(log["warp_t"])))
+    n = min(sigma.size, wheels.size)
+    return float(np.sum((sigma[:n] < sigma_low) & (wheels[:n] > wheels_moving)) * dt)
+
+
+def test_on_the_stall_task_etg_timewarp_stalls_and_etg_fast_does_not(tmp_path: Path) -> None:
+    warp = run_task_as_compare("etg_timewarp", tmp_path)
+    fast = run_task_as_compare("etg_fast", tmp_path)
+    # the time warp's look-ahead pins σ near 0 for over a second while the wheels still turn
+    assert stalled_s(warp["log"]) > 0.8
+    assert warp["metrics"]["reached"] and warp["metrics"]["task_time_s"] > 12.0
+    # etg_fast: σ is near 0 only where the motion is; it reaches, inside the limits, in 60 % of the time
+    assert stalled_s(fast["log"]) == 0.0
+    m = fast["metrics"]
+    assert m["reached"] and m["tau_limit_excess"] == 0.0 and m["vcc_infeasible_steps"] == 0
+    assert m["task_time_s"] < 0.6 * warp["metrics"]["task_time_s"]
+
+
+@pytest.mark.slow
+def test_the_docs_ablation_table_is_the_commands(tmp_path: Path) -> None:
+    """docs/etg_fast.md's ablation table is what `python benchmarks/etg_fast_ablation.py` writes (run
+    here), cell for cell; and each piece's figure moves when it alone is switched off."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "ablation"
+    subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "etg_fast_ablation.py"), "--out", str(out)],
+        check=True,
+        cwd=ROOT,
+        capture_output=True,
+    )
+    table = (out / "table.md").read_text().strip()
+    assert table in (ROOT / "docs" / "etg_fast.md").read_text(), table
+    cells = {
+        (c[0], c[1]): c[2:] for c in ([x.strip() for x in r.split("|")[1:-1]] for r in table.splitlines()[2:])
+    }
+    paper, jumps = "paper task", "goal_three"
+    full_paper, full_jumps = cells[(paper, "etg_fast")], cells[(jumps, "etg_fast")]
+    assert full_paper[0] == "ok" and full_paper[2] == "0.000" and full_jumps[2] == "0.000"
+    # without the stopping bound it misses the paper's task; without the shaping the band grows;
+    # without the stop and restart the goal jumps break the limits; above the TG's pace it rings
+    assert cells[(paper, "no stopping bound (stopping_fraction: 0)")][0] == "not_reached"
+    band = lambda row: float(row[5].split("/")[0])  # noqa: E731  (Y)
+    assert band(cells[(paper, "no shaping (shaping_time_s: 0)")]) > 2.0 * band(full_paper)
+    assert float(cells[(jumps, "no stop and restart (sigma_floor: 0)")][2]) > 0.1
+    assert float(cells[(paper, "arrival above the TG's pace (sigma_max: 8)")][4]) > 5.0 * float(full_paper[4])
