@@ -183,8 +183,9 @@ def main() -> None:
         if generator == "etg_fast" and tracking:
             sb = measure_stopping_bound(args.updates // 4, args.batches)
             print(
-                f"etg_fast stopping bound (on x_r): a step of its horizon {sb['step']:7.1f} us, the step that "
-                f"completes it {sb['completing']:7.1f} us, a whole horizon at once {sb['at once']:9.1f} us"
+                f"etg_fast stopping bound (on x_r): a step of its horizon {sb['step']:7.1f} us, "
+                f"the step that completes it {sb['completing']:7.1f} us, "
+                f"a whole horizon at once {sb['at once']:9.1f} us"
             )
     print(f"reference loop: {before:.1f} ns/iteration before, {reference_ns():.1f} after (machine speed)")
 

@@ -128,7 +128,15 @@ def check_random_suite(run: str, heading: str) -> None:
         assert f"in {over['etg_timewarp']} against {over['etg']}" in readme
 
 
-SUITE_BEGIN = "<!-- etg-drake compare --random 100 --seed 1 --workers 2: suite.md -->"
+SUITE_ONLY = "tg,etg,etg_timewarp,time_optimal,jerk_limited,shaped,shaped_ei"
+"""The generators of the README's first suite (every one the registry had when it was measured)."""
+FAST_ONLY = "etg_fast,time_optimal,shaped_ei"
+"""The generators of the README's ``etg_fast`` suite."""
+SUITES = {
+    "all": (["--random", "100", "--seed", "1", "--only", SUITE_ONLY]),
+    "etg_fast": (["--random", "200", "--seed", "11", "--only", FAST_ONLY]),
+}
+"""The README's two suites: ``compare`` arguments (with ``--workers 2``)."""
 SUITE_END = "<!-- end of suite.md -->"
 EVENTS_BEGIN = "<!-- etg-drake compare --events examples/compare/events.yaml: events.md -->"
 EVENTS_END = "<!-- end of events.md -->"
@@ -138,23 +146,38 @@ def _cells(md: str) -> list[list[str]]:
     return [[c.strip() for c in line.split("|")[1:-1]] for line in md.strip().splitlines()[2:]]
 
 
-def test_the_readme_suite_summary_is_the_commands(tmp_path: Path) -> None:
-    """The README's suite summary (and docs/compare.md's copy) is `compare --random 100 --seed 1`'s
-    suite.md: the counts digit for digit, the ratios within 2 %, the other figures within 5 %.
-    About 55 minutes on 2 cores."""
+def suite_begin(args: list[str]) -> str:
+    """The marker before a suite's table in the README and docs: its command line."""
+    return f"<!-- etg-drake compare {' '.join(args)} --workers 2: suite.md -->"
+
+
+@pytest.mark.parametrize("suite", sorted(SUITES))
+def test_the_readme_suite_summaries_are_the_commands(tmp_path: Path, suite: str) -> None:
+    """The README's suite summaries (and docs/compare.md's or docs/etg_fast.md's copies) are their
+    commands' suite.md: the counts digit for digit, the ratios within 2 %, the other figures within
+    5 %.  About 55 minutes (the first) and 32 minutes (``etg_fast``'s) on 2 cores."""
     from readme_tables import between
 
+    args = SUITES[suite]
     out = tmp_path / "suite"
-    assert main(["compare", "--random", "100", "--seed", "1", "--workers", "2", "--out", str(out)]) == 0
+    assert main(["compare", *args, "--workers", "2", "--out", str(out)]) == 0
     run = table_after((out / "suite.md").read_text(), "| generator |")
-    for where in (ROOT / "README.md", DOCS / "compare.md"):
-        copy = table_after(between(where.read_text(), SUITE_BEGIN, SUITE_END, where.name), "| generator |")
+    docs = DOCS / ("compare.md" if suite == "all" else "etg_fast.md")
+    for where in (ROOT / "README.md", docs):
+        copy = table_after(
+            between(where.read_text(), suite_begin(args), SUITE_END, where.name), "| generator |"
+        )
         assert masked(copy) == masked(run), f"{where.name} is not suite.md:\n{run}"
         for mine, theirs in zip(_cells(copy), _cells(run), strict=True):
             for i, (a, b) in enumerate(zip(mine, theirs, strict=True)):
                 tol = 0.0 if i <= 6 else 0.02 if i == 7 else 0.05
                 problems = number_problems(a, b, tol, f"{where.name} {mine[0]} column {i}")
                 assert not problems, "\n".join(problems) + f"\n\nsuite.md:\n{run}"
+    if suite == "etg_fast":  # what the generator promises on it (docs/etg_fast.md)
+        row = next(c for c in _cells(run) if c[0] == "etg_fast")
+        assert row[1] == row[3] == "200" and row[4] == "0" and row[6] == "0"
+        median, p90, _ = (float(x) for x in row[7].split("/"))
+        assert median <= 1.2 and p90 <= 1.35
 
 
 def test_the_readme_events_table_is_the_commands(tmp_path: Path) -> None:

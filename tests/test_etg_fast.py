@@ -69,7 +69,9 @@ def test_the_deepest_rate_and_the_held_limit() -> None:
     assert sb.deepest_rate(gh, c, d, LO, HI, 9.0) > 0.0
     z_held = sb.held_limit(gh, c, d, LO, HI, 9.0)
     assert 0.0 < z_held < 9.0
-    assert sb.deepest_rate(gh, c, d, LO, HI, z_held) <= 1e-9 < sb.deepest_rate(gh, c, d, LO, HI, z_held + 1e-3)
+    assert (
+        sb.deepest_rate(gh, c, d, LO, HI, z_held) <= 1e-9 < sb.deepest_rate(gh, c, d, LO, HI, z_held + 1e-3)
+    )
     assert sb.deepest_rate(np.zeros(2), c, d, LO, HI, 1.0) == -math.inf  # nothing depends on α
     assert sb.deepest_rate(np.zeros(2), c, np.array([0.5, 0.0]), LO, HI, 1.0) == math.inf
 
@@ -120,7 +122,11 @@ def test_where_the_margins_force_the_speed_up_the_curve_lies_below_by_the_forced
 def test_the_compiled_kernels_and_the_interpreted_agree() -> None:
     rng = np.random.default_rng(3)
     n = 30
-    gh, c, d = rng.normal(scale=0.3, size=(n, 2)), rng.normal(scale=0.1, size=(n, 2)), rng.normal(scale=0.01, size=(n, 2))
+    gh, c, d = (
+        rng.normal(scale=0.3, size=(n, 2)),
+        rng.normal(scale=0.1, size=(n, 2)),
+        rng.normal(scale=0.01, size=(n, 2)),
+    )
     z1, z2 = np.empty(n), np.empty(n)
     sb.braking_curve_into(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z1)
     interpreted(sb.braking_curve_into)(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z2)
@@ -246,7 +252,9 @@ def test_choose_rate_closes_the_gap_within_the_rate_bound_and_the_margins() -> N
 
 def test_the_config_is_validated_by_field() -> None:
     sc = load_scenario(data="generator: !EtgFastConfig {sigma_max: 6.0, shaping_time_s: 0.0}\n")
-    assert sc.generator_name == "etg_fast" and sc.generator_config == EtgFastConfig(sigma_max=6.0, shaping_time_s=0.0)
+    assert sc.generator_name == "etg_fast" and sc.generator_config == EtgFastConfig(
+        sigma_max=6.0, shaping_time_s=0.0
+    )
     assert load_scenario(data="generator: etg_fast\n").generator_config == EtgFastConfig()
     for text, field in (
         ("{sigma_max: 30.0}", "generator.sigma_max"),

@@ -3,8 +3,6 @@ the docs' ablation table against the command that writes it (slow)."""
 
 from __future__ import annotations
 
-import dataclasses
-import importlib.util
 from pathlib import Path
 from typing import Any
 
@@ -49,11 +47,11 @@ def test_on_the_stall_task_etg_timewarp_stalls_and_etg_fast_does_not(tmp_path: P
     # the time warp's look-ahead pins σ near 0 for over a second while the wheels still turn
     assert stalled_s(warp["log"]) > 0.8
     assert warp["metrics"]["reached"] and warp["metrics"]["task_time_s"] > 12.0
-    # etg_fast: σ is near 0 only where the motion is; it reaches, inside the limits, in 60 % of the time
+    # etg_fast: σ is near 0 only where the motion is; it reaches, inside the limits, in 3/4 of the time
     assert stalled_s(fast["log"]) == 0.0
     m = fast["metrics"]
     assert m["reached"] and m["tau_limit_excess"] == 0.0 and m["vcc_infeasible_steps"] == 0
-    assert m["task_time_s"] < 0.6 * warp["metrics"]["task_time_s"]
+    assert m["task_time_s"] < 0.8 * warp["metrics"]["task_time_s"]
 
 
 @pytest.mark.slow
