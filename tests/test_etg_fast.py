@@ -13,6 +13,7 @@ from etg_drake.errors import ConfigError
 from etg_drake.generators.etg_fast import EtgFastConfig
 from etg_drake.ideal_report import PAPER_Q0, PAPER_TARGET
 from etg_drake.model import stopping_bound as sb
+from etg_drake.model.constraints import null_space_basis
 from etg_drake.model.error_block import ErrorTermsEvaluator
 from etg_drake.model.lookahead import predicted_step
 from etg_drake.model.time_warp import N_COEF_ROWS, warp_directions_and_error_into, warped_acceleration
@@ -135,8 +136,6 @@ def test_the_compiled_kernels_and_the_interpreted_agree() -> None:
 
 def rigid_state(seed: int) -> tuple[np.ndarray, np.ndarray]:
     """(x, coef of TW-18 at x) at a random moving state (A q̇ = 0)."""
-    from etg_drake.model.constraints import null_space_basis
-
     rng = np.random.default_rng(seed)
     q = np.array(PAPER_Q0) + rng.normal(scale=0.2, size=N_Q)
     qdot = null_space_basis(q, ROBOT) @ rng.normal(scale=2.0, size=N_CONTROLS)
@@ -267,3 +266,97 @@ def test_the_config_is_validated_by_field() -> None:
         with pytest.raises(ConfigError) as err:
             load_scenario(data=f"generator: !EtgFastConfig {text}\n")
         assert err.value.field == field
+
+
+def test_stop_and_restart_choose_from_the_time_warps_feasible_sets() -> None:
+    coef = np.zeros(N_COEF_ROWS * N_CONTROLS)
+    coef[[0, 1]] = [0.2, 0.15]
+    coef[[2 * N_CONTROLS, 2 * N_CONTROLS + 1]] = [0.05, 0.04]
+    coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = [0.17, 0.12]  # moving fast: b near the upper margin
+    sigma, beta, ok = sb.stop_warp(coef, IDX, LO, HI, 0.02, 1.0, 50.0)
+    tau = beta * coef[[0, 1]] + coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] + sigma**2 * coef[[12, 13]]
+    assert ok and beta < 0.0 and 0.02 <= sigma <= 1.0
+    assert np.all(tau >= LO - 1e-9) and np.all(tau <= HI + 1e-9)
+    # at rest (g = 0, b = 0) σ is the largest at which σ² a_P stays inside: √(0.18 / 0.05)
+    coef[[0, 1, 3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = 0.0
+    assert sb.restart_speed(coef, IDX, LO, HI, 4.0) == pytest.approx(math.sqrt(0.18 / 0.05))
+    assert sb.restart_speed(coef, IDX, LO, HI, 1.0) == pytest.approx(1.0)
+
+
+def fast_blocks(tracking: bool = False):  # type: ignore[no-untyped-def]
+    from etg_drake.diagram import build_diagram
+    from etg_drake.params import TrackingParams
+    from etg_drake.scenario import paper_scenario
+
+    ctrl = ControllerParams(tracking=TrackingParams(enabled=tracking))
+    built = build_diagram(paper_scenario("etg_fast", controller=ctrl))
+    return built.blocks.generator
+
+
+def test_the_vcc_block_is_choose_rate_on_its_inputs_with_sigma_as_a_state() -> None:
+    vcc = fast_blocks().warp_control
+    ctx = vcc.CreateDefaultContext()
+    coef = np.zeros(N_COEF_ROWS * N_CONTROLS)
+    coef[[0, 1]] = [0.2, 0.15]
+    coef[[N_CONTROLS, N_CONTROLS + 1]] = [0.02, 0.01]
+    coef[[2 * N_CONTROLS, 2 * N_CONTROLS + 1]] = [0.05, 0.04]
+    coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = [0.01, -0.02]
+    last = vcc.initial_state()
+    last[0], last[6] = 0.8, 2.0  # σ and α of the last step, its ramp done
+    x = np.concatenate([np.array(PAPER_Q0), np.full(N_Q, 0.5)])
+    for name, value in (("coef", coef), ("bound", [2.0, 0.0]), ("last", last), ("state", x)):
+        vcc.GetInputPort(name).FixValue(ctx, value)
+    out = vcc.GetOutputPort("control").Eval(ctx)
+    sigma = 0.8 + 1e-3 * 2.0
+    cfg = EtgFastConfig()
+    alpha, ok, shaped = sb.choose_rate(
+        coef, IDX, LO, HI, sigma, 2.0 * (1 - cfg.bound_margin), 0.0, cfg.sigma_max, 2.0, cfg.brake_rate_max,
+        cfg.shaping_time_s, 1e-3,
+    )  # fmt: skip
+    assert ok
+    np.testing.assert_allclose(out[[0, 1, 3, 6]], [sigma, alpha / sigma, sigma**2, alpha], rtol=1e-12)
+    assert out[5] == float(shaped)
+
+
+def test_the_stopping_bound_block_predicts_its_first_horizon_at_once() -> None:
+    """Its first update (at a start, after the ramp) is the braking curve over the whole horizon predicted
+    from x_p = [q; q̇ / σ], as the model's functions compute it; its output is the curve's square root at
+    the start (where the curve does not fall within the ramp's delay) and its rate there."""
+    bound = fast_blocks(tracking=True).stopping_bound
+    ctx = bound.CreateDefaultContext()
+    cfg = EtgFastConfig()
+    x = np.concatenate([np.array(PAPER_Q0), np.zeros(N_Q)])
+    x[N_Q:] = null_space_basis(x[:N_Q], ROBOT) @ np.array([2.0, 2.5, 0.0, 0.0, 0.0, 0.0])  # the wheels turn
+    sigma = 0.5
+    bound.GetInputPort("state").FixValue(ctx, x)
+    bound.GetInputPort("warp").FixValue(ctx, [sigma, 0.0, 1.0])
+    bound.GetInputPort("paused").FixValue(ctx, [1.0, 0.0])
+    values = bound.AllocateDiscreteVariables()
+    bound.CalcForcedDiscreteVariableUpdate(ctx, values)
+    # the same horizon by the model's functions
+    ev = ErrorTermsEvaluator(TARGET, ROBOT, CTRL)
+    n, k = cfg.horizon_steps, 2
+    rows = np.empty(3 * n * k)
+    xp = x.copy()
+    xp[N_Q:] /= sigma
+    for i in range(n):
+        x_next, coef, _ = predicted_step(ev, RIGID, xp, 1.0, cfg.horizon_step_s, False)
+        sb.point_terms_into(coef, RIGID.coulomb_controls(xp[N_Q:]), IDX, rows, i * k, n * k)
+        xp = x_next
+    gh, c, d = (rows[r * n * k : (r + 1) * n * k].reshape(n, k) for r in range(3))
+    z = np.empty(n)
+    sb.braking_curve_into(gh, c, d, LO, HI, cfg.horizon_step_s, cfg.sigma_max**2, cfg.stopping_fraction,
+                          cfg.forced_factor, n, z)  # fmt: skip
+    s = sigma * CTRL.period  # its progress after this step
+    at = s / cfg.horizon_step_s
+    here = (1 - at) * z[0] + at * z[1]
+    ahead_at = (s + sigma * cfg.shaping_time_s) / cfg.horizon_step_s
+    i = int(ahead_at)
+    ahead = (1 - (ahead_at - i)) * z[i] + (ahead_at - i) * z[i + 1]
+    expected = math.sqrt(min(here, ahead))
+    out = values.get_vector(1).CopyToVector()
+    assert out[0] == pytest.approx(expected, rel=1e-9)
+    # while VCC ramps σ in or has stopped the trajectory, the bound is σ_max and nothing is predicted
+    bound.GetInputPort("paused").FixValue(ctx, [0.5, 0.0])
+    bound.CalcForcedDiscreteVariableUpdate(ctx, values)
+    np.testing.assert_allclose(values.get_vector(1).CopyToVector(), [cfg.sigma_max, 0.0])
