@@ -17,11 +17,13 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from typing import Any
 
 import numpy as np
 from _reference import reference_ns
 
 from etg_drake.diagram import build_diagram
+from etg_drake.generators.etg_fast import EtgFastConfig
 from etg_drake.params import ControllerParams, TrackingParams
 from etg_drake.scenario import paper_scenario
 
@@ -61,19 +63,27 @@ def measure(generator: str, updates: int, batches: int, tracking: bool = False) 
     return full, setting
 
 
+def speed_bound_block(generator: str, name: str) -> tuple[Any, Any, np.ndarray]:
+    """(block, its context, x) for a generator's speed-bound block ``name`` (the look-ahead, the
+    stopping bound) on the experiment's controller, its ``state`` and ``warp`` inputs fixed at a moving
+    state x and σ = 0.5."""
+    built = build_diagram(paper_scenario(generator))  # the experiment's controller: x_r is its input
+    ctx = built.diagram.CreateDefaultContext()
+    block = getattr(built.blocks.generator, name)
+    bctx = block.GetMyMutableContextFromRoot(ctx)
+    qd = np.zeros(9)
+    qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
+    x = np.concatenate([built.scenario.q0_array, qd])
+    block.GetInputPort("state").FixValue(bctx, x)
+    block.GetInputPort("warp").FixValue(bctx, np.array([0.5, 0.0, 2.0]))
+    return block, bctx, x
+
+
 def measure_lookahead(updates: int, batches: int) -> float:
     """Median µs of one update of etg_timewarp's look-ahead (one predicted step from the reference
     model's x_r: e's terms, the warp directions, M and c, the speed bound, the Euler step), through
     its forced discrete update."""
-    built = build_diagram(paper_scenario("etg_timewarp"))  # the experiment's controller: x_r is its input
-    ctx = built.diagram.CreateDefaultContext()
-    look = built.blocks.generator.look_ahead
-    lctx = look.GetMyMutableContextFromRoot(ctx)
-    qd = np.zeros(9)
-    qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
-    x = np.concatenate([built.scenario.q0_array, qd])
-    look.get_input_port(0).FixValue(lctx, x)
-    look.get_input_port(1).FixValue(lctx, np.array([0.5, 0.0, 2.0]))
+    look, lctx, _ = speed_bound_block("etg_timewarp", "look_ahead")
     out = look.AllocateDiscreteVariables()
 
     def batch() -> float:
@@ -91,18 +101,10 @@ def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
     three kinds: a step of the horizon (one predicted point: e's terms, the warp directions, M and c,
     the point's terms), the step that completes it (and the braking curve over it), and a whole
     horizon at once (the start, after a pause or a goal move)."""
-    built = build_diagram(paper_scenario("etg_fast"))
-    ctx = built.diagram.CreateDefaultContext()
-    bound = built.blocks.generator.stopping_bound
-    bctx = bound.GetMyMutableContextFromRoot(ctx)
-    qd = np.zeros(9)
-    qd[[0, 2, 3, 4]] = [0.3, 0.1, 6.0, 5.0]
-    x = np.concatenate([built.scenario.q0_array, qd])
-    bound.GetInputPort("state").FixValue(bctx, x)
-    bound.GetInputPort("warp").FixValue(bctx, np.array([0.5, 0.0, 2.0]))
+    bound, bctx, x = speed_bound_block("etg_fast", "stopping_bound")
     bound.GetInputPort("paused").FixValue(bctx, np.array([1.0, 0.0]))
     out = bound.AllocateDiscreteVariables()
-    n = built.scenario.generator_config.horizon_steps  # type: ignore[attr-defined]
+    n = EtgFastConfig().horizon_steps
     s0 = bctx.get_discrete_state(0).CopyToVector()
     s0[:9], s0[9:18] = x[:9], x[9:] / 0.5  # a horizon under way from x at σ = 0.5
 

@@ -55,6 +55,18 @@ jumps from the TG's start to whatever braking could absorb once the flow moves).
 
 
 @kernel
+def _restrict(slope: float, rest: float, z_lo: float, z_hi: float) -> tuple[float, float]:
+    """[z_lo, z_hi] ∩ {z : slope · z ≤ rest}, as (z_lo, z_hi) (empty: z_lo > z_hi)."""
+    if slope > 0.0:
+        return z_lo, min(z_hi, rest / slope)
+    if slope < 0.0:
+        return max(z_lo, rest / slope), z_hi
+    if rest < 0.0:
+        return 1.0, 0.0
+    return z_lo, z_hi
+
+
+@kernel
 def speed_limit(
     gh: FloatArray, c: FloatArray, d: FloatArray, lo: FloatArray, hi: FloatArray, z_cap: float
 ) -> float:
@@ -66,41 +78,19 @@ def speed_limit(
     below every upper end, each a linear inequality in z; a control with ĝ_k = 0 needs its torque
     inside directly (linear in z too)."""
     k = gh.shape[0]
-    z_hi = z_cap
-    z_lo = 0.0
+    z_lo, z_hi = 0.0, z_cap
     for i in range(k):
-        if gh[i] == 0.0:
-            # lo ≤ z c + d ≤ hi
-            for side in range(2):
-                sign = 1.0 if side == 0 else -1.0  # z c + d ≤ hi, −(z c + d) ≤ −lo
-                slope = sign * c[i]
-                rest = (hi[i] - d[i]) if side == 0 else (d[i] - lo[i])
-                if slope > 0.0:
-                    z_hi = min(z_hi, rest / slope)
-                elif slope < 0.0:
-                    z_lo = max(z_lo, rest / slope)
-                elif rest < 0.0:
-                    return 0.0
+        if gh[i] == 0.0:  # lo ≤ z c + d ≤ hi
+            z_lo, z_hi = _restrict(c[i], hi[i] - d[i], z_lo, z_hi)
+            z_lo, z_hi = _restrict(-c[i], d[i] - lo[i], z_lo, z_hi)
             continue
         for j in range(k):
             if j == i or gh[j] == 0.0:
                 continue
             # lower end of i ≤ upper end of j: L_i(z) ≤ U_j(z), each (p + q z) / ĝ
-            if gh[i] > 0.0:
-                lp, lq = (lo[i] - d[i]) / gh[i], -c[i] / gh[i]
-            else:
-                lp, lq = (hi[i] - d[i]) / gh[i], -c[i] / gh[i]
-            if gh[j] > 0.0:
-                up, uq = (hi[j] - d[j]) / gh[j], -c[j] / gh[j]
-            else:
-                up, uq = (lo[j] - d[j]) / gh[j], -c[j] / gh[j]
-            slope, rest = lq - uq, up - lp  # slope z ≤ rest
-            if slope > 0.0:
-                z_hi = min(z_hi, rest / slope)
-            elif slope < 0.0:
-                z_lo = max(z_lo, rest / slope)
-            elif rest < 0.0:
-                return 0.0
+            lp = ((lo[i] if gh[i] > 0.0 else hi[i]) - d[i]) / gh[i]
+            up = ((hi[j] if gh[j] > 0.0 else lo[j]) - d[j]) / gh[j]
+            z_lo, z_hi = _restrict(c[j] / gh[j] - c[i] / gh[i], up - lp, z_lo, z_hi)
     if z_lo > z_hi:
         return 0.0
     return max(z_hi, 0.0)
