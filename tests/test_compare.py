@@ -106,6 +106,16 @@ def test_etg_fast_on_the_paper_task(compared) -> None:  # type: ignore[no-untype
         assert fast["tip_accel_band_10_20hz"][axis] <= rows["etg"]["tip_accel_band_10_20hz"][axis]
     metrics = json.loads((out / "etg_fast" / "metrics.json").read_text())
     assert metrics["task_time_first_reach_s"] == metrics["task_time_s"]
+    # the README's and docs/etg_fast.md's sentences, at their printed digits
+    ratio, to_ei = (
+        fast["task_time_s"] / to["task_time_s"],
+        fast["task_time_s"] / rows["shaped_ei"]["task_time_s"],
+    )
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert f"{fast['task_time_s']:.3f} s, {ratio:.3f}× the tracked time-optimal time" in readme
+    assert f"time and {to_ei:.3f}× the EI-shaped plan's" in readme
+    mantissa, exponent = f"{fast['residual_vibration']:.2e}".split("e")
+    assert f"{mantissa}·10⁻{'⁰¹²³⁴⁵⁶⁷⁸⁹'[-int(exponent)]}" in readme
 
 
 BEGIN, END = "<!-- etg-drake compare: compare.md -->", "<!-- end of compare.md -->"

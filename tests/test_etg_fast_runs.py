@@ -54,6 +54,31 @@ def test_on_the_stall_task_etg_timewarp_stalls_and_etg_fast_does_not(tmp_path: P
     assert m["task_time_s"] < 0.8 * warp["metrics"]["task_time_s"]
 
 
+def test_after_a_goal_jump_across_its_motion_it_stops_brakes_to_rest_and_goes_on() -> None:
+    """tests/test_events.py's goal jump (10 cm to the left of the goal it runs for, at 1 s): no rate of σ
+    meets the margins at the jump, so etg_fast stops its trajectory (σ at its floor), brakes the motion
+    to rest inside the limits, chooses σ afresh and heads for the new goal, which it reaches."""
+    from test_events import JUMPED, jump_scenario
+
+    from etg_drake.metrics import tip_positions
+    from etg_drake.simulate import outcome_metrics, run
+
+    sc = jump_scenario("etg_fast", 4.0)
+    outcome = run(sc)
+    log, m = outcome.log, outcome_metrics(outcome)
+    t, sigma = log["warp_t"], log["warp"][:, 0]
+    floor = sc.generator_config.sigma_floor  # type: ignore[attr-defined]
+    stopped = t[np.isclose(sigma, floor) & (t > 1.0)]
+    assert stopped.size and stopped[0] < 1.1  # it stops within 0.1 s of the jump
+    restart = stopped[-1]
+    assert m["reached"] and m["tau_limit_excess"] == 0.0 and m["vcc_infeasible_steps"] == 0
+    assert m["goal_reach_times_s"][1] < 2.5  # after the jump
+    tip = tip_positions(log["q"], sc.robot)
+    i0, i1 = np.searchsorted(log["q_t"], restart), len(log["q_t"]) - 1
+    move, to_goal = tip[i1] - tip[i0], np.asarray(JUMPED) - tip[i0]
+    assert move @ to_goal / (np.linalg.norm(move) * np.linalg.norm(to_goal)) > 0.9
+
+
 @pytest.mark.slow
 def test_the_docs_ablation_table_is_the_commands(tmp_path: Path) -> None:
     """docs/etg_fast.md's ablation table is what `python benchmarks/etg_fast_ablation.py` writes (run

@@ -132,7 +132,7 @@ def jump_scenario(generator: str, duration: float) -> Scenario:
     return paper_scenario(generator, duration=duration, target=NEAR, events=Events([GoalJump(1.0, JUMPED)]))
 
 
-@pytest.mark.parametrize("generator", ["tg", "etg", "etg_timewarp", "etg_fast"])
+@pytest.mark.parametrize("generator", ["tg", "etg", "etg_timewarp"])
 def test_after_a_goal_jump_the_generator_heads_for_the_new_goal(generator: str) -> None:
     sc = jump_scenario(generator, 2.0)
     outcome = run(sc)
