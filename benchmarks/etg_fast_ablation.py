@@ -66,10 +66,8 @@ def run_one(args: tuple[str, str, Path]) -> dict[str, Any]:
 
 
 def table(rows: list[dict[str, Any]]) -> str:
+    from etg_drake.compare.rows import fmt as f
     from etg_drake.compare.rows import residual_text
-
-    def f(x: Any, spec: str) -> str:
-        return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
 
     lines = [
         "| case | variant | status | task time, s | limit excess, N·m | infeasible VCC steps | "

@@ -140,7 +140,7 @@ def rigid_state(seed: int) -> tuple[np.ndarray, np.ndarray]:
     q = np.array(PAPER_Q0) + rng.normal(scale=0.2, size=N_Q)
     qdot = null_space_basis(q, ROBOT) @ rng.normal(scale=2.0, size=N_CONTROLS)
     x = np.concatenate([q, qdot])
-    _, coef, _ = predicted_step(ErrorTermsEvaluator(TARGET, ROBOT, CTRL), RIGID, x, 1.0, 1e-3, False)
+    _, coef = predicted_step(ErrorTermsEvaluator(TARGET, ROBOT, CTRL), RIGID, x, 1.0, 1e-3, False)
     return x, coef
 
 
@@ -176,8 +176,10 @@ def test_the_unit_speed_terms_give_the_torque_at_any_speed_with_the_coulomb_fric
     for sigma in (0.5, 2.0, 4.0):
         xu = x.copy()
         xu[N_Q:] /= sigma
-        _, coef_u, _ = predicted_step(ev, RIGID, xu, 1.0, 1e-3, False)
-        gh, c, d = sb.unit_speed_terms(coef_u, RIGID.coulomb_controls(xu[N_Q:]), IDX)
+        _, coef_u = predicted_step(ev, RIGID, xu, 1.0, 1e-3, False)
+        terms = np.empty(6)
+        sb.point_terms_into(coef_u, RIGID.coulomb_controls(xu[N_Q:]), IDX, terms, 0, 2)
+        gh, c, d = terms[:2], terms[2:4], terms[4:]
         exact_g, exact_f = sb.rate_interval(coef, IDX, LO, HI, sigma, 50.0)[2:]
         np.testing.assert_allclose(gh, exact_g, rtol=1e-12)
         # the Coulomb part held: at unit speed as at speed σ, up to tanh's saturation (8 % at σ = 4)
@@ -340,7 +342,7 @@ def test_the_stopping_bound_block_predicts_its_first_horizon_at_once() -> None:
     xp = x.copy()
     xp[N_Q:] /= sigma
     for i in range(n):
-        x_next, coef, _ = predicted_step(ev, RIGID, xp, 1.0, cfg.horizon_step_s, False)
+        x_next, coef = predicted_step(ev, RIGID, xp, 1.0, cfg.horizon_step_s, False)
         sb.point_terms_into(coef, RIGID.coulomb_controls(xp[N_Q:]), IDX, rows, i * k, n * k)
         xp = x_next
     gh, c, d = (rows[r * n * k : (r + 1) * n * k].reshape(n, k) for r in range(3))

@@ -35,10 +35,10 @@ def predicted_step(
     step: float,
     paper_damping: bool,
     target: FloatArray | None = None,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray]:
     """One step of the generator's own predicted trajectory from x_p = [q; q̇] at the warp speed σ (β = 0)
     towards ``target`` (the model's when None): (the next x_p by the reference model's semi-implicit
-    Euler step, (TW-18)'s coefficients [g; a_V; a_P; b] at x_p, P c at x_p)."""
+    Euler step, (TW-18)'s coefficients [g; a_V; a_P; b] at x_p)."""
     q, qdot = x_p[:N_Q], x_p[N_Q:]
     d = np.empty(N_DIRECTIONS)
     warp_directions_and_error_into(model, x_p, d, np.empty(N_Q), target)
@@ -47,7 +47,7 @@ def predicted_step(
     warp_coefficients_into(pm, pc, d, qdot, paper_damping, coef)
     qddot = np.empty(N_Q)
     warped_acceleration_into(d, qdot, sigma, 0.0, paper_damping, qddot)
-    return reference_step(x_p, qddot, step), coef, pc
+    return reference_step(x_p, qddot, step), coef
 
 
 def speed_bound(b: FloatArray, lo: FloatArray, hi: FloatArray, fraction: float) -> float:

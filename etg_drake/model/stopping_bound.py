@@ -17,7 +17,7 @@ affine in α at the current σ: Eq. (20)'s feasible set is an interval of α (:f
 the TG's flow predicted at unit speed (q' = q̇ / σ, the flow's own time s; one predicted step per
 period, :class:`etg_drake.systems.stopping_bound.StoppingBound`), each point i has, from (TW-18) at
 (q_i, q'_i), τ_i(σ, α) ≈ α ĝ_i + σ² c_i + d_i (ĝ = P M q', d the wheels' Coulomb friction, which
-does not scale with the speed, c = a_V + a_P + b − d; :func:`unit_speed_terms`).  Since d(σ²)/ds = 2α,
+does not scale with the speed, c = a_V + a_P + b − d; :func:`point_terms_into`).  Since d(σ²)/ds = 2α,
 the largest σ² from which the margins can still brake to every later point's limit is the backward
 pass of time-optimal path parameterisation over the horizon (:func:`braking_curve_into`): z_N the
 last point's limit, z_i = min(z_max,i, z_{i+1} − 2 κ α_min,i Δs) with α_min,i the deepest braking
@@ -45,6 +45,7 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.model.virtual_control import feasible_interval, least_violating
+from etg_drake.model.warp_control import feasible_scales_into, pick_scale, select_warp, torque_terms
 
 FloatArray = NDArray[np.float64]
 
@@ -154,9 +155,9 @@ def braking_curve_into(
     out: FloatArray,
 ) -> None:
     """The stopping bound over the first ``n`` predicted points (rows of ``gh``, ``c``, ``d``, the
-        limited controls' columns), Δs = ``ds`` apart in the flow's time: ``out[i]`` = the largest σ² at
-        point i from which braking at ``fraction`` of the deepest rate the margins allow keeps σ² under
-        every later point's limit (module docstring).  The pass starts from the last point's limit where σ
+    limited controls' columns), Δs = ``ds`` apart in the flow's time: ``out[i]`` = the largest σ² at
+    point i from which braking at ``fraction`` of the deepest rate the margins allow keeps σ² under
+    every later point's limit (module docstring).  The pass starts from the last point's limit where σ
     can be held (:func:`held_limit`: nothing is known beyond the horizon)."""
     z_next = min(
         speed_limit(gh[n - 1], c[n - 1], d[n - 1], lo, hi, z_cap),
@@ -194,16 +195,6 @@ def point_terms_into(
         out[at + 2 * stride + j] = d
 
 
-def unit_speed_terms(
-    coef: FloatArray, coulomb: FloatArray, idx: NDArray[np.int64]
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """:func:`point_terms_into` as new arrays (ĝ, c, d)."""
-    k = idx.shape[0]
-    out = np.empty(3 * k)
-    point_terms_into(coef, coulomb, idx, out, 0, k)
-    return out[:k], out[k : 2 * k], out[2 * k :]
-
-
 def rate_interval(
     coef: FloatArray,
     idx: NDArray[np.int64],
@@ -214,9 +205,8 @@ def rate_interval(
 ) -> tuple[float, float, FloatArray, FloatArray]:
     """(α_lo, α_hi, ĝ, f) at the current state, σ > 0: Eq. (20) for (F-18), τ_k = α ĝ_k + f_k with
     ĝ = g / σ and f = σ a_V + σ² a_P + b, and |β| = |α| / σ ≤ ``brake_max``; α_lo > α_hi if empty."""
-    n_c = coef.shape[0] // 4
-    g = coef[idx] / sigma
-    f = coef[3 * n_c + idx] + sigma * (coef[n_c + idx] + sigma * coef[2 * n_c + idx])
+    g_beta, f = torque_terms(coef, idx, sigma)  # τ = β g + f(σ), β = α / σ
+    g = g_beta / sigma
     span = brake_max * sigma  # α = −span + 2 span w, w ∈ [0, 1]
     w_lo, w_hi = feasible_interval(2.0 * span * g, f - span * g, lo, hi)
     return -span + 2.0 * span * w_lo, -span + 2.0 * span * w_hi, g, f
@@ -278,8 +268,6 @@ def restart_speed(
     """σ chosen afresh (at the start, and where the motion was braked to its floor): the largest σ ≤
     ``sigma_cap`` at which (TW-18) with β = 0 keeps every limited torque inside its margin (the time
     warp's closed-form set, :func:`~etg_drake.model.warp_control.feasible_scales_into`); 0 if none."""
-    from etg_drake.model.warp_control import feasible_scales_into, pick_scale
-
     work = np.empty(4 * (2 * idx.shape[0] + 1))
     n = feasible_scales_into(coef, idx, lo, hi, 0.0, sigma_cap, 1e-12, work)
     if n == 0:
@@ -302,8 +290,6 @@ def stop_warp(
     more than ``sigma_floor`` (and σ ≤ ``sigma_max``, the fast generator's 1: no pull towards the goal
     beyond the TG's own while it brakes): the pair of Eq. (20)'s set whose β is nearest that, else
     the least-violating pair."""
-    from etg_drake.model.warp_control import select_warp
-
     vc = select_warp(coef, idx, lo, hi, sigma_floor, -brake_max, brake_max, sigma_max)
     return max(vc.sigma, sigma_floor), vc.beta, vc.feasible
 
@@ -317,5 +303,4 @@ __all__ = [
     "restart_speed",
     "speed_limit",
     "stop_warp",
-    "unit_speed_terms",
 ]

@@ -258,19 +258,18 @@ class RigidModel:
         add_wheel_friction_into(np.asarray(qdot, dtype=np.float64), *self._fric, f)
         return f
 
-    @property
-    def friction_params(self) -> tuple[float, float, float, float]:
-        """(r, μ_c, μ_v, v_s) of the wheel friction the model holds."""
-        return self._fric
+    def coulomb_controls_into(self, qdot: FloatArray, out: FloatArray) -> None:
+        """The wheels' Coulomb friction r μ_c tanh(r φ̇ / v_s) per driven coordinate (N_CONTROLS; 0 for the
+        arm) at the float64 velocities ``qdot`` into ``out``: its part of P c (N's driven rows are the
+        identity and friction acts on φ₁, φ₂ only), the part of the controller's torque that does not
+        scale with the speed (:func:`~etg_drake.plant.friction.coulomb_driven_into`)."""
+        r, mu_c, _, v_s = self._fric
+        friction.coulomb_driven_into(qdot, r, mu_c, v_s, out)
 
     def coulomb_controls(self, qdot: FloatArray) -> FloatArray:
-        """The wheels' Coulomb friction r μ_c tanh(r φ̇ / v_s) per driven coordinate (N_CONTROLS; 0 for the
-        arm): its part of P c (N's driven rows are the identity and friction acts on φ₁, φ₂ only), the
-        part of the controller's torque that does not scale with the speed
-        (:func:`~etg_drake.plant.friction.coulomb_driven_into`)."""
+        """:meth:`coulomb_controls_into` as a new array."""
         out = np.empty(N_CONTROLS)
-        r, mu_c, _, v_s = self._fric
-        friction.coulomb_driven_into(np.asarray(qdot, dtype=np.float64), r, mu_c, v_s, out)
+        self.coulomb_controls_into(np.asarray(qdot, dtype=np.float64), out)
         return out
 
     def controller_terms(

@@ -31,20 +31,20 @@ RAMP = sum(CONTROL_SPLIT) + 3
 
 
 class FastWarpControl(LeafSystem):
-    """VCC of ``etg_fast``.  Inputs ``coef`` (24, DP's [g; a_V; a_P; b] of TW-18), ``bound`` (2, the
-    stopping bound's [σ_bound, its rate]) and ``last`` (10, the last step's ``control``); output
-    ``control`` (10, computed once per step) = [σ, β = α / σ, σ target; u = σ²; the counts of
-    infeasible steps and of steps the rate bound shaped; α; the count of restarts, the last restart's
-    σ, how far its ramp has gone] (:data:`FAST_CONTROL_SPLIT`).
+    """VCC of ``etg_fast``.  Inputs ``state`` (18, the generator's [q; q̇]: whether a stopped motion is at
+    rest), ``coef`` (24, DP's [g; a_V; a_P; b] of TW-18), ``bound`` (2, the stopping bound's
+    [σ_bound, its rate]) and ``last`` (12, the last step's ``control``); output ``control`` (12,
+    computed once per step, :data:`FAST_CONTROL_SPLIT`).
 
     Each step σ = σ_last + period · α_last (the warp's state).  At its floor (the start, where the
     memory holds 0, or braked down to ``sigma_floor``) σ is chosen afresh
     (:func:`~etg_drake.model.stopping_bound.restart_speed`, a restart) and ramped in: σ² (the torque
     at rest) rises linearly over ``shaping_time_s``.  Otherwise α by
     :func:`~etg_drake.model.stopping_bound.choose_rate` towards the target: the stopping bound, less
-    ``bound_margin`` (σ_max where the bound is above it or switched off).  The diagram closes ``last``
-    through a C++ one-period delay of ``control`` (``warp_control_memory``) that starts at
-    :meth:`initial_state`.
+    ``bound_margin`` (σ_max where the bound is above it or switched off); where no α meets the
+    margins, the trajectory stops and the motion is braked to rest before σ is chosen afresh.  The
+    diagram closes ``last`` through a C++ one-period delay of ``control`` (``warp_control_memory``)
+    that starts at :meth:`initial_state`.
     """
 
     SPLIT = FAST_CONTROL_SPLIT
@@ -83,12 +83,7 @@ class FastWarpControl(LeafSystem):
         if stopped > 0.0:  # braking to rest with the trajectory stopped, then going on
             qdot = vector(self._state, context)[N_Q:]
             if float(np.sqrt(qdot @ qdot)) > self._rest:
-                sigma, beta, feasible = stop_warp(
-                    coef, lim.idx, lim.lo, lim.hi, self._floor, 1.0, self._brake
-                )
-                self._write(output, last, sigma, beta, target, -sigma / h, feasible, False)
-                out = storage(output)
-                out[7], out[8], out[9], out[10] = restarts, sigma_start, 1.0, 1.0
+                self._brake_to_rest(output, coef, last, target, restarts, sigma_start, float(last[11]))
                 return
             stopped, sigma = 0.0, self._floor
         if sigma <= self._floor * (1.0 + 1e-9) and ramp >= 1.0:  # chosen afresh, then ramped in
@@ -115,18 +110,31 @@ class FastWarpControl(LeafSystem):
                 h,
             )
             if not feasible and self._floor > 0.0:  # no rate meets the margins: stop the trajectory
-                sigma, beta, feasible = stop_warp(
-                    coef, lim.idx, lim.lo, lim.hi, self._floor, 1.0, self._brake
-                )
-                self._write(output, last, sigma, beta, target, -sigma / h, feasible, False)
-                out = storage(output)
-                out[7], out[8], out[9], out[10] = restarts, sigma_start, 1.0, 1.0
-                out[11] = last[11] + 1.0
+                self._brake_to_rest(output, coef, last, target, restarts, sigma_start, last[11] + 1.0)
                 return
         self._write(output, last, sigma, alpha / sigma, target, alpha, feasible, shaped)
         out = storage(output)
         out[7], out[8], out[9], out[10] = restarts, sigma_start, ramp, stopped
         out[11] = last[11]
+
+    def _brake_to_rest(
+        self,
+        output: BasicVector,
+        coef: np.ndarray,
+        last: np.ndarray,
+        target: float,
+        restarts: float,
+        sigma_start: float,
+        stops: float,
+    ) -> None:
+        """A step of a stopped trajectory: (σ, β) braking to rest (σ ≤ 1,
+        :func:`~etg_drake.model.stopping_bound.stop_warp`), and α = −σ / period so that σ is chosen afresh
+        once the motion is at rest."""
+        lim = self._lim
+        sigma, beta, feasible = stop_warp(coef, lim.idx, lim.lo, lim.hi, self._floor, 1.0, self._brake)
+        self._write(output, last, sigma, beta, target, -sigma / self._c.period, feasible, False)
+        out = storage(output)
+        out[7], out[8], out[9], out[10], out[11] = restarts, sigma_start, 1.0, 1.0, stops
 
     def _write(
         self,

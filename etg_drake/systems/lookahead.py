@@ -79,7 +79,7 @@ class LookAhead(LeafSystem):
     ) -> tuple[np.ndarray, float]:
         """One predicted step from x_p at the scale σ towards the goal ``target`` (the fixed one when
         None): (the next x_p, the speed bound λ at x_p)."""
-        x_next, coef, _ = predicted_step(self._model, self._rigid, x_p, sigma, self._h, self._paper, target)
+        x_next, coef = predicted_step(self._model, self._rigid, x_p, sigma, self._h, self._paper, target)
         lam = speed_bound(coef[3 * N_CONTROLS + self._lim.idx], self._lim.lo, self._lim.hi, self._fraction)
         return x_next, lam
 

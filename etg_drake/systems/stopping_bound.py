@@ -14,7 +14,6 @@ from etg_drake.model.error_block import ErrorTermsEvaluator
 from etg_drake.model.lookahead import predicted_step
 from etg_drake.model.stopping_bound import braking_curve_into, point_terms_into
 from etg_drake.params import ControllerParams, RobotParams
-from etg_drake.plant.friction import coulomb_driven_into
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.systems._ports import SUCCEEDED, as_drake, storage, target_input, target_value, vector
 from etg_drake.systems.warp_control import N_WARP, _Limits
@@ -65,7 +64,6 @@ class StoppingBound(LeafSystem):
         super().__init__()
         self._model = ErrorTermsEvaluator(target, robot, controller)
         self._rigid, self._lim, self._period = rigid, _Limits(controller), controller.period
-        self._fric = rigid.friction_params
         self._coulomb = np.empty(N_CONTROLS)
         self._n, self._h = fast.horizon_steps, fast.horizon_step_s
         self._z_cap, self._fraction, self._x_max = fast.sigma_max**2, fast.stopping_fraction, fast.sigma_max
@@ -93,9 +91,8 @@ class StoppingBound(LeafSystem):
     def _row(self, s: np.ndarray, i: int, target: np.ndarray | None) -> None:
         """Predict one step from the x_p in ``s``, writing point ``i``'s terms."""
         n_x, k = 2 * N_Q, self._k
-        x_next, coef, _ = predicted_step(self._model, self._rigid, s[:n_x], 1.0, self._h, False, target)
-        r, mu_c, _, v_s = self._fric
-        coulomb_driven_into(s[N_Q:n_x], r, mu_c, v_s, self._coulomb)
+        x_next, coef = predicted_step(self._model, self._rigid, s[:n_x], 1.0, self._h, False, target)
+        self._rigid.coulomb_controls_into(s[N_Q:n_x], self._coulomb)
         point_terms_into(coef, self._coulomb, self._lim.idx, s, self._rows_at + i * k, self._n * k)
         s[:n_x] = x_next
 
