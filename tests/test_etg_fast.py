@@ -264,6 +264,7 @@ def test_the_config_is_validated_by_field() -> None:
         ("{bound_margin: 0.7}", "generator.bound_margin"),
         ("{sigma_floor: 1.0}", "generator.sigma_floor"),
         ("{shaping_time_s: -1.0}", "generator.shaping_time_s"),
+        ("{stop_fraction: 0.0}", "generator.stop_fraction"),
     ):
         with pytest.raises(ConfigError) as err:
             load_scenario(data=f"generator: !EtgFastConfig {text}\n")
@@ -279,6 +280,9 @@ def test_stop_and_restart_choose_from_the_time_warps_feasible_sets() -> None:
     tau = beta * coef[[0, 1]] + coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] + sigma**2 * coef[[12, 13]]
     assert ok and beta < 0.0 and 0.02 <= sigma <= 1.0
     assert np.all(tau >= LO - 1e-9) and np.all(tau <= HI + 1e-9)
+    # at the share 0.8 of that deepest braking, the same σ (the rest of the margin left free)
+    sigma_s, beta_s, ok_s = sb.stop_warp(coef, IDX, LO, HI, 0.02, 1.0, 50.0, 0.8)
+    assert ok_s and sigma_s == sigma and beta_s == pytest.approx(0.8 * beta, rel=1e-12)
     # at rest (g = 0, b = 0) σ is the largest at which σ² a_P stays inside: √(0.18 / 0.05)
     coef[[0, 1, 3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = 0.0
     assert sb.restart_speed(coef, IDX, LO, HI, 4.0) == pytest.approx(math.sqrt(0.18 / 0.05))
@@ -320,10 +324,47 @@ def test_the_vcc_block_is_choose_rate_on_its_inputs_with_sigma_as_a_state() -> N
     assert out[5] == float(shaped)
 
 
-def test_the_stopping_bound_block_predicts_its_first_horizon_at_once() -> None:
-    """Its first update (at a start, after the ramp) is the braking curve over the whole horizon predicted
-    from x_p = [q; q̇ / σ], as the model's functions compute it; its output is the curve's square root at
-    the start (where the curve does not fall within the ramp's delay) and its rate there."""
+def test_a_ramp_step_is_lowered_to_what_the_margins_allow_at_that_steps_state() -> None:
+    """At rest (g = 0, b = 0) σ² a_P meets the first wheel's margin at σ² = 0.18 / 0.05; a ramp step
+    asking more (the ramp's σ chosen where the state was another) gets that σ, one asking less its own."""
+    vcc = fast_blocks().warp_control
+    ctx = vcc.CreateDefaultContext()
+    coef = np.zeros(N_COEF_ROWS * N_CONTROLS)
+    coef[[2 * N_CONTROLS, 2 * N_CONTROLS + 1]] = [0.05, 0.04]
+    x = np.concatenate([np.array(PAPER_Q0), np.zeros(N_Q)])
+    for sigma_start, capped in ((3.0, True), (1.0, False)):
+        last = vcc.initial_state()
+        last[0], last[8], last[9] = 0.5, sigma_start, 0.5  # half-way through a ramp to σ_start
+        for name, value in (("coef", coef), ("bound", [4.0, 0.0]), ("last", last), ("state", x)):
+            vcc.GetInputPort(name).FixValue(ctx, value)
+        out = vcc.GetOutputPort("control").Eval(ctx)
+        ramp = 0.5 + CTRL.period / EtgFastConfig().shaping_time_s
+        own = sigma_start * math.sqrt(ramp)
+        assert (own > math.sqrt(0.18 / 0.05)) == capped
+        assert out[0] == pytest.approx(math.sqrt(0.18 / 0.05) if capped else own, rel=1e-9)
+        assert out[9] == pytest.approx(ramp)
+
+
+def _expected_bound(z: np.ndarray, s: float, sigma: float, cfg: EtgFastConfig) -> float:
+    """σ_bound of the curve ``z`` at the progress ``s``: its square root there, or a ramp's delay ahead
+    where it is lower there (0 past the curve's last point, where it ends at rest)."""
+
+    def at(p: float) -> float:
+        if p >= len(z) - 1:
+            return max(float(z[-1]), 0.0)
+        i = int(p)
+        return float((1 - (p - i)) * z[i] + (p - i) * z[i + 1])
+
+    here = at(s / cfg.horizon_step_s)
+    ahead = at((s + sigma * cfg.shaping_time_s) / cfg.horizon_step_s)
+    return math.sqrt(max(min(here, ahead), 0.0))
+
+
+def test_the_stopping_bound_block_grows_its_first_horizon_a_point_a_period_ending_at_rest() -> None:
+    """From its first update (at a start, after the ramp) it predicts one point a period from
+    x_p = [q; q̇ / σ], as the model's functions compute them; while the horizon grows, the bound is the
+    braking curve over the points predicted so far, at rest at the last one; once all are predicted, the
+    curve over the whole horizon, its last point held (:func:`braking_curve_into`'s terminal)."""
     bound = fast_blocks(tracking=True).stopping_bound
     ctx = bound.CreateDefaultContext()
     cfg = EtgFastConfig()
@@ -333,8 +374,6 @@ def test_the_stopping_bound_block_predicts_its_first_horizon_at_once() -> None:
     bound.GetInputPort("state").FixValue(ctx, x)
     bound.GetInputPort("warp").FixValue(ctx, [sigma, 0.0, 1.0])
     bound.GetInputPort("paused").FixValue(ctx, [1.0, 0.0])
-    values = bound.AllocateDiscreteVariables()
-    bound.CalcForcedDiscreteVariableUpdate(ctx, values)
     # the same horizon by the model's functions
     ev = ErrorTermsEvaluator(TARGET, ROBOT, CTRL)
     n, k = cfg.horizon_steps, 2
@@ -346,18 +385,21 @@ def test_the_stopping_bound_block_predicts_its_first_horizon_at_once() -> None:
         sb.point_terms_into(coef, RIGID.coulomb_controls(xp[N_Q:]), IDX, rows, i * k, n * k)
         xp = x_next
     gh, c, d = (rows[r * n * k : (r + 1) * n * k].reshape(n, k) for r in range(3))
-    z = np.empty(n)
-    sb.braking_curve_into(gh, c, d, LO, HI, cfg.horizon_step_s, cfg.sigma_max**2, cfg.stopping_fraction,
-                          cfg.forced_factor, n, z)  # fmt: skip
-    s = sigma * CTRL.period  # its progress after this step
-    at = s / cfg.horizon_step_s
-    here = (1 - at) * z[0] + at * z[1]
-    ahead_at = (s + sigma * cfg.shaping_time_s) / cfg.horizon_step_s
-    i = int(ahead_at)
-    ahead = (1 - (ahead_at - i)) * z[i] + (ahead_at - i) * z[i + 1]
-    expected = math.sqrt(min(here, ahead))
-    out = values.get_vector(1).CopyToVector()
-    assert out[0] == pytest.approx(expected, rel=1e-9)
+    values = bound.AllocateDiscreteVariables()
+    seen = []
+    for m in range(1, n + 1):
+        bound.CalcForcedDiscreteVariableUpdate(ctx, values)
+        ctx.SetDiscreteState(values)
+        if m in (1, 2, 40, n - 1, n):
+            z = np.empty(m)
+            end = 0.0 if m < n else math.inf
+            sb.braking_curve_into(gh, c, d, LO, HI, cfg.horizon_step_s, cfg.sigma_max**2,
+                                  cfg.stopping_fraction, cfg.forced_factor, m, z, end)  # fmt: skip
+            expected = _expected_bound(z, m * sigma * CTRL.period, sigma, cfg)
+            out = values.get_vector(1).CopyToVector()
+            assert out[0] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+            seen.append(out[0])
+    assert seen[0] == 0.0 < seen[2] < seen[4]  # at rest a point ahead; the bound rises as the horizon grows
     # while VCC ramps σ in or has stopped the trajectory, the bound is σ_max and nothing is predicted
     bound.GetInputPort("paused").FixValue(ctx, [0.5, 0.0])
     bound.CalcForcedDiscreteVariableUpdate(ctx, values)

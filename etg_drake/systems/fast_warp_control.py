@@ -39,10 +39,12 @@ class FastWarpControl(LeafSystem):
     Each step σ = σ_last + period · α_last (the warp's state).  At its floor (the start, where the
     memory holds 0, or braked down to ``sigma_floor``) σ is chosen afresh
     (:func:`~etg_drake.model.stopping_bound.restart_speed`, a restart) and ramped in: σ² (the torque
-    at rest) rises linearly over ``shaping_time_s``.  Otherwise α by
+    at rest) rises linearly over ``shaping_time_s``, no higher at each step than the margins allow
+    there.  Otherwise α by
     :func:`~etg_drake.model.stopping_bound.choose_rate` towards the target: the stopping bound, less
     ``bound_margin`` (σ_max where the bound is above it or switched off); where no α meets the
-    margins, the trajectory stops and the motion is braked to rest before σ is chosen afresh.  The
+    margins, the trajectory stops and the motion is braked to rest (at ``stop_fraction`` of the
+    deepest braking the margins allow) before σ is chosen afresh.  The
     diagram closes ``last`` through a C++ one-period delay of ``control`` (``warp_control_memory``)
     that starts at :meth:`initial_state`.
     """
@@ -54,7 +56,7 @@ class FastWarpControl(LeafSystem):
         self._c, self._lim = controller, _Limits(controller)
         self._brake, self._x_max, self._floor = fast.brake_rate_max, fast.sigma_max, fast.sigma_floor
         self._shaping, self._bounded = fast.shaping_time_s, fast.stopping_fraction > 0.0
-        self._margin, self._rest = fast.bound_margin, fast.rest_speed
+        self._margin, self._rest, self._stop_share = fast.bound_margin, fast.rest_speed, fast.stop_fraction
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         self._coef = self.DeclareVectorInputPort("coef", N_COEF_ROWS * N_CONTROLS)
         self._bound = self.DeclareVectorInputPort("bound", 2)
@@ -93,7 +95,8 @@ class FastWarpControl(LeafSystem):
             restarts, ramp = restarts + 1.0, 0.0
         if ramp < 1.0:  # σ² (the torque at rest) rises linearly over the shaping time
             ramp = min(ramp + h / self._shaping, 1.0) if self._shaping > 0.0 else 1.0
-            sigma, alpha, feasible, shaped = max(sigma_start * math.sqrt(ramp), self._floor), 0.0, True, True
+            sigma = self._ramped(coef, sigma_start * math.sqrt(ramp))
+            alpha, feasible, shaped = 0.0, True, True
         else:
             alpha, feasible, shaped = choose_rate(
                 coef,
@@ -117,6 +120,14 @@ class FastWarpControl(LeafSystem):
         out[7], out[8], out[9], out[10] = restarts, sigma_start, ramp, stopped
         out[11] = last[11]
 
+    def _ramped(self, coef: np.ndarray, sigma: float) -> float:
+        """σ of a ramp step: the ramp's ``sigma``, lowered to the largest σ below it that keeps the
+        margins at this step's state (the state moves while σ is ramped in from its value at rest);
+        the ramp's own value where none below it does."""
+        lim = self._lim
+        held = restart_speed(coef, lim.idx, lim.lo, lim.hi, sigma)
+        return max(held if 0.0 < held < sigma else sigma, self._floor)
+
     def _brake_to_rest(
         self,
         output: BasicVector,
@@ -131,7 +142,9 @@ class FastWarpControl(LeafSystem):
         :func:`~etg_drake.model.stopping_bound.stop_warp`), and α = −σ / period so that σ is chosen afresh
         once the motion is at rest."""
         lim = self._lim
-        sigma, beta, feasible = stop_warp(coef, lim.idx, lim.lo, lim.hi, self._floor, 1.0, self._brake)
+        sigma, beta, feasible = stop_warp(
+            coef, lim.idx, lim.lo, lim.hi, self._floor, 1.0, self._brake, self._stop_share
+        )
         self._write(output, last, sigma, beta, target, -sigma / self._c.period, feasible, False)
         out = storage(output)
         out[7], out[8], out[9], out[10], out[11] = restarts, sigma_start, 1.0, 1.0, stops

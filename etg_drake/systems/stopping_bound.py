@@ -33,17 +33,26 @@ def _curve_at(z: np.ndarray, at: float) -> tuple[float, float]:
     return max(float((1.0 - w) * z[i] + w * z[i + 1]), 0.0), float(z[i + 1] - z[i])
 
 
+GROWING, RECEDING = 1.0, 2.0
+"""The bound's two modes (its state's ``mode``; 0: a new horizon is to start).  Growing: the horizon
+being predicted, one point a period, is the one in use, its curve ending at rest at its last point.
+Receding: the completed horizon is in use while the next one is predicted."""
+
+
 class StoppingBound(LeafSystem):
     """The receding-horizon stopping bound of ``etg_fast``.
 
     Predicts the TG's flow at unit speed (x_p = [q; q̇ / σ] of the generator's state at the horizon's
     start, ``horizon_steps`` steps of ``horizon_step_s`` of the flow's own time, one per controller
-    period; the first horizon, and those after the goal moved or after a pause, at once), keeps at
-    each predicted point the terms (ĝ, c, d) of
-    τ ≈ α ĝ + σ² c + d (:func:`~etg_drake.model.stopping_bound.point_terms_into`) and, when the horizon
-    is complete, its braking curve (:func:`~etg_drake.model.stopping_bound.braking_curve_into`).  The
-    generator's progress along the horizon, s = Σ σ · period since its start, is counted from the
-    ``warp`` input (σ of each step, read in the update only: no loop through the output).
+    period), keeps at each predicted point the terms (ĝ, c, d) of τ ≈ α ĝ + σ² c + d
+    (:func:`~etg_drake.model.stopping_bound.point_terms_into`) and their braking curve
+    (:func:`~etg_drake.model.stopping_bound.braking_curve_into`).  At the start, after a pause and
+    after the goal moved, the horizon grows from the generator's state, a point a period, and its
+    curve, recomputed each period, ends at rest at its last point (nothing beyond it is known yet);
+    once complete, the horizon recedes: it is in use while the next one is predicted, and replaced when
+    that one is complete.  Every update predicts one point: none costs more than a period's share.
+    The generator's progress along the horizon in use, s = Σ σ · period since its start, is counted
+    from the ``warp`` input (σ of each step, read in the update only: no loop through the output).
 
     Inputs ``state`` (18: the generator's [q; q̇]), ``warp`` (3), ``paused`` (2: VCC's [ramp, stopped];
     while σ is ramped in or the trajectory stopped, the bound is σ_max and nothing is predicted) and,
@@ -72,9 +81,9 @@ class StoppingBound(LeafSystem):
         k = self._lim.idx.shape[0]
         self._k = k
         n = self._n
-        # [x_p (18), step index, s since the building horizon's start, s since the completed one's start,
-        #  started; rows (ĝ, c, d) of the building horizon (3 n k); the completed curve z (n); the goal
-        #  the completed horizon heads for (3, where the goal can move)]
+        # [x_p (18), step index, s since the building horizon's start, s since the one in use started,
+        #  mode; rows (ĝ, c, d) of the building horizon (3 n k); the curve in use z (n); the goal the
+        #  horizon in use heads for (3, where the goal can move)]
         self._rows_at = 2 * N_Q + 4
         self._z_at = self._rows_at + 3 * n * k
         self._goal_at = self._z_at + n
@@ -102,11 +111,11 @@ class StoppingBound(LeafSystem):
         s[:N_Q] = x[:N_Q]
         s[N_Q : 2 * N_Q] = x[N_Q:] / sigma if sigma > 0.0 else 0.0
 
-    def _curve(self, s: np.ndarray) -> None:
-        """The braking curve of the building horizon into the completed one."""
-        k, n, at = self._k, self._n, self._rows_at
-        rows = [s[at + r * n * k : at + (r + 1) * n * k].reshape(n, k) for r in range(3)]
-        z = np.empty(n)
+    def _curve(self, s: np.ndarray, n: int, z_end: float) -> None:
+        """The braking curve over the first ``n`` points of the building horizon into the one in use
+        (ending no higher than ``z_end`` at point n − 1)."""
+        k, n_all, at = self._k, self._n, self._rows_at
+        rows = [s[at + r * n_all * k : at + (r + 1) * n_all * k].reshape(n_all, k) for r in range(3)]
         lim = self._lim
         braking_curve_into(
             rows[0],
@@ -119,9 +128,9 @@ class StoppingBound(LeafSystem):
             self._fraction,
             self._forced,
             n,
-            z,
+            s[self._z_at : self._z_at + n],
+            z_end,
         )
-        s[self._z_at : self._goal_at] = z
 
     def _update(self, context: Context, state: DiscreteValues) -> EventStatus:
         # the update's values start as the context's (Drake's discrete update): change them in place
@@ -130,35 +139,37 @@ class StoppingBound(LeafSystem):
         n_x, n = 2 * N_Q, self._n
         sigma = float(vector(self._warp, context)[0])
         target = target_value(self._target, context)
-        k, s_build, s_done, started = s[n_x : n_x + 4].tolist()
+        k, s_build, s_done, mode = s[n_x : n_x + 4].tolist()
         ramp, stopped = vector(self._paused, context).tolist()
         if stopped > 0.0 or ramp < 1.0:  # VCC has stopped the trajectory, or ramps σ in: no bound
-            s[n_x + 3] = 0.0  # predict afresh, at once, when it goes on
+            s[n_x + 3] = 0.0  # a new horizon grows when it goes on
             bound[0], bound[1] = self._x_max, 0.0
             return SUCCEEDED
         goal = s[self._goal_at : self._goal_at + 3]
         moved = target is not None and bool(np.any(goal != target))
-        if k == 0.0 or moved or started == 0.0:  # a new horizon from the generator's state, at unit speed
-            x = vector(self._x, context)
-            self._start(s, x, sigma)
-            k, s_build = 0.0, 0.0
-            if started == 0.0 or moved:  # the first horizon, after a pause or a goal move, at once
-                for i in range(n):
-                    self._row(s, i, target)
-                self._curve(s)
-                s_done, started = 0.0, 1.0
-                self._start(s, x, sigma)
-                if target is not None:
-                    s[self._goal_at : self._goal_at + 3] = target
+        if mode == 0.0 or moved:  # a new horizon grows from here
+            mode, k = GROWING, 0.0
+            if target is not None:
+                goal[:] = target
+        if k == 0.0:  # the next horizon from the generator's state, at unit speed
+            self._start(s, vector(self._x, context), sigma)
+            s_build = 0.0
         self._row(s, int(k), target)
         k += 1.0
         s_build += sigma * self._period
         s_done += sigma * self._period
-        if k >= n:
-            self._curve(s)
+        used = n
+        if mode == GROWING:  # the horizon in use is the one growing: at rest at its last point
+            s_done = s_build
+            used = int(k)
+            self._curve(s, used, 0.0 if used < n else math.inf)
+            if used == n:
+                mode, k = RECEDING, 0.0
+        elif k >= n:  # the next horizon is complete: in use from now on
+            self._curve(s, n, math.inf)
             s_done, k = s_build, 0.0
-        s[n_x], s[n_x + 1], s[n_x + 2], s[n_x + 3] = k, s_build, s_done, started
-        z = s[self._z_at : self._goal_at]
+        s[n_x], s[n_x + 1], s[n_x + 2], s[n_x + 3] = k, s_build, s_done, mode
+        z = s[self._z_at : self._z_at + used]
         here, slope = _curve_at(z, s_done / self._h)
         ahead, slope_ahead = _curve_at(z, (s_done + sigma * self._delay) / self._h)
         if ahead < here:  # braking ahead: the rate bound's ramp is the delay before it bites
