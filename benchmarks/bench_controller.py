@@ -26,6 +26,7 @@ from etg_drake.diagram import build_diagram
 from etg_drake.generators.etg_fast import EtgFastConfig
 from etg_drake.params import ControllerParams, TrackingParams
 from etg_drake.scenario import paper_scenario
+from etg_drake.systems.stopping_bound import GROWING, RECEDING
 
 
 def measure(generator: str, updates: int, batches: int, tracking: bool = False) -> tuple[float, float]:
@@ -98,9 +99,10 @@ def measure_lookahead(updates: int, batches: int) -> float:
 
 def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
     """Median µs of one update of etg_fast's stopping bound, through its forced discrete update, in its
-    three kinds: a step of the horizon (one predicted point: e's terms, the warp directions, M and c,
-    the point's terms), the step that completes it (and the braking curve over it), and a whole
-    horizon at once (the start, after a pause or a goal move)."""
+    three kinds: a step of a receding horizon (one predicted point: e's terms, the warp directions, M
+    and c, the point's terms), the step that completes it (and the braking curve over it), and the
+    step before a growing horizon is complete (the start, after a pause or a goal move: a point and
+    the curve over the points so far, its most costly step)."""
     bound, bctx, x = speed_bound_block("etg_fast", "stopping_bound")
     bound.GetInputPort("paused").FixValue(bctx, np.array([1.0, 0.0]))
     out = bound.AllocateDiscreteVariables()
@@ -108,9 +110,9 @@ def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
     s0 = bctx.get_discrete_state(0).CopyToVector()
     s0[:9], s0[9:18] = x[:9], x[9:] / 0.5  # a horizon under way from x at σ = 0.5
 
-    def batch(k: float, started: float, count: int) -> float:
+    def batch(k: float, mode: float, count: int) -> float:
         s = s0.copy()
-        s[18], s[21] = k, started
+        s[18], s[21] = k, mode
         t0 = time.perf_counter()
         for _ in range(count):
             bctx.get_mutable_discrete_state(0).SetFromVector(s)
@@ -118,13 +120,13 @@ def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
         return (time.perf_counter() - t0) / count * 1e6
 
     out_us = {}
-    for name, k, started, count in (
-        ("step", 5.0, 1.0, updates),
-        ("completing", n - 1.0, 1.0, updates),
-        ("at once", 0.0, 0.0, max(updates // 100, 3)),
+    for name, k, mode in (
+        ("step", 5.0, RECEDING),
+        ("completing", n - 1.0, RECEDING),
+        ("growing", n - 2.0, GROWING),
     ):
-        batch(k, started, count)
-        out_us[name] = statistics.median(batch(k, started, count) for _ in range(batches))
+        batch(k, mode, updates)
+        out_us[name] = statistics.median(batch(k, mode, updates) for _ in range(batches))
     return out_us
 
 
@@ -187,7 +189,7 @@ def main() -> None:
             print(
                 f"etg_fast stopping bound (on x_r): a step of its horizon {sb['step']:7.1f} us, "
                 f"the step that completes it {sb['completing']:7.1f} us, "
-                f"a whole horizon at once {sb['at once']:9.1f} us"
+                f"a late step of a growing horizon {sb['growing']:7.1f} us"
             )
     print(f"reference loop: {before:.1f} ns/iteration before, {reference_ns():.1f} after (machine speed)")
 

@@ -6,8 +6,9 @@ On the elastic arm with the experiment's controller, as ``etg-drake compare`` ru
 generator (each run ends 2 s after arrival; compare's residual and band figures), on two cases: the
 paper's task, and the paper's task with the events catalogue's ``goal_three`` case (the goal moves
 three times; ``examples/compare/events.yaml``).  Prints and writes ``table.md``: per case and
-variant, the task time, the limit excess, the infeasible VCC steps, the residual vibration (10–20 Hz
-over the second after the task time) and the 10–20 Hz band of the whole run (Y, Z).
+variant, the task time, the excess over the limits and over the margins, the infeasible VCC steps,
+the residual vibration (10–20 Hz over the second after the task time) and the 10–20 Hz band of the
+whole run (Y, Z).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "no stopping bound (stopping_fraction: 0)": {"stopping_fraction": 0.0},
     "no shaping (shaping_time_s: 0)": {"shaping_time_s": 0.0},
     "no stop and restart (sigma_floor: 0)": {"sigma_floor": 0.0},
+    "stop at the deepest braking (stop_fraction: 1)": {"stop_fraction": 1.0},
     "arrival above the TG's pace (sigma_max: 8)": {"sigma_max": 8.0},
 }
 CASES = ("paper task", "goal_three")
@@ -59,6 +61,7 @@ def run_one(args: tuple[str, str, Path]) -> dict[str, Any]:
         "status": m["status"],
         "task_time_s": m.get("task_time_s"),
         "tau_limit_excess": m.get("tau_limit_excess"),
+        "tau_margin_excess": m.get("tau_margin_excess"),
         "vcc_infeasible_steps": m.get("vcc_infeasible_steps"),
         "residual_vibration": math.sqrt(sum(v * v for v in resid)) if resid else None,
         "band": m.get("tip_accel_band_10_20hz"),
@@ -70,15 +73,16 @@ def table(rows: list[dict[str, Any]]) -> str:
     from etg_drake.compare.rows import residual_text
 
     lines = [
-        "| case | variant | status | task time, s | limit excess, N·m | infeasible VCC steps | "
-        "residual, m/s² | 10–20 Hz Y / Z, m/s² |",
-        "|---|---|---|---|---|---|---|---|",
+        "| case | variant | status | task time, s | limit excess, N·m | margin excess, N·m | "
+        "infeasible VCC steps | residual, m/s² | 10–20 Hz Y / Z, m/s² |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         band = r["band"] or [None, None, None]
         lines.append(
             f"| {r['case']} | {r['variant']} | {r['status']} | {f(r['task_time_s'], '.3f')} | "
-            f"{f(r['tau_limit_excess'], '.3f')} | {r['vcc_infeasible_steps']} | "
+            f"{f(r['tau_limit_excess'], '.3f')} | {f(r['tau_margin_excess'], '.3f')} | "
+            f"{r['vcc_infeasible_steps']} | "
             f"{residual_text(r['residual_vibration'])} | {f(band[1], '.4f')} / {f(band[2], '.4f')} |"
         )
     return "\n".join(lines)

@@ -9,6 +9,7 @@ command's table when it fails, to be copied into the docs.
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -155,7 +156,7 @@ def suite_begin(args: list[str]) -> str:
 def test_the_readme_suite_summaries_are_the_commands(tmp_path: Path, suite: str) -> None:
     """The README's suite summaries (and docs/compare.md's or docs/etg_fast.md's copies) are their
     commands' suite.md: the counts digit for digit, the ratios within 2 %, the other figures within
-    5 %.  About 55 minutes (the first) and 32 minutes (``etg_fast``'s) on 2 cores."""
+    5 %.  About 55 minutes (the first) and 30 minutes (``etg_fast``'s) on 2 cores."""
     from readme_tables import between
 
     args = SUITES[suite]
@@ -178,6 +179,9 @@ def test_the_readme_suite_summaries_are_the_commands(tmp_path: Path, suite: str)
         assert row[1] == row[3] == "200" and row[4] == "0" and row[6] == "0"
         median, p90, _ = (float(x) for x in row[7].split("/"))
         assert median <= 1.2 and p90 <= 1.35
+        rows = json.loads((out / "rows.json").read_text())
+        fast = [r for r in (rows["rows"] if isinstance(rows, dict) else rows) if r["generator"] == "etg_fast"]
+        assert len(fast) == 200 and all(r["tau_margin_excess"] == 0.0 for r in fast)  # inside the margins
 
 
 def test_the_readme_events_table_is_the_commands(tmp_path: Path) -> None:

@@ -72,7 +72,9 @@ def test_after_a_goal_jump_across_its_motion_it_stops_brakes_to_rest_and_goes_on
     assert stopped.size and stopped[0] < 1.1  # it stops within 0.1 s of the jump
     restart = stopped[-1]
     assert m["reached"] and m["tau_limit_excess"] == 0.0 and m["vcc_infeasible_steps"] == 0
-    assert m["goal_reach_times_s"][1] < 2.5  # after the jump
+    assert m["tau_margin_excess"] == 0.0  # the braking leaves the margins' room to the feedback
+    # docs/etg_fast.md: it brakes to rest in 1.0 s and reaches the new goal 2.4 s after the jump
+    assert round(restart - stopped[0], 1) == 1.0 and round(m["goal_reach_times_s"][1], 1) == 2.4
     tip = tip_positions(log["q"], sc.robot)
     i0, i1 = np.searchsorted(log["q_t"], restart), len(log["q_t"]) - 1
     move, to_goal = tip[i1] - tip[i0], np.asarray(JUMPED) - tip[i0]
@@ -104,7 +106,10 @@ def test_the_docs_ablation_table_is_the_commands(tmp_path: Path) -> None:
     # without the stopping bound it misses the paper's task; without the shaping the band grows;
     # without the stop and restart the goal jumps break the limits; above the TG's pace it rings
     assert cells[(paper, "no stopping bound (stopping_fraction: 0)")][0] == "not_reached"
-    band = lambda row: float(row[5].split("/")[0])  # noqa: E731  (Y)
+    assert full_paper[3] == "0.000" and full_jumps[3] == "0.000"  # inside the margins too
+    band = lambda row: float(row[6].split("/")[0])  # noqa: E731  (Y)
     assert band(cells[(paper, "no shaping (shaping_time_s: 0)")]) > 2.0 * band(full_paper)
     assert float(cells[(jumps, "no stop and restart (sigma_floor: 0)")][2]) > 0.1
-    assert float(cells[(paper, "arrival above the TG's pace (sigma_max: 8)")][4]) > 5.0 * float(full_paper[4])
+    # braking a stopped motion at the deepest rate the margins allow leaves no room for the feedback
+    assert float(cells[(jumps, "stop at the deepest braking (stop_fraction: 1)")][3]) > 0.005
+    assert float(cells[(paper, "arrival above the TG's pace (sigma_max: 8)")][5]) > 5.0 * float(full_paper[5])
