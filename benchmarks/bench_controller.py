@@ -26,7 +26,6 @@ from etg_drake.diagram import build_diagram
 from etg_drake.generators.etg_fast import EtgFastConfig
 from etg_drake.params import ControllerParams, TrackingParams
 from etg_drake.scenario import paper_scenario
-from etg_drake.systems.stopping_bound import GROWING, RECEDING
 
 
 def measure(generator: str, updates: int, batches: int, tracking: bool = False) -> tuple[float, float]:
@@ -100,19 +99,23 @@ def measure_lookahead(updates: int, batches: int) -> float:
 def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
     """Median µs of one update of etg_fast's stopping bound, through its forced discrete update, in its
     three kinds: a step of a receding horizon (one predicted point: e's terms, the warp directions, M
-    and c, the point's terms), the step that completes it (and the braking curve over it), and the
-    step before a growing horizon is complete (the start, after a pause or a goal move: a point and
-    the curve over the points so far, its most costly step)."""
-    bound, bctx, x = speed_bound_block("etg_fast", "stopping_bound")
+    and c, the point's terms), the step that completes the next horizon (and the braking curve over
+    it), and a late step of a growing horizon (the start, after a pause or a goal move: a point and
+    the curve over the points so far).  Each is timed from the bound's own state at that step of a
+    horizon grown and receded from a moving state, so every curve is over real predicted points."""
+    bound, bctx, _ = speed_bound_block("etg_fast", "stopping_bound")
     bound.GetInputPort("paused").FixValue(bctx, np.array([1.0, 0.0]))
     out = bound.AllocateDiscreteVariables()
     n = EtgFastConfig().horizon_steps
-    s0 = bctx.get_discrete_state(0).CopyToVector()
-    s0[:9], s0[9:18] = x[:9], x[9:] / 0.5  # a horizon under way from x at σ = 0.5
+    snapshots = {}
+    at = {n - 2: "growing", n + 5: "step", 2 * n - 1: "completing"}  # updates done before the timed one
+    for done in range(2 * n):
+        if done in at:
+            snapshots[at[done]] = bctx.get_discrete_state(0).CopyToVector()
+        bound.CalcForcedDiscreteVariableUpdate(bctx, out)
+        bctx.SetDiscreteState(out)
 
-    def batch(k: float, mode: float, count: int) -> float:
-        s = s0.copy()
-        s[18], s[21] = k, mode
+    def batch(s: np.ndarray, count: int) -> float:
         t0 = time.perf_counter()
         for _ in range(count):
             bctx.get_mutable_discrete_state(0).SetFromVector(s)
@@ -120,13 +123,10 @@ def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
         return (time.perf_counter() - t0) / count * 1e6
 
     out_us = {}
-    for name, k, mode in (
-        ("step", 5.0, RECEDING),
-        ("completing", n - 1.0, RECEDING),
-        ("growing", n - 2.0, GROWING),
-    ):
-        batch(k, mode, updates)
-        out_us[name] = statistics.median(batch(k, mode, updates) for _ in range(batches))
+    for name in ("step", "completing", "growing"):
+        s = snapshots[name]
+        batch(s, updates)
+        out_us[name] = statistics.median(batch(s, updates) for _ in range(batches))
     return out_us
 
 

@@ -180,7 +180,7 @@ def test_the_readme_suite_summaries_are_the_commands(tmp_path: Path, suite: str)
         median, p90, _ = (float(x) for x in row[7].split("/"))
         assert median <= 1.2 and p90 <= 1.35
         rows = json.loads((out / "rows.json").read_text())
-        fast = [r for r in (rows["rows"] if isinstance(rows, dict) else rows) if r["generator"] == "etg_fast"]
+        fast = [r for r in rows if r["generator"] == "etg_fast"]
         assert len(fast) == 200 and all(r["tau_margin_excess"] == 0.0 for r in fast)  # inside the margins
 
 

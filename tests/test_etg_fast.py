@@ -19,6 +19,7 @@ from etg_drake.model.lookahead import predicted_step
 from etg_drake.model.time_warp import N_COEF_ROWS, warp_directions_and_error_into, warped_acceleration
 from etg_drake.model.tracking import reference_step
 from etg_drake.model.virtual_control import safety_margins
+from etg_drake.model.warp_control import braking_interval
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.scenario import load_scenario
@@ -128,10 +129,12 @@ def test_the_compiled_kernels_and_the_interpreted_agree() -> None:
         rng.normal(scale=0.1, size=(n, 2)),
         rng.normal(scale=0.01, size=(n, 2)),
     )
-    z1, z2 = np.empty(n), np.empty(n)
-    sb.braking_curve_into(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z1)
-    interpreted(sb.braking_curve_into)(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z2)
-    np.testing.assert_array_equal(z1, z2)
+    for z_end in (math.inf, 0.0):  # a complete horizon, one still growing (at rest at its end)
+        z1, z2 = np.empty(n), np.empty(n)
+        sb.braking_curve_into(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z1, z_end)
+        interpreted(sb.braking_curve_into)(gh, c, d, LO, HI, 0.05, 16.0, 0.8, 1.0, n, z2, z_end)
+        np.testing.assert_array_equal(z1, z2)
+        assert (z1[-1] == 0.0) == (z_end == 0.0)
 
 
 def rigid_state(seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -264,7 +267,7 @@ def test_the_config_is_validated_by_field() -> None:
         ("{bound_margin: 0.7}", "generator.bound_margin"),
         ("{sigma_floor: 1.0}", "generator.sigma_floor"),
         ("{shaping_time_s: -1.0}", "generator.shaping_time_s"),
-        ("{stop_fraction: 0.0}", "generator.stop_fraction"),
+        ("{stop_braking_share: 0.0}", "generator.stop_braking_share"),
     ):
         with pytest.raises(ConfigError) as err:
             load_scenario(data=f"generator: !EtgFastConfig {text}\n")
@@ -283,19 +286,29 @@ def test_stop_and_restart_choose_from_the_time_warps_feasible_sets() -> None:
     # at the share 0.8 of that deepest braking, the same σ (the rest of the margin left free)
     sigma_s, beta_s, ok_s = sb.stop_warp(coef, IDX, LO, HI, 0.02, 1.0, 50.0, 0.8)
     assert ok_s and sigma_s == sigma and beta_s == pytest.approx(0.8 * beta, rel=1e-12)
+    tau_s = beta_s * coef[[0, 1]] + coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] + sigma_s**2 * coef[[12, 13]]
+    assert np.all(tau_s >= LO - 1e-9) and np.all(tau_s <= HI + 1e-9)
+    # where less braking would leave the margins, the share stops at the least braking that meets them
+    w_lo, w_hi = braking_interval(coef, IDX, LO, HI, sigma, 50.0)
+    assert 0.0 < w_lo <= w_hi
+    _, beta_min, _ = sb.stop_warp(coef, IDX, LO, HI, 0.02, 1.0, 50.0, 0.1 * w_lo / w_hi)
+    assert beta_min == pytest.approx(-50.0 * w_lo, rel=1e-12)
     # at rest (g = 0, b = 0) σ is the largest at which σ² a_P stays inside: √(0.18 / 0.05)
     coef[[0, 1, 3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = 0.0
     assert sb.restart_speed(coef, IDX, LO, HI, 4.0) == pytest.approx(math.sqrt(0.18 / 0.05))
     assert sb.restart_speed(coef, IDX, LO, HI, 1.0) == pytest.approx(1.0)
 
 
-def fast_blocks(tracking: bool = False):  # type: ignore[no-untyped-def]
+def fast_blocks(tracking: bool = False, goal_moves: bool = False):  # type: ignore[no-untyped-def]
+    """etg_fast's blocks on the paper's scenario (with a goal jump: their ``target`` inputs)."""
     from etg_drake.diagram import build_diagram
+    from etg_drake.events import Events, GoalJump
     from etg_drake.params import TrackingParams
     from etg_drake.scenario import paper_scenario
 
     ctrl = ControllerParams(tracking=TrackingParams(enabled=tracking))
-    built = build_diagram(paper_scenario("etg_fast", controller=ctrl))
+    events = Events([GoalJump(1.0, [2.0, 1.5, 0.3])]) if goal_moves else Events()
+    built = build_diagram(paper_scenario("etg_fast", controller=ctrl, events=events))
     return built.blocks.generator
 
 
@@ -404,3 +417,40 @@ def test_the_stopping_bound_block_grows_its_first_horizon_a_point_a_period_endin
     bound.GetInputPort("paused").FixValue(ctx, [0.5, 0.0])
     bound.CalcForcedDiscreteVariableUpdate(ctx, values)
     np.testing.assert_allclose(values.get_vector(1).CopyToVector(), [cfg.sigma_max, 0.0])
+
+
+def test_a_complete_horizon_recedes_and_a_goal_move_starts_a_growing_one() -> None:
+    """After horizon_steps updates the horizon is complete (receding: the next one is predicted from
+    k = 0 while it is in use, and it is replaced after as many updates again); a goal move starts a
+    growing horizon at once, its first bound 0 (a one-point curve at rest)."""
+    from etg_drake.systems.stopping_bound import GROWING, RECEDING
+
+    bound = fast_blocks(tracking=True, goal_moves=True).stopping_bound
+    ctx = bound.CreateDefaultContext()
+    n = EtgFastConfig().horizon_steps
+    x = np.concatenate([np.array(PAPER_Q0), np.zeros(N_Q)])
+    x[N_Q:] = null_space_basis(x[:N_Q], ROBOT) @ np.array([2.0, 2.5, 0.0, 0.0, 0.0, 0.0])
+    for name, value in (("state", x), ("warp", [0.5, 0.0, 1.0]), ("paused", [1.0, 0.0]), ("target", TARGET)):
+        bound.GetInputPort(name).FixValue(ctx, value)
+    values = bound.AllocateDiscreteVariables()
+    at = 2 * N_Q
+
+    def update() -> tuple[np.ndarray, np.ndarray]:
+        bound.CalcForcedDiscreteVariableUpdate(ctx, values)
+        ctx.SetDiscreteState(values)
+        return values.get_vector(0).CopyToVector(), values.get_vector(1).CopyToVector()
+
+    for _ in range(n):
+        s, out = update()
+    assert s[at + 3] == RECEDING and s[at] == 0.0
+    curve = s[at + 4 + 3 * n * 2 : at + 4 + 3 * n * 2 + n].copy()
+    s, out = update()
+    assert s[at] == 1.0 and out[0] > 0.0  # the next horizon's first point; the complete one in use
+    np.testing.assert_array_equal(s[at + 4 + 3 * n * 2 : at + 4 + 3 * n * 2 + n], curve)
+    for _ in range(n - 1):
+        s, out = update()
+    assert s[at] == 0.0 and s[at + 3] == RECEDING and s[at + 2] == pytest.approx(s[at + 1])  # replaced
+    bound.GetInputPort("target").FixValue(ctx, [2.0, 1.5, 0.3])  # the goal moves
+    s, out = update()
+    assert s[at + 3] == GROWING and s[at] == 1.0 and out[0] == 0.0
+    np.testing.assert_array_equal(s[-3:], [2.0, 1.5, 0.3])

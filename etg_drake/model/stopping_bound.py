@@ -45,7 +45,13 @@ from numpy.typing import NDArray
 
 from etg_drake._jit import kernel
 from etg_drake.model.virtual_control import feasible_interval, least_violating
-from etg_drake.model.warp_control import feasible_scales_into, pick_scale, select_warp, torque_terms
+from etg_drake.model.warp_control import (
+    braking_interval,
+    feasible_scales_into,
+    pick_scale,
+    select_warp,
+    torque_terms,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -161,11 +167,9 @@ def braking_curve_into(
     every later point's limit (module docstring).  The pass starts from the last point's limit where σ
     can be held (:func:`held_limit`: nothing is known beyond the horizon), and no higher than ``z_end``
     (0 for a horizon still being predicted: there the motion is to be at rest at its last point)."""
-    z_next = min(
-        speed_limit(gh[n - 1], c[n - 1], d[n - 1], lo, hi, z_cap),
-        held_limit(gh[n - 1], c[n - 1], d[n - 1], lo, hi, z_cap),
-        z_end,
-    )
+    z_next = min(speed_limit(gh[n - 1], c[n - 1], d[n - 1], lo, hi, z_cap), z_end)
+    if z_next > 0.0:
+        z_next = min(z_next, held_limit(gh[n - 1], c[n - 1], d[n - 1], lo, hi, z_cap))
     out[n - 1] = z_next
     for i in range(n - 2, -1, -1):
         z_here = speed_limit(gh[i], c[i], d[i], lo, hi, z_cap)
@@ -286,24 +290,25 @@ def stop_warp(
     sigma_floor: float,
     sigma_max: float,
     brake_max: float,
-    fraction: float = 1.0,
+    share: float = 1.0,
 ) -> tuple[float, float, bool]:
     """(σ, β, feasible) that brakes the motion to rest once the generator has stopped its trajectory:
     the time warp's choice of (σ, β) (:func:`~etg_drake.model.warp_control.select_warp`, the piece
     ``etg_timewarp`` brakes with) aiming at the deepest braking −``brake_max`` with σ recovering to no
     more than ``sigma_floor`` (and σ ≤ ``sigma_max``, the fast generator's 1: no pull towards the goal
     beyond the TG's own while it brakes): the pair of Eq. (20)'s set whose β is nearest that, else
-    the least-violating pair.  Where that pair is feasible, β is ``fraction`` of its deepest braking
-    (kept in Eq. (20)'s interval at that σ): as the stopping bound counts on, the rest of the margin
-    is left to what the model does not know (the tracking feedback, the arm's compliance)."""
+    the least-violating pair.  β is then ``share`` of the deepest braking that meets the margins at
+    the σ returned (no less than the least braking that does): the rest of the margin is left to what
+    the model does not know (the tracking feedback, the arm's compliance).  Where none meets them at
+    that σ, the pair is counted infeasible."""
     vc = select_warp(coef, idx, lo, hi, sigma_floor, -brake_max, brake_max, sigma_max)
-    sigma, beta = max(vc.sigma, sigma_floor), vc.beta
-    if vc.feasible and fraction < 1.0 and brake_max > 0.0:
-        g, f = torque_terms(coef, idx, sigma)  # τ = β g + f, β = −brake_max w
-        w_lo, w_hi = feasible_interval(-brake_max * g, f, lo, hi)
-        if w_lo <= w_hi:
-            beta = -brake_max * min(max(-fraction * beta / brake_max, w_lo), w_hi)
-    return sigma, beta, vc.feasible
+    sigma = max(vc.sigma, sigma_floor)
+    if brake_max <= 0.0:
+        return sigma, vc.beta, vc.feasible
+    w_lo, w_hi = braking_interval(coef, idx, lo, hi, sigma, brake_max)
+    if w_lo > w_hi:
+        return sigma, vc.beta, False
+    return sigma, -brake_max * max(share * w_hi, w_lo), True
 
 
 __all__ = [

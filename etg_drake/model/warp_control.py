@@ -143,6 +143,15 @@ def torque_terms(coef: FloatArray, idx: NDArray[np.int64], sigma: float) -> tupl
     return g, f
 
 
+def braking_interval(
+    coef: FloatArray, idx: NDArray[np.int64], lo: FloatArray, hi: FloatArray, sigma: float, brake_max: float
+) -> tuple[float, float]:
+    """[w_lo, w_hi]: the braking β = −``brake_max`` w, w ∈ [0, 1], that keeps (TW-18) at ``sigma``
+    inside the margins (Eq. 20's interval, τ affine in β); w_lo > w_hi if none does."""
+    g, f = torque_terms(coef, idx, sigma)
+    return feasible_interval(-brake_max * g, f, lo, hi)
+
+
 def select_warp(
     coef: FloatArray,
     idx: NDArray[np.int64],
@@ -182,9 +191,7 @@ def select_warp(
                     cands.append(float(r.real))
     best: tuple[float, float, float] | None = None  # (|β − β_des|, −σ, β)
     for x in cands:
-        g, f = torque_terms(coef, idx, x)
-        # β = −brake_max w, w ∈ [0, 1]: Eq. (20)'s interval in w
-        w_lo, w_hi = feasible_interval(-brake_max * g, f, lo, hi)
+        w_lo, w_hi = braking_interval(coef, idx, lo, hi, x, brake_max)
         if w_lo > w_hi:
             continue
         w_des = min(max(-beta_des / brake_max, w_lo), w_hi) if brake_max > 0.0 else 0.0

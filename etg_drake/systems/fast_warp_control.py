@@ -43,7 +43,7 @@ class FastWarpControl(LeafSystem):
     there.  Otherwise α by
     :func:`~etg_drake.model.stopping_bound.choose_rate` towards the target: the stopping bound, less
     ``bound_margin`` (σ_max where the bound is above it or switched off); where no α meets the
-    margins, the trajectory stops and the motion is braked to rest (at ``stop_fraction`` of the
+    margins, the trajectory stops and the motion is braked to rest (at ``stop_braking_share`` of the
     deepest braking the margins allow) before σ is chosen afresh.  The
     diagram closes ``last`` through a C++ one-period delay of ``control`` (``warp_control_memory``)
     that starts at :meth:`initial_state`.
@@ -56,7 +56,8 @@ class FastWarpControl(LeafSystem):
         self._c, self._lim = controller, _Limits(controller)
         self._brake, self._x_max, self._floor = fast.brake_rate_max, fast.sigma_max, fast.sigma_floor
         self._shaping, self._bounded = fast.shaping_time_s, fast.stopping_fraction > 0.0
-        self._margin, self._rest, self._stop_share = fast.bound_margin, fast.rest_speed, fast.stop_fraction
+        self._margin, self._rest = fast.bound_margin, fast.rest_speed
+        self._stop_share = fast.stop_braking_share
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         self._coef = self.DeclareVectorInputPort("coef", N_COEF_ROWS * N_CONTROLS)
         self._bound = self.DeclareVectorInputPort("bound", 2)
@@ -123,7 +124,8 @@ class FastWarpControl(LeafSystem):
     def _ramped(self, coef: np.ndarray, sigma: float) -> float:
         """σ of a ramp step: the ramp's ``sigma``, lowered to the largest σ below it that keeps the
         margins at this step's state (the state moves while σ is ramped in from its value at rest);
-        the ramp's own value where none below it does."""
+        the ramp's own value where no σ > 0 below it does.  A lowered step does not hold the ramp
+        back: the next step is the ramp's value again, lowered if it must be."""
         lim = self._lim
         held = restart_speed(coef, lim.idx, lim.lo, lim.hi, sigma)
         return max(held if 0.0 < held < sigma else sigma, self._floor)

@@ -33,10 +33,11 @@ def _curve_at(z: np.ndarray, at: float) -> tuple[float, float]:
     return max(float((1.0 - w) * z[i] + w * z[i + 1]), 0.0), float(z[i + 1] - z[i])
 
 
-GROWING, RECEDING = 1.0, 2.0
-"""The bound's two modes (its state's ``mode``; 0: a new horizon is to start).  Growing: the horizon
-being predicted, one point a period, is the one in use, its curve ending at rest at its last point.
-Receding: the completed horizon is in use while the next one is predicted."""
+FRESH, GROWING, RECEDING = 0.0, 1.0, 2.0
+"""The bound's modes (its state's ``mode``).  Fresh: a new horizon is to start (at the start, after a
+pause).  Growing: the horizon being predicted, one point a period, is the one in use, its curve
+ending at rest at its last point.  Receding: the completed horizon is in use while the next one is
+predicted."""
 
 
 class StoppingBound(LeafSystem):
@@ -142,12 +143,12 @@ class StoppingBound(LeafSystem):
         k, s_build, s_done, mode = s[n_x : n_x + 4].tolist()
         ramp, stopped = vector(self._paused, context).tolist()
         if stopped > 0.0 or ramp < 1.0:  # VCC has stopped the trajectory, or ramps σ in: no bound
-            s[n_x + 3] = 0.0  # a new horizon grows when it goes on
+            s[n_x + 3] = FRESH  # a new horizon grows when it goes on
             bound[0], bound[1] = self._x_max, 0.0
             return SUCCEEDED
         goal = s[self._goal_at : self._goal_at + 3]
         moved = target is not None and bool(np.any(goal != target))
-        if mode == 0.0 or moved:  # a new horizon grows from here
+        if mode == FRESH or moved:  # a new horizon grows from here
             mode, k = GROWING, 0.0
             if target is not None:
                 goal[:] = target
@@ -157,17 +158,17 @@ class StoppingBound(LeafSystem):
         self._row(s, int(k), target)
         k += 1.0
         s_build += sigma * self._period
-        s_done += sigma * self._period
         used = n
         if mode == GROWING:  # the horizon in use is the one growing: at rest at its last point
-            s_done = s_build
-            used = int(k)
+            s_done, used = s_build, int(k)
             self._curve(s, used, 0.0 if used < n else math.inf)
             if used == n:
                 mode, k = RECEDING, 0.0
         elif k >= n:  # the next horizon is complete: in use from now on
             self._curve(s, n, math.inf)
             s_done, k = s_build, 0.0
+        else:
+            s_done += sigma * self._period
         s[n_x], s[n_x + 1], s[n_x + 2], s[n_x + 3] = k, s_build, s_done, mode
         z = s[self._z_at : self._z_at + used]
         here, slope = _curve_at(z, s_done / self._h)
