@@ -23,7 +23,6 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "no stopping bound (stopping_fraction: 0)": {"stopping_fraction": 0.0},
     "no shaping (shaping_time_s: 0)": {"shaping_time_s": 0.0},
     "no stop and restart (sigma_floor: 0)": {"sigma_floor": 0.0},
-    "stop at the deepest braking (stop_braking_share: 1)": {"stop_braking_share": 1.0},
     "arrival above the TG's pace (sigma_max: 8)": {"sigma_max": 8.0},
 }
 CASES = ("paper task", "goal_three")

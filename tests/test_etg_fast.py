@@ -19,7 +19,7 @@ from etg_drake.model.lookahead import predicted_step
 from etg_drake.model.time_warp import N_COEF_ROWS, warp_directions_and_error_into, warped_acceleration
 from etg_drake.model.tracking import reference_step
 from etg_drake.model.virtual_control import safety_margins
-from etg_drake.model.warp_control import braking_interval
+from etg_drake.model.warp_control import braking_interval, select_warp, torque_terms
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
 from etg_drake.scenario import load_scenario
@@ -267,7 +267,6 @@ def test_the_config_is_validated_by_field() -> None:
         ("{bound_margin: 0.7}", "generator.bound_margin"),
         ("{sigma_floor: 1.0}", "generator.sigma_floor"),
         ("{shaping_time_s: -1.0}", "generator.shaping_time_s"),
-        ("{stop_braking_share: 0.0}", "generator.stop_braking_share"),
     ):
         with pytest.raises(ConfigError) as err:
             load_scenario(data=f"generator: !EtgFastConfig {text}\n")
@@ -283,16 +282,21 @@ def test_stop_and_restart_choose_from_the_time_warps_feasible_sets() -> None:
     tau = beta * coef[[0, 1]] + coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] + sigma**2 * coef[[12, 13]]
     assert ok and beta < 0.0 and 0.02 <= sigma <= 1.0
     assert np.all(tau >= LO - 1e-9) and np.all(tau <= HI + 1e-9)
-    # at the share 0.8 of that deepest braking, the same σ (the rest of the margin left free)
-    sigma_s, beta_s, ok_s = sb.stop_warp(coef, IDX, LO, HI, 0.02, 1.0, 50.0, 0.8)
-    assert ok_s and sigma_s == sigma and beta_s == pytest.approx(0.8 * beta, rel=1e-12)
-    tau_s = beta_s * coef[[0, 1]] + coef[[3 * N_CONTROLS, 3 * N_CONTROLS + 1]] + sigma_s**2 * coef[[12, 13]]
-    assert np.all(tau_s >= LO - 1e-9) and np.all(tau_s <= HI + 1e-9)
-    # where less braking would leave the margins, the share stops at the least braking that meets them
-    w_lo, w_hi = braking_interval(coef, IDX, LO, HI, sigma, 50.0)
-    assert 0.0 < w_lo <= w_hi
-    _, beta_min, _ = sb.stop_warp(coef, IDX, LO, HI, 0.02, 1.0, 50.0, 0.1 * w_lo / w_hi)
-    assert beta_min == pytest.approx(-50.0 * w_lo, rel=1e-12)
+    # β is the deepest braking that meets the margins at the σ returned
+    _, w_hi = braking_interval(coef, IDX, LO, HI, sigma, 50.0)
+    assert beta == pytest.approx(-50.0 * w_hi, rel=1e-12)
+    # where select_warp's σ lies below the floor (here σ = 0: the TG's pull, σ a_V, adds to the
+    # braking torque, so it brakes deepest without it), the braking is the deepest at the floor:
+    # select_warp's β there would miss the margins by σ a_V (0.02 N·m)
+    pull = coef.copy()
+    pull[[N_CONTROLS, N_CONTROLS + 1]] = [-1.0, -0.8]
+    chosen = select_warp(pull, IDX, LO, HI, 0.02, -50.0, 50.0, 1.0)
+    sigma_f, beta_f, ok_f = sb.stop_warp(pull, IDX, LO, HI, 0.02, 1.0, 50.0)
+    assert chosen.sigma == 0.0 and ok_f and sigma_f == 0.02
+    missed = chosen.beta * pull[[0, 1]] + torque_terms(pull, IDX, sigma_f)[1]
+    assert missed.min() == pytest.approx(LO[0] - 0.02, abs=1e-4)  # σ a_V + σ² a_P past the margin
+    tau_f = beta_f * pull[[0, 1]] + torque_terms(pull, IDX, sigma_f)[1]
+    assert tau_f.min() == pytest.approx(LO[0], abs=1e-12) and np.all(tau_f <= HI)
     # at rest (g = 0, b = 0) σ is the largest at which σ² a_P stays inside: √(0.18 / 0.05)
     coef[[0, 1, 3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = 0.0
     assert sb.restart_speed(coef, IDX, LO, HI, 4.0) == pytest.approx(math.sqrt(0.18 / 0.05))

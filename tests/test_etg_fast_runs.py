@@ -72,9 +72,9 @@ def test_after_a_goal_jump_across_its_motion_it_stops_brakes_to_rest_and_goes_on
     assert stopped.size and stopped[0] < 1.1  # it stops within 0.1 s of the jump
     restart = stopped[-1]
     assert m["reached"] and m["tau_limit_excess"] == 0.0 and m["vcc_infeasible_steps"] == 0
-    assert m["tau_margin_excess"] == 0.0  # the braking leaves the margins' room to the feedback
-    # docs/etg_fast.md: it brakes to rest in 1.0 s and reaches the new goal 2.36 s after the jump
-    assert abs(restart - stopped[0] - 1.0) < 0.05 and abs(m["goal_reach_times_s"][1] - 2.36) < 0.01
+    assert m["tau_margin_excess"] == 0.0  # braked at the deepest rate that meets them
+    # docs/etg_fast.md: it brakes to rest in 0.78 s and reaches the new goal 2.21 s after the jump
+    assert abs(restart - stopped[0] - 0.78) < 0.01 and abs(m["goal_reach_times_s"][1] - 2.21) < 0.01
     tip = tip_positions(log["q"], sc.robot)
     i0, i1 = np.searchsorted(log["q_t"], restart), len(log["q_t"]) - 1
     move, to_goal = tip[i1] - tip[i0], np.asarray(JUMPED) - tip[i0]
@@ -82,7 +82,7 @@ def test_after_a_goal_jump_across_its_motion_it_stops_brakes_to_rest_and_goes_on
 
 
 def test_after_a_goal_move_the_growing_bound_dips_for_a_period_and_sigma_holds() -> None:
-    """The events catalogue's goal_once jump (at 2 s, σ ≈ 0.495): the bound's new horizon grows from
+    """The events catalogue's goal_once jump (at 2 s, σ = 0.4945): the bound's new horizon grows from
     one point at rest, so the σ VCC aims at is 0 in the first period that sees the new goal, above σ
     again 13 ms later and 0.83 after 40 ms; the rate bound keeps σ within 0.001 of its value meanwhile
     (β down to −0.12 1/s).  The figures of docs/etg_fast.md's "Known limits"."""
@@ -104,7 +104,7 @@ def test_after_a_goal_move_the_growing_bound_dips_for_a_period_and_sigma_holds()
     assert round((above - zero[0]) * 1e3) == 13
     assert abs(w[np.searchsorted(t, zero[0] + 0.040 - 1e-9), 2] - 0.83) < 0.005
     window = (t >= zero[0]) & (t <= zero[0] + 0.040)
-    assert abs(sigma0 - 0.495) < 0.0005 and np.max(np.abs(w[window, 0] - sigma0)) < 0.001
+    assert abs(sigma0 - 0.4945) < 0.00005 and np.max(np.abs(w[window, 0] - sigma0)) < 0.001
     assert abs(w[window, 1].min() + 0.12) < 0.005
 
 
@@ -137,6 +137,4 @@ def test_the_docs_ablation_table_is_the_commands(tmp_path: Path) -> None:
     band = lambda row: float(row[6].split("/")[0])  # noqa: E731  (Y)
     assert band(cells[(paper, "no shaping (shaping_time_s: 0)")]) > 2.0 * band(full_paper)
     assert float(cells[(jumps, "no stop and restart (sigma_floor: 0)")][2]) > 0.1
-    # braking a stopped motion at the deepest rate the margins allow leaves no room for the feedback
-    assert float(cells[(jumps, "stop at the deepest braking (stop_braking_share: 1)")][3]) > 0.005
     assert float(cells[(paper, "arrival above the TG's pace (sigma_max: 8)")][5]) > 5.0 * float(full_paper[5])

@@ -66,10 +66,6 @@ class EtgFastConfig(GeneratorConfig):
     (also where the margins brake σ down to it), [0, 1) (0: no stop, no restart after the start)."""
     rest_speed: float = 0.05
     """The stopped motion is at rest once ‖q̇‖ of the generator's state is below this, rad/s (> 0)."""
-    stop_braking_share: float = 0.8
-    """The stopped motion is braked at this share of the deepest braking the margins allow, (0, 1]:
-    the rest of the margin is left to what the model does not know (the tracking feedback, the arm's
-    compliance).  Independent of ``stopping_fraction`` (the same 0.8 by the same reasoning)."""
 
     def validate(self, prefix: str = "generator", period: float = 1.0e-3) -> None:
         check_in_range(f"{prefix}.sigma_max", self.sigma_max, 1.0, SIGMA_MAX_LIMIT)
@@ -85,7 +81,6 @@ class EtgFastConfig(GeneratorConfig):
         check_nonnegative(f"{prefix}.shaping_time_s", self.shaping_time_s)
         check_in_range(f"{prefix}.sigma_floor", self.sigma_floor, 0.0, 0.999)
         check_positive(f"{prefix}.rest_speed", self.rest_speed)
-        check_in_range(f"{prefix}.stop_braking_share", self.stop_braking_share, 1e-6, 1.0)
 
 
 Config = EtgFastConfig

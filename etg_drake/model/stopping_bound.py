@@ -290,17 +290,15 @@ def stop_warp(
     sigma_floor: float,
     sigma_max: float,
     brake_max: float,
-    share: float = 1.0,
 ) -> tuple[float, float, bool]:
     """(σ, β, feasible) that brakes the motion to rest once the generator has stopped its trajectory:
     the time warp's choice of (σ, β) (:func:`~etg_drake.model.warp_control.select_warp`, the piece
     ``etg_timewarp`` brakes with) aiming at the deepest braking −``brake_max`` with σ recovering to no
     more than ``sigma_floor`` (and σ ≤ ``sigma_max``, the fast generator's 1: no pull towards the goal
     beyond the TG's own while it brakes): the pair of Eq. (20)'s set whose β is nearest that, else
-    the least-violating pair.  β is then ``share`` of the deepest braking that meets the margins at
-    the σ returned (no less than the least braking that does): the rest of the margin is left to what
-    the model does not know (the tracking feedback, the arm's compliance).  Where none meets them at
-    that σ, the pair is counted infeasible."""
+    the least-violating pair.  β is the deepest braking that meets the margins at the σ returned,
+    which the floor may have raised above the σ ``select_warp`` chose (a β chosen at another σ misses
+    the margins by σ a_V + σ² a_P); where none meets them at that σ, the pair is counted infeasible."""
     vc = select_warp(coef, idx, lo, hi, sigma_floor, -brake_max, brake_max, sigma_max)
     sigma = max(vc.sigma, sigma_floor)
     if brake_max <= 0.0:
@@ -308,7 +306,7 @@ def stop_warp(
     w_lo, w_hi = braking_interval(coef, idx, lo, hi, sigma, brake_max)
     if w_lo > w_hi:
         return sigma, vc.beta, False
-    return sigma, -brake_max * max(share * w_hi, w_lo), True
+    return sigma, -brake_max * w_hi, True
 
 
 __all__ = [

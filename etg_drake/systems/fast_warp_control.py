@@ -43,8 +43,8 @@ class FastWarpControl(LeafSystem):
     there.  Otherwise α by
     :func:`~etg_drake.model.stopping_bound.choose_rate` towards the target: the stopping bound, less
     ``bound_margin`` (σ_max where the bound is above it or switched off); where no α meets the
-    margins, the trajectory stops and the motion is braked to rest (at ``stop_braking_share`` of the
-    deepest braking the margins allow) before σ is chosen afresh.  The
+    margins, the trajectory stops and the motion is braked to rest (at the deepest braking the
+    margins allow) before σ is chosen afresh.  The
     diagram closes ``last`` through a C++ one-period delay of ``control`` (``warp_control_memory``)
     that starts at :meth:`initial_state`.
     """
@@ -57,7 +57,6 @@ class FastWarpControl(LeafSystem):
         self._brake, self._x_max, self._floor = fast.brake_rate_max, fast.sigma_max, fast.sigma_floor
         self._shaping, self._bounded = fast.shaping_time_s, fast.stopping_fraction > 0.0
         self._margin, self._rest = fast.bound_margin, fast.rest_speed
-        self._stop_share = fast.stop_braking_share
         self._state = self.DeclareVectorInputPort("state", 2 * N_Q)
         self._coef = self.DeclareVectorInputPort("coef", N_COEF_ROWS * N_CONTROLS)
         self._bound = self.DeclareVectorInputPort("bound", 2)
@@ -144,9 +143,7 @@ class FastWarpControl(LeafSystem):
         :func:`~etg_drake.model.stopping_bound.stop_warp`), and α = −σ / period so that σ is chosen afresh
         once the motion is at rest."""
         lim = self._lim
-        sigma, beta, feasible = stop_warp(
-            coef, lim.idx, lim.lo, lim.hi, self._floor, 1.0, self._brake, self._stop_share
-        )
+        sigma, beta, feasible = stop_warp(coef, lim.idx, lim.lo, lim.hi, self._floor, 1.0, self._brake)
         self._write(output, last, sigma, beta, target, -sigma / self._c.period, feasible, False)
         out = storage(output)
         out[7], out[8], out[9], out[10], out[11] = restarts, sigma_start, 1.0, 1.0, stops
