@@ -102,9 +102,9 @@ def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
     and c, the point's terms), the step that completes the next horizon (and the braking curve over
     it), and a late step of a growing horizon (the start, after a pause or a goal move: a point and
     the curve over the points so far).  Each is timed from the bound's own state at that step of a
-    horizon grown and receded from a moving state, so every curve is over real predicted points, less
-    the cost of setting that state before each update (as the τ chain's figure leaves out its state
-    change)."""
+    horizon grown and receded from a moving state, so every curve is over real predicted points
+    (each update writes into its own values, so every one starts from that state, as the look-ahead's
+    do)."""
     bound, bctx, _ = speed_bound_block("etg_fast", "stopping_bound")
     bound.GetInputPort("paused").FixValue(bctx, np.array([1.0, 0.0]))
     out = bound.AllocateDiscreteVariables()
@@ -117,20 +117,17 @@ def measure_stopping_bound(updates: int, batches: int) -> dict[str, float]:
         bound.CalcForcedDiscreteVariableUpdate(bctx, out)
         bctx.SetDiscreteState(out)
 
-    def batch(s: np.ndarray, count: int, update: bool) -> float:
+    def batch(count: int) -> float:  # the update writes into ``out``: the context's state stays
         t0 = time.perf_counter()
         for _ in range(count):
-            bctx.get_mutable_discrete_state(0).SetFromVector(s)
-            if update:
-                bound.CalcForcedDiscreteVariableUpdate(bctx, out)
+            bound.CalcForcedDiscreteVariableUpdate(bctx, out)
         return (time.perf_counter() - t0) / count * 1e6
 
     out_us = {}
     for name in ("step", "completing", "growing"):
-        s = snapshots[name]
-        batch(s, updates, True)
-        with_reset = statistics.median(batch(s, updates, True) for _ in range(batches))
-        out_us[name] = with_reset - statistics.median(batch(s, updates, False) for _ in range(batches))
+        bctx.get_mutable_discrete_state(0).SetFromVector(snapshots[name])
+        batch(updates)
+        out_us[name] = statistics.median(batch(updates) for _ in range(batches))
     return out_us
 
 

@@ -18,7 +18,7 @@ from etg_drake.model.error_block import ErrorTermsEvaluator
 from etg_drake.model.lookahead import predicted_step
 from etg_drake.model.time_warp import N_COEF_ROWS, warp_directions_and_error_into, warped_acceleration
 from etg_drake.model.tracking import reference_step
-from etg_drake.model.virtual_control import safety_margins
+from etg_drake.model.virtual_control import least_violating, safety_margins
 from etg_drake.model.warp_control import braking_interval, select_warp, torque_terms
 from etg_drake.params import ControllerParams, RobotParams
 from etg_drake.plant.rigid_model import RigidModel
@@ -297,6 +297,19 @@ def test_stop_and_restart_choose_from_the_time_warps_feasible_sets() -> None:
     assert missed.min() == pytest.approx(LO[0] - 0.02, abs=1e-4)  # σ a_V + σ² a_P past the margin
     tau_f = beta_f * pull[[0, 1]] + torque_terms(pull, IDX, sigma_f)[1]
     assert tau_f.min() == pytest.approx(LO[0], abs=1e-12) and np.all(tau_f <= HI)
+    assert beta_f == pytest.approx(-50.0 * braking_interval(pull, IDX, LO, HI, 0.02, 50.0)[1], rel=1e-12)
+    # where no braking meets the margins at the floor (select_warp's pair at σ = 0 does), the least-
+    # violating braking there, counted infeasible
+    lifted = np.zeros(N_COEF_ROWS * N_CONTROLS)
+    lifted[0] = 0.2
+    lifted[[N_CONTROLS, N_CONTROLS + 1]] = [0.0, -10.0]
+    lifted[[2 * N_CONTROLS, 2 * N_CONTROLS + 1]] = [-0.05, 10.0]
+    lifted[3 * N_CONTROLS] = 0.17
+    assert select_warp(lifted, IDX, LO, HI, 0.02, -50.0, 50.0, 1.0).feasible
+    sigma_e, beta_e, ok_e = sb.stop_warp(lifted, IDX, LO, HI, 0.02, 1.0, 50.0)
+    g, f = torque_terms(lifted, IDX, sigma_e)
+    assert sigma_e == 0.02 and not ok_e
+    assert beta_e == pytest.approx(-50.0 * least_violating(-50.0 * g, f, LO, HI), rel=1e-12)
     # at rest (g = 0, b = 0) σ is the largest at which σ² a_P stays inside: √(0.18 / 0.05)
     coef[[0, 1, 3 * N_CONTROLS, 3 * N_CONTROLS + 1]] = 0.0
     assert sb.restart_speed(coef, IDX, LO, HI, 4.0) == pytest.approx(math.sqrt(0.18 / 0.05))

@@ -298,14 +298,16 @@ def stop_warp(
     beyond the TG's own while it brakes): the pair of Eq. (20)'s set whose β is nearest that, else
     the least-violating pair.  β is the deepest braking that meets the margins at the σ returned,
     which the floor may have raised above the σ ``select_warp`` chose (a β chosen at another σ misses
-    the margins by σ a_V + σ² a_P); where none meets them at that σ, the pair is counted infeasible."""
+    the margins by the change of σ a_V + σ² a_P); where none meets them at that σ, the least-violating
+    braking there (Eq. 20's rule), counted infeasible."""
     vc = select_warp(coef, idx, lo, hi, sigma_floor, -brake_max, brake_max, sigma_max)
     sigma = max(vc.sigma, sigma_floor)
     if brake_max <= 0.0:
         return sigma, vc.beta, vc.feasible
     w_lo, w_hi = braking_interval(coef, idx, lo, hi, sigma, brake_max)
     if w_lo > w_hi:
-        return sigma, vc.beta, False
+        g, f = torque_terms(coef, idx, sigma)
+        return sigma, -brake_max * least_violating(-brake_max * g, f, lo, hi), False
     return sigma, -brake_max * w_hi, True
 
 
