@@ -269,7 +269,8 @@ def test_robot_sim_and_run_over_lcm_reach_the_target_as_simulate_does(tmp_path: 
 
 @pytest.mark.slow
 @pytest.mark.xfail(
-    reason="the 2 % is not met on the paper's 12 s run: +3.4 to +11.7 % measured (docs/lcm.md, 'Measured')",
+    reason="the 2 % on the paper's 12 s run depends on the machine's load: +0.6 to +1.9 % in three quiet "
+    "runs, +3.4 to +11.7 % in earlier ones (docs/lcm.md, 'Measured')",
     strict=False,
 )
 @needs_netns
