@@ -102,7 +102,7 @@ def add(config: EtgFastConfig, loop: LoopBuilder, inputs: GeneratorInputs) -> Ge
     bound = StoppingBound(loop.robot, loop.controller, config, loop.rigid, loop.fixed_target())
     vcc = FastWarpControl(loop.controller, config)
 
-    def pause_input(parts: list[OutputPort]) -> None:  # [ramp, stopped] of the VCC's memory
+    def pause_input(parts: list[OutputPort]) -> None:  # [ramp, stopped] of this step's ``control``
         loop.connect(parts[4], bound, "paused")
 
     return add_warp(loop, inputs, False, vcc, ("stopping_bound", bound), FastBlocks, pause_input)

@@ -302,8 +302,6 @@ def stop_warp(
     braking there (Eq. 20's rule), counted infeasible."""
     vc = select_warp(coef, idx, lo, hi, sigma_floor, -brake_max, brake_max, sigma_max)
     sigma = max(vc.sigma, sigma_floor)
-    if brake_max <= 0.0:
-        return sigma, vc.beta, vc.feasible
     w_lo, w_hi = braking_interval(coef, idx, lo, hi, sigma, brake_max)
     if w_lo > w_hi:
         g, f = torque_terms(coef, idx, sigma)
